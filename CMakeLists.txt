@@ -1,0 +1,102 @@
+cmake_minimum_required(VERSION 3.25)
+project(holocast VERSION 0.1.0 DESCRIPTION "Real-time ray-casting CGH with occlusion" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HOLOCAST_WERROR "Treat warnings as errors (CI sets this)" OFF)
+option(HOLOCAST_TESTS "Build the tests" ON)
+
+# Reproducibility (SPEC §9): no fused multiply-add contraction anywhere, so the double reference
+# and the watertight edge functions round exactly as written.
+add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
+if(HOLOCAST_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# --- dependencies: all Debian 12 packages (README lists why each is here) -----------------------
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
+# --- shaders: GLSL -> SPIR-V at build time, embedded as uint32_t arrays --------------------------
+set(HOLOCAST_SHADER_DIR ${CMAKE_BINARY_DIR}/shaders)
+file(MAKE_DIRECTORY ${HOLOCAST_SHADER_DIR})
+function(holocast_shader name)
+  set(src ${CMAKE_SOURCE_DIR}/gpu/shaders/${name})
+  set(spv ${HOLOCAST_SHADER_DIR}/${name}.spv)
+  string(REPLACE "." "_" symbol ${name})
+  set(header ${HOLOCAST_SHADER_DIR}/${symbol}.h)
+  add_custom_command(
+    OUTPUT ${spv}
+    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}
+            --depfile ${spv}.d -o ${spv} ${src}
+    DEPFILE ${spv}.d
+    DEPENDS ${src}
+    COMMENT "glslang: ${name}")
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -DSPV=${spv} -DHEADER=${header} -DSYMBOL=${symbol}
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed_spirv.cmake
+    DEPENDS ${spv} ${CMAKE_SOURCE_DIR}/cmake/embed_spirv.cmake)
+  set(HOLOCAST_SHADER_HEADERS ${HOLOCAST_SHADER_HEADERS} ${header} PARENT_SCOPE)
+endfunction()
+holocast_shader(hologram.comp)
+add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
+
+# --- libraries -------------------------------------------------------------------------------------
+file(GLOB HOLOCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*.cpp)
+add_library(holocast_core STATIC ${HOLOCAST_CORE_SOURCES})
+target_include_directories(holocast_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(holocast_core PUBLIC glm::glm nlohmann_json::nlohmann_json
+  PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH Threads::Threads)
+
+file(GLOB HOLOCAST_GPU_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/gpu/*.cpp)
+add_library(holocast_gpu STATIC ${HOLOCAST_GPU_SOURCES})
+add_dependencies(holocast_gpu holocast_shaders)
+target_include_directories(holocast_gpu PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${HOLOCAST_SHADER_DIR})
+target_link_libraries(holocast_gpu PUBLIC holocast_core Vulkan::Vulkan)
+# `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-fills the rest on purpose.
+target_compile_options(holocast_gpu PRIVATE -Wno-missing-field-initializers)
+
+file(GLOB HOLOCAST_SAMPLES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/*.cpp)
+list(FILTER HOLOCAST_SAMPLES_SOURCES EXCLUDE REGEX ".*/make_.*\\.cpp$")
+add_library(holocast_samples STATIC ${HOLOCAST_SAMPLES_SOURCES})
+target_include_directories(holocast_samples PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(holocast_samples PUBLIC holocast_core PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB)
+
+add_executable(make_pyramids samples/make_pyramids.cpp)
+target_link_libraries(make_pyramids PRIVATE holocast_samples)
+
+# The command line: the render job (scene -> geometry -> BVH -> hologram -> files) and commands.
+file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli/*.cpp)
+list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
+target_link_libraries(holocast_cli PUBLIC holocast_gpu CLI11::CLI11)
+target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
+  HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf")
+
+add_executable(holocast runtime/cli/main.cpp)
+target_link_libraries(holocast PRIVATE holocast_cli)
+
+if(HOLOCAST_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/bench/microbench.cpp)
+  add_executable(holocast_microbench bench/microbench.cpp)
+  target_link_libraries(holocast_microbench PRIVATE holocast_gpu holocast_samples benchmark::benchmark)
+endif()

@@ -1,0 +1,341 @@
+#include "gpu/hologram_pass.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "gpu/shared_types.h"
+#include "hologram_comp.h"  // generated: hologram_comp_spv
+#include "runtime/error.h"
+
+namespace holocast::gpu {
+
+using runtime::Aabb;
+using runtime::SceneGeometry;
+
+namespace {
+
+double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+constexpr uint32_t kBindings = 9;
+
+}  // namespace
+
+SceneFeatures sceneFeatures(const SceneGeometry& g) {
+  SceneFeatures f;
+  for (const auto& l : g.lights) f.pointLights |= l.type == runtime::LightType::Point;
+  std::vector<bool> textured(g.materials.size(), false);
+  for (size_t m = 0; m < g.materials.size(); ++m) {
+    int t = g.materials[m].baseColorTexture;
+    textured[m] = t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0;
+  }
+  for (size_t t = 0; t < g.triangleCount(); ++t) {
+    f.vertexNormals |= (g.flags[t] & runtime::kTriangleHasNormals) != 0;
+    f.textures |= (g.flags[t] & runtime::kTriangleHasTexcoords) && textured[g.material[t]];
+  }
+  return f;
+}
+
+int bvhDepth(const runtime::Bvh& bvh) {
+  if (bvh.nodes.empty()) return 0;
+  // Parents precede children, so depths are one forward pass.
+  std::vector<int> depth(bvh.nodes.size(), 1);
+  int deepest = 1;
+  for (size_t n = 0; n < bvh.nodes.size(); ++n) {
+    const BvhNode& node = bvh.nodes[n];
+    if (node.count == 0 && node.first + 1 < bvh.nodes.size()) {
+      depth[node.first] = depth[node.first + 1] = depth[n] + 1;
+      deepest = std::max(deepest, depth[n] + 1);
+    }
+  }
+  return deepest;
+}
+
+HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const runtime::Bvh& bvh)
+    : ctx_(ctx), features_(sceneFeatures(g)), bounds_(g.bounds) {
+  triangleCount_ = uint32_t(g.triangleCount());
+  nodeCount_ = uint32_t(bvh.nodes.size());
+  int depth = bvhDepth(bvh);
+  if (depth >= HC_BVH_STACK)
+    throw Error(ErrorKind::Device, "BVH depth " + std::to_string(depth) +
+                                       " exceeds the shader's traversal stack (" +
+                                       std::to_string(HC_BVH_STACK - 1) + ")");
+
+  // Triangles in leaf order, so a leaf is a contiguous range.
+  std::vector<double> positions(size_t(triangleCount_) * 9);
+  std::vector<TriangleShading> shading(triangleCount_);
+  for (uint32_t k = 0; k < triangleCount_; ++k) {
+    uint32_t t = bvh.primIndex.empty() ? k : bvh.primIndex[k];
+    for (int v = 0; v < 3; ++v) {
+      const glm::dvec3& p = g.position[3 * t + v];
+      positions[9 * k + 3 * v + 0] = p.x;
+      positions[9 * k + 3 * v + 1] = p.y;
+      positions[9 * k + 3 * v + 2] = p.z;
+    }
+    TriangleShading& s = shading[k];
+    float* normals = &s.n0x;
+    float* uvs = &s.u0;
+    float* rest = &s.r0x;
+    for (int v = 0; v < 3; ++v) {
+      for (int c = 0; c < 3; ++c) normals[3 * v + c] = g.normal[3 * t + v][c];
+      for (int c = 0; c < 2; ++c) uvs[2 * v + c] = g.texcoord[3 * t + v][c];
+      for (int c = 0; c < 3; ++c) rest[3 * v + c] = g.restPosition[3 * t + v][c];
+    }
+    s.material = g.material[t];
+    s.phaseId = g.phaseId[t];
+    s.flags = g.flags[t];
+    s.originalIndex = t;
+  }
+
+  // Materials, with textures baked to luminance of factor x texel (linear RGB).
+  std::vector<MaterialGpu> materials(g.materials.size());
+  std::vector<float> texels;
+  for (size_t m = 0; m < g.materials.size(); ++m) {
+    const auto& src = g.materials[m];
+    MaterialGpu& dst = materials[m];
+    glm::dvec3 factor(src.baseColorFactor);
+    dst.luminance = float(luminance(factor));
+    dst.texelOffset = HC_NO_TEXTURE;
+    int t = src.baseColorTexture;
+    if (t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0) {
+      const runtime::Texture& tex = g.textures[t];
+      dst.texelOffset = uint32_t(texels.size());
+      dst.width = uint32_t(tex.width);
+      dst.height = uint32_t(tex.height);
+      dst.wrapS = uint32_t(tex.wrapS);
+      dst.wrapT = uint32_t(tex.wrapT);
+      dst.nearest = tex.nearest ? 1u : 0u;
+      for (size_t p = 0; p < size_t(tex.width) * tex.height; ++p) {
+        glm::dvec3 c(tex.linearRgb[3 * p], tex.linearRgb[3 * p + 1], tex.linearRgb[3 * p + 2]);
+        texels.push_back(float(luminance(factor * c)));
+      }
+    }
+  }
+  std::vector<LightGpu> lights;
+  for (const auto& l : g.lights) {
+    LightGpu L{};
+    L.type = l.type == runtime::LightType::Point ? 1u : 0u;
+    L.intensity = float(l.intensity);
+    L.range = float(l.range);
+    glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
+    L.x = float(v.x);
+    L.y = float(v.y);
+    L.z = float(v.z);
+    lights.push_back(L);
+  }
+  lightCount_ = uint32_t(lights.size());
+
+  nodes_ = uploadStorageBuffer(ctx, bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode));
+  positions_ = uploadStorageBuffer(ctx, positions.data(), positions.size() * sizeof(double));
+  shading_ = uploadStorageBuffer(ctx, shading.data(), shading.size() * sizeof(TriangleShading));
+  materials_ = uploadStorageBuffer(ctx, materials.data(), materials.size() * sizeof(MaterialGpu));
+  texels_ = uploadStorageBuffer(ctx, texels.data(), texels.size() * sizeof(float));
+  lights_ = uploadStorageBuffer(ctx, lights.data(), lights.size() * sizeof(LightGpu));
+
+  VkDevice dev = ctx.device();
+  VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  smci.codeSize = sizeof(hologram_comp_spv);
+  smci.pCode = hologram_comp_spv;
+  HC_VK_CHECK(vkCreateShaderModule(dev, &smci, nullptr, &module_));
+
+  VkDescriptorSetLayoutBinding bindings[kBindings]{};
+  for (uint32_t b = 0; b < kBindings; ++b) {
+    bindings[b].binding = b;
+    bindings[b].descriptorType =
+        b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[b].descriptorCount = 1;
+    bindings[b].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dslci.bindingCount = kBindings;
+  dslci.pBindings = bindings;
+  HC_VK_CHECK(vkCreateDescriptorSetLayout(dev, &dslci, nullptr, &setLayout_));
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(TilePush)};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &setLayout_;
+  plci.pushConstantRangeCount = 1;
+  plci.pPushConstantRanges = &push;
+  HC_VK_CHECK(vkCreatePipelineLayout(dev, &plci, nullptr, &pipelineLayout_));
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindings - 1}};
+  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpci.maxSets = 1;
+  dpci.poolSizeCount = 2;
+  dpci.pPoolSizes = sizes;
+  HC_VK_CHECK(vkCreateDescriptorPool(dev, &dpci, nullptr, &pool_));
+  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dsai.descriptorPool = pool_;
+  dsai.descriptorSetCount = 1;
+  dsai.pSetLayouts = &setLayout_;
+  HC_VK_CHECK(vkAllocateDescriptorSets(dev, &dsai, &set_));
+}
+
+HologramPass::~HologramPass() {
+  VkDevice dev = ctx_.device();
+  vkDeviceWaitIdle(dev);
+  for (auto& [key, p] : pipelines_) vkDestroyPipeline(dev, p, nullptr);
+  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
+  if (pipelineLayout_) vkDestroyPipelineLayout(dev, pipelineLayout_, nullptr);
+  if (setLayout_) vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
+  if (module_) vkDestroyShaderModule(dev, module_, nullptr);
+}
+
+VkPipeline HologramPass::pipeline(bool phaseLattice) {
+  auto it = pipelines_.find(phaseLattice);
+  if (it != pipelines_.end()) return it->second;
+  VkBool32 values[4] = {features_.textures, features_.pointLights, phaseLattice,
+                        features_.vertexNormals};
+  VkSpecializationMapEntry entries[4];
+  for (uint32_t k = 0; k < 4; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
+  VkSpecializationInfo spec{4, entries, sizeof(values), values};
+  VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cpci.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cpci.stage.module = module_;
+  cpci.stage.pName = "main";
+  cpci.stage.pSpecializationInfo = &spec;
+  cpci.layout = pipelineLayout_;
+  VkPipeline p;
+  HC_VK_CHECK(vkCreateComputePipelines(ctx_.device(), VK_NULL_HANDLE, 1, &cpci, nullptr, &p));
+  pipelines_[phaseLattice] = p;
+  return p;
+}
+
+GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runtime::Fan& fan,
+                                  const std::function<void(double)>& progress, int maxTileRows) {
+  GpuHologram out;
+  out.width = s.width;
+  out.height = s.height;
+  out.field.assign(size_t(s.width) * s.height, {0.0f, 0.0f});
+  if (triangleCount_ == 0) {  // nothing to hit: no ray can contribute
+    if (progress) progress(1.0);
+    return out;
+  }
+
+  HologramParams params{};
+  params.pitch = s.pitch;
+  params.invWavelength = 1.0 / s.wavelength;
+  params.weight = fan.weight;
+  params.phaseCell = fan.phaseCell;
+  params.boundsMinX = bounds_.min.x;
+  params.boundsMinY = bounds_.min.y;
+  params.boundsMinZ = bounds_.min.z;
+  params.boundsMaxX = bounds_.max.x;
+  params.boundsMaxY = bounds_.max.y;
+  params.boundsMaxZ = bounds_.max.z;
+  params.tMin = s.tMin;
+  params.width = uint32_t(s.width);
+  params.height = uint32_t(s.height);
+  params.fanN = uint32_t(fan.n);
+  params.stride = uint32_t(s.stride);
+  params.offsetA = uint32_t(s.offsetA);
+  params.offsetB = uint32_t(s.offsetB);
+  params.seed = s.seed;
+  params.lightCount = lightCount_;
+  // The direction window is exact only for geometry entirely in front of the plane.
+  params.cull = bounds_.max.z < 0 ? 1u : 0u;
+  out.culled = params.cull != 0;
+  params.triangleCount = triangleCount_;
+  params.nodeCount = nodeCount_;
+  params.ka = float(s.ka);
+  params.kd = float(s.kd);
+  params.ambient = float(s.ambient);
+
+  Buffer uniform(ctx_, sizeof(params), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  std::memcpy(uniform.mapped(), &params, sizeof(params));
+  Buffer sines = uploadStorageBuffer(ctx_, fan.sines.data(), fan.sines.size() * sizeof(double));
+
+  // Band height: bounded by the storage-buffer range, then adapted to ~0.3 s per dispatch.
+  const VkDeviceSize rowBytes = VkDeviceSize(s.width) * sizeof(SampleAccum);
+  const VkDeviceSize maxBytes = std::min<VkDeviceSize>(ctx_.info().maxStorageBufferRange, 256u << 20);
+  int rowsByMemory = int(std::max<VkDeviceSize>(1, maxBytes / rowBytes));
+  rowsByMemory = std::min<int>(rowsByMemory, int(ctx_.info().maxComputeWorkGroupCount[1]) * HC_WORKGROUP_Y);
+  if (uint64_t(s.width) > uint64_t(ctx_.info().maxComputeWorkGroupCount[0]) * HC_WORKGROUP_X)
+    throw Error(ErrorKind::Device, "--size: width " + std::to_string(s.width) +
+                                       " exceeds the device's dispatch limit");
+  int capRows = std::min(rowsByMemory, s.height);
+  if (maxTileRows > 0) capRows = std::min(capRows, maxTileRows);
+  Buffer output(ctx_, rowBytes * capRows, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+
+  VkDescriptorBufferInfo infos[kBindings] = {
+      {uniform.handle(), 0, VK_WHOLE_SIZE},   {nodes_.handle(), 0, VK_WHOLE_SIZE},
+      {positions_.handle(), 0, VK_WHOLE_SIZE}, {shading_.handle(), 0, VK_WHOLE_SIZE},
+      {materials_.handle(), 0, VK_WHOLE_SIZE}, {texels_.handle(), 0, VK_WHOLE_SIZE},
+      {lights_.handle(), 0, VK_WHOLE_SIZE},    {sines.handle(), 0, VK_WHOLE_SIZE},
+      {output.handle(), 0, VK_WHOLE_SIZE}};
+  VkWriteDescriptorSet writes[kBindings];
+  for (uint32_t b = 0; b < kBindings; ++b) {
+    writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[b].dstSet = set_;
+    writes[b].dstBinding = b;
+    writes[b].descriptorCount = 1;
+    writes[b].descriptorType = b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[b].pBufferInfo = &infos[b];
+  }
+  vkUpdateDescriptorSets(ctx_.device(), kBindings, writes, 0, nullptr);
+  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice);
+
+  // lavapipe stops a shader after 65535 loop iterations in all (gallivm's loop limiter, shared
+  // by the lanes of one SIMD batch); 6000 per lane keeps 8 divergent lanes under it. Other
+  // devices get a budget that only bounds one dispatch's length.
+  const uint32_t loopBudget = ctx_.info().type == "cpu" ? 6000u : (1u << 22);
+  auto* accum = static_cast<SampleAccum*>(output.mapped());
+
+  int row = 0;
+  int rows = std::min(capRows, HC_WORKGROUP_Y);  // a small first band measures the speed
+  const double targetSeconds = 0.3;
+  while (row < s.height) {
+    rows = std::min(rows, s.height - row);
+    const size_t tileSamples = size_t(rows) * s.width;
+    std::memset(accum, 0, tileSamples * sizeof(SampleAccum));
+    TilePush push{uint32_t(row), uint32_t(rows), loopBudget, 0};
+    auto start = std::chrono::steady_clock::now();
+    int passes = 0;
+    for (;;) {
+      ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineLayout_, 0, 1, &set_,
+                                0, nullptr);
+        vkCmdPushConstants(cmd, pipelineLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+        vkCmdDispatch(cmd, (uint32_t(s.width) + HC_WORKGROUP_X - 1) / HC_WORKGROUP_X,
+                      (uint32_t(rows) + HC_WORKGROUP_Y - 1) / HC_WORKGROUP_Y, 1);
+        VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+        barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                             0, 1, &barrier, 0, nullptr, 0, nullptr);
+      });
+      ++passes;
+      size_t done = 0;
+      for (size_t k = 0; k < tileSamples; ++k) {
+        if (accum[k].status == HC_SAMPLE_TRUNCATED)
+          throw Error(ErrorKind::Device, "device '" + ctx_.info().name +
+                                             "' cut a shader loop short (driver loop limit)");
+        done += accum[k].status == HC_SAMPLE_DONE;
+      }
+      if (progress) progress((row + rows * double(done) / double(tileSamples)) / s.height);
+      if (done == tileSamples) break;
+    }
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (int r = 0; r < rows; ++r)
+      for (int i = 0; i < s.width; ++i) {
+        const SampleAccum& a = accum[size_t(r) * s.width + i];
+        out.field[size_t(row + r) * s.width + i] = {float(a.re), float(a.im)};
+        out.raysCast += a.raysCast;
+        out.raysHit += a.raysHit;
+      }
+    row += rows;
+    ++out.tiles;
+    out.dispatches += passes;
+    // Next band: as many rows as fit the target time per dispatch at the speed just measured.
+    double perRowPass = seconds / (double(rows) * passes);
+    int next = perRowPass > 0 ? int(targetSeconds / perRowPass) : capRows;
+    next = std::max(HC_WORKGROUP_Y, next / HC_WORKGROUP_Y * HC_WORKGROUP_Y);
+    rows = std::min({next, capRows, std::max(rows * 4, HC_WORKGROUP_Y)});
+  }
+  return out;
+}
+
+}  // namespace holocast::gpu

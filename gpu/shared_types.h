@@ -1,0 +1,120 @@
+// Structs and constants read by both C++ and GLSL (gpu/shaders/hologram.comp includes this file).
+// Only scalar members, so std430/std140 lay them out exactly as C++ does; the static_asserts
+// pin sizes and offsets. Units: SI (metres, radians).
+#ifndef HOLOCAST_GPU_SHARED_TYPES_H
+#define HOLOCAST_GPU_SHARED_TYPES_H
+
+#ifdef __cplusplus
+#include <cstddef>
+#include <cstdint>
+namespace holocast::gpu {
+using uint = uint32_t;
+#endif
+
+#define HC_WORKGROUP_X 8
+#define HC_WORKGROUP_Y 8
+#define HC_BVH_STACK 64
+#define HC_NO_TEXTURE 0xFFFFFFFFu
+
+// BVH node: count == 0 -> inner node with children first, first + 1; else leaf over
+// primitives [first, first + count) of the reordered triangle arrays.
+struct BvhNode {
+  float minX, minY, minZ;
+  uint first;
+  float maxX, maxY, maxZ;
+  uint count;
+};
+
+// Per-triangle shading data (hologram frame); positions live in a separate double buffer.
+struct TriangleShading {
+  float n0x, n0y, n0z, n1x, n1y, n1z, n2x, n2y, n2z;  // vertex normals (unit) if flags & 1
+  float u0, v0, u1, v1, u2, v2;                      // texcoords if flags & 2
+  float r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z;  // rest-pose object-space positions
+  uint material;
+  uint phaseId;
+  uint flags;
+  uint originalIndex;  // tie-break for equal t: the lower original index wins
+};
+
+// Material, with the baseColor texture baked into luminance texels (SPEC §3: luminance of
+// factor x texture; bilinear filtering commutes with the linear luminance map).
+struct MaterialGpu {
+  float luminance;  // luminance of baseColorFactor (used when texelOffset == HC_NO_TEXTURE)
+  uint texelOffset; // into the texel buffer, or HC_NO_TEXTURE
+  uint width;
+  uint height;
+  uint wrapS;   // runtime::TextureWrap
+  uint wrapT;
+  uint nearest; // 1 = nearest texel, 0 = bilinear
+  uint pad0;
+};
+
+struct LightGpu {
+  uint type;        // 0 directional, 1 point
+  float intensity;  // I_l (SPEC §3)
+  float range;      // metres, 0 = unlimited
+  float pad0;
+  float x, y, z;    // directional: unit vector toward the light; point: position
+  float pad1;
+};
+
+// Uniform parameters of one hologram dispatch (std140-compatible: scalars only, in order of
+// decreasing alignment within each group).
+struct HologramParams {
+  double pitch;          // metres
+  double invWavelength;  // 1/λ, 1/metres
+  double weight;         // s² · Δθ² (SPEC §4, §6)
+  double phaseCell;      // metres
+  double boundsMinX, boundsMinY, boundsMinZ;  // scene bounds in the hologram frame
+  double boundsMaxX, boundsMaxY, boundsMaxZ;
+  double tMin;           // nearest accepted hit distance, metres
+  double pad0;
+  uint width, height;    // hologram samples
+  uint fanN, stride;     // rays per axis of the full fan; stride s
+  uint offsetA, offsetB; // stride offset (a, b)
+  uint seed, lightCount;
+  uint cull;             // 1: cast only rays whose direction can meet the scene bounds
+  uint triangleCount;
+  uint nodeCount;
+  uint pad2;
+  float ka, kd, ambient, pad1;
+};
+
+// Push constants of one dispatch over a tile (a band of rows) of the hologram.
+struct TilePush {
+  uint row0;        // first hologram row of this tile
+  uint rows;        // rows in this tile
+  uint loopBudget;  // loop iterations one invocation may spend in this dispatch
+  uint pad0;
+};
+
+#define HC_SAMPLE_RUNNING 0u
+#define HC_SAMPLE_DONE 1u
+#define HC_SAMPLE_TRUNCATED 2u
+
+// The running state of one hologram sample. A sample's fan is walked in one fixed order (n
+// outer, m inner) over as many dispatches as its loop budget needs; each dispatch resumes at
+// nextRay and keeps adding to the same double sum, so the result does not depend on how the
+// work was split (lavapipe ends any shader after 65535 loop iterations in all).
+struct SampleAccum {
+  double re, im;
+  uint raysCast;
+  uint raysHit;
+  uint nextRay;  // index into the sample's (strided, culled) ray sequence
+  uint status;   // HC_SAMPLE_*
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(BvhNode) == 32);
+static_assert(sizeof(TriangleShading) == 112);
+static_assert(sizeof(MaterialGpu) == 32);
+static_assert(sizeof(LightGpu) == 32);
+static_assert(offsetof(HologramParams, width) == 96);
+static_assert(offsetof(HologramParams, ka) == 144);
+static_assert(sizeof(HologramParams) == 160);
+static_assert(sizeof(SampleAccum) == 32);
+static_assert(sizeof(TilePush) == 16);
+}  // namespace holocast::gpu
+#endif
+
+#endif

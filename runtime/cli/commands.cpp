@@ -1,0 +1,248 @@
+#include "runtime/cli/commands.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "gpu/vulkan_context.h"
+#include "runtime/cli/render_job.h"
+#include "runtime/error.h"
+#include "runtime/hologram_output.h"
+#include "runtime/progress.h"
+#include "runtime/units.h"
+
+namespace holocast::cli {
+
+const char* version() { return HOLOCAST_VERSION; }
+
+namespace {
+
+// The options shared by render and bench (everything that defines the hologram).
+void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
+  cmd->add_option("--size", o.size, "Hologram samples, WxH (default 1920x1080, the HEO 1080P)");
+  cmd->add_option("--pitch", o.pitch, "SLM pixel pitch, a length (default 8um)");
+  cmd->add_option("--wavelength", o.wavelength, "Laser wavelength, a length (default 635nm)");
+  cmd->add_option("--theta-step", o.thetaStep,
+                  "Angular step of the ray fan, an angle (default 0.01deg, the paper's)");
+  cmd->add_option("--quality", o.quality,
+                  "full (stride 1) | balanced (3) | interactive (10, default) | preview (25)")
+      ->check(CLI::IsMember({"full", "balanced", "interactive", "preview"}));
+  cmd->add_option("--stride", o.stride, "Cast every s-th ray per axis (overrides --quality)");
+  cmd->add_option("--offset", o.offset, "Stride offset A,B with 0 <= A,B < stride (default 0,0)");
+  cmd->add_option("--phase-field", o.phaseField,
+                  "lattice (surface-fixed random phase, default) | zero (analytic checks)")
+      ->check(CLI::IsMember({"lattice", "zero"}));
+  cmd->add_option("--phase-cell", o.phaseCell,
+                  "Cell size of the random-phase lattice, a length, or auto (= pitch)");
+  cmd->add_option("--seed", o.seed, "Seed of the random phase (default 1)");
+  cmd->add_option("--camera", o.camera,
+                  "Camera node whose frame is the hologram's (default: the scene's only camera)");
+  cmd->add_option("--ka", o.ka, "Ambient reflection constant (default 0.2)");
+  cmd->add_option("--kd", o.kd, "Diffuse reflection constant (default 0.8)");
+  cmd->add_option("--backend", o.backend, "vulkan (default) | cpu (double-precision reference)")
+      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
+  cmd->add_option("--fit", o.fit,
+                  "Scale and move the scene so its bounds sit centred at this distance, a length, "
+                  "and fit the fan's view");
+  cmd->add_option("--t-min", o.tMin, "Ignore hits nearer than this length (default 0)")
+      ->group("");
+  cmd->add_option("--max-tile-rows", o.maxTileRows, "Cap on rows per GPU dispatch")->group("");
+}
+
+int strideOf(const std::string& quality) {
+  if (quality == "full") return 1;
+  if (quality == "balanced") return 3;
+  if (quality == "preview") return 25;
+  return 10;
+}
+
+RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
+  RenderRequest q;
+  q.scenePath = scene;
+  auto& s = q.settings;
+  runtime::parseSize(o.size, "--size", s.width, s.height);
+  s.pitch = runtime::parseLength(o.pitch, "--pitch");
+  s.wavelength = runtime::parseLength(o.wavelength, "--wavelength");
+  s.thetaStep = runtime::parseAngle(o.thetaStep, "--theta-step");
+  if (o.stride == 0 || o.stride < -1) throwUsage("--stride: must be at least 1");
+  s.stride = o.stride > 0 ? o.stride : strideOf(o.quality);
+  q.quality = o.stride > 0 ? "stride " + std::to_string(o.stride) : o.quality;
+  runtime::parseIntPair(o.offset, "--offset", s.offsetA, s.offsetB);
+  s.phaseField = o.phaseField == "zero" ? runtime::PhaseField::Zero : runtime::PhaseField::Lattice;
+  s.phaseCell = o.phaseCell == "auto" ? 0.0 : runtime::parseLength(o.phaseCell, "--phase-cell");
+  if (o.phaseCell != "auto" && !(s.phaseCell > 0)) throwUsage("--phase-cell: must be positive");
+  s.seed = o.seed;
+  s.ka = o.ka;
+  s.kd = o.kd;
+  if (!o.tMin.empty()) s.tMin = runtime::parseLength(o.tMin, "--t-min");
+  q.placement.cameraName = o.camera;
+  if (!o.fit.empty()) {
+    q.placement.fitDistance = runtime::parseLength(o.fit, "--fit");
+    if (!(q.placement.fitDistance > 0)) throwUsage("--fit: must be a positive distance");
+  }
+  q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
+  q.device = o.device;
+  q.maxTileRows = o.maxTileRows;
+  runtime::makeFan(s);  // validates before any file is read
+  return q;
+}
+
+std::string humanCount(double v) {
+  char buf[32];
+  if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.3g G", v / 1e9);
+  else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.3g M", v / 1e6);
+  else if (v >= 1e3) std::snprintf(buf, sizeof buf, "%.3g k", v / 1e3);
+  else std::snprintf(buf, sizeof buf, "%.0f ", v);
+  return buf;
+}
+
+void printWarnings(const RenderResult& r) {
+  for (const auto& w : r.warnings) std::fprintf(stderr, "holocast: warning: %s\n", w.c_str());
+}
+
+}  // namespace
+
+CLI::App* addRenderCommand(CLI::App& app, RenderOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Compute the hologram of a glTF scene: PREFIX.npy (complex field), PREFIX.png "
+                "(8-bit kinoform), PREFIX.json (metadata)");
+  cmd->add_option("scene", o.scene, "Scene file (.gltf or .glb)")->required();
+  cmd->add_option("--out", o.out, "Output prefix (writes PREFIX.npy, PREFIX.png, PREFIX.json)")
+      ->required();
+  addHologramOptions(cmd, o);
+  return cmd;
+}
+
+CLI::App* addInfoCommand(CLI::App& app, InfoOptions& o) {
+  CLI::App* cmd = app.add_subcommand("info", "List the Vulkan devices and their limits");
+  cmd->add_flag("--json", o.json, "Print JSON instead of a table");
+  return cmd;
+}
+
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Time the README render (pyramids, 1920x1080, interactive): rays per second");
+  cmd->add_option("scene", o.scene, "Scene file (default: samples/scenes/pyramids.gltf)");
+  addHologramOptions(cmd, o.render);
+  cmd->add_option("--repeat", o.repeat, "Renders to time (the median is reported)")
+      ->check(CLI::Range(1, 100));
+  cmd->add_flag("--json", o.json, "Print JSON");
+  return cmd;
+}
+
+int runRenderCommand(const RenderOptions& o) {
+  RenderRequest q = makeRequest(o, o.scene);
+  q.progress = runtime::stderrIsTerminal();
+  RenderResult r = runRender(q);
+  printWarnings(r);
+  std::filesystem::path prefix(o.out);
+  if (prefix.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(prefix.parent_path(), ec);
+    if (ec) throw Error(ErrorKind::Input, "--out: cannot create directory '" +
+                                              prefix.parent_path().string() + "': " + ec.message());
+  }
+  runtime::writeHologramFiles(o.out, r.field, r.width, r.height, renderMetadata(q, r));
+  const auto& s = q.settings;
+  std::printf("device: %s\n", r.deviceName.c_str());
+  std::printf("hologram: %dx%d samples, pitch %s, wavelength %s, fan %dx%d (theta_max %s), "
+              "stride %d (%s), offset %d,%d\n",
+              s.width, s.height, runtime::formatLength(s.pitch).c_str(),
+              runtime::formatLength(s.wavelength).c_str(), r.fan.n, r.fan.n,
+              runtime::formatAngle(r.fan.thetaMax).c_str(), s.stride, q.quality.c_str(),
+              s.offsetA, s.offsetB);
+  std::printf("rays: %scast, %shit, in %.2f s (%srays/s; setup %.2f s)\n",
+              humanCount(double(r.raysCast)).c_str(), humanCount(double(r.raysHit)).c_str(),
+              r.seconds, humanCount(r.seconds > 0 ? r.raysCast / r.seconds : 0).c_str(),
+              r.setupSeconds);
+  std::printf("wrote %s.npy, %s.png, %s.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());
+  return 0;
+}
+
+int runInfoCommand(const InfoOptions& o) {
+  auto devices = gpu::listDevices();
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& d : devices) {
+    list.push_back({{"index", d.index},
+                    {"name", d.name},
+                    {"type", d.type},
+                    {"api_version", std::to_string(VK_VERSION_MAJOR(d.apiVersion)) + "." +
+                                        std::to_string(VK_VERSION_MINOR(d.apiVersion)) + "." +
+                                        std::to_string(VK_VERSION_PATCH(d.apiVersion))},
+                    {"driver_version", d.driver},
+                    {"max_storage_buffer_range_bytes", d.maxStorageBufferRange},
+                    {"max_compute_workgroup_count",
+                     {d.maxComputeWorkGroupCount[0], d.maxComputeWorkGroupCount[1],
+                      d.maxComputeWorkGroupCount[2]}},
+                    {"max_compute_workgroup_invocations", d.maxComputeWorkGroupInvocations},
+                    {"device_local_bytes", d.deviceLocalBytes},
+                    {"shader_float64", d.shaderFloat64},
+                    {"usable", d.shaderFloat64 && d.hasComputeQueue}});
+  }
+  if (o.json) {
+    std::cout << list.dump(2) << "\n";
+    return 0;
+  }
+  if (devices.empty()) std::printf("no Vulkan devices\n");
+  for (const auto& d : devices) {
+    std::printf("[%u] %s (%s, Vulkan %u.%u, driver %s)%s\n", d.index, d.name.c_str(),
+                d.type.c_str(), VK_VERSION_MAJOR(d.apiVersion), VK_VERSION_MINOR(d.apiVersion),
+                d.driver.c_str(),
+                d.shaderFloat64 ? "" : "  -- unusable: no shaderFloat64");
+    std::printf("    storage buffer range %.0f MiB, workgroups %u x %u x %u, invocations %u, "
+                "device-local memory %.1f GiB, float64 %s\n",
+                d.maxStorageBufferRange / 1048576.0, d.maxComputeWorkGroupCount[0],
+                d.maxComputeWorkGroupCount[1], d.maxComputeWorkGroupCount[2],
+                d.maxComputeWorkGroupInvocations, d.deviceLocalBytes / 1073741824.0,
+                d.shaderFloat64 ? "yes" : "no");
+  }
+  return 0;
+}
+
+int runBenchCommand(const BenchOptions& o) {
+  std::string scene = o.scene.empty() ? std::string(HOLOCAST_DEFAULT_SCENE) : o.scene;
+  RenderRequest q = makeRequest(o.render, scene);
+  q.progress = runtime::stderrIsTerminal();
+  std::vector<RenderResult> runs;
+  for (int k = 0; k < o.repeat; ++k) runs.push_back(runRender(q));
+  printWarnings(runs.front());
+  std::vector<double> seconds;
+  for (auto& r : runs) seconds.push_back(r.seconds);
+  std::sort(seconds.begin(), seconds.end());
+  const double median = seconds[seconds.size() / 2];
+  const RenderResult& r = runs.front();
+  const auto& s = q.settings;
+  nlohmann::json j = {{"scene", scene},
+                      {"device", r.deviceName},
+                      {"backend", o.render.backend},
+                      {"width", s.width},
+                      {"height", s.height},
+                      {"stride", s.stride},
+                      {"fan_n", r.fan.n},
+                      {"quality", q.quality},
+                      {"rays_cast", r.raysCast},
+                      {"rays_hit", r.raysHit},
+                      {"repeat", o.repeat},
+                      {"seconds_median", median},
+                      {"seconds_all", seconds},
+                      {"setup_seconds", r.setupSeconds},
+                      {"rays_per_second", median > 0 ? r.raysCast / median : 0.0},
+                      {"samples_per_second", median > 0 ? s.width * double(s.height) / median : 0.0}};
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("bench: %s on %s\n", scene.c_str(), r.deviceName.c_str());
+    std::printf("  %dx%d samples, fan %d, stride %d (%s): %srays cast, %shit\n", s.width, s.height,
+                r.fan.n, s.stride, q.quality.c_str(), humanCount(double(r.raysCast)).c_str(),
+                humanCount(double(r.raysHit)).c_str());
+    std::printf("  render %.2f s (median of %d), setup %.2f s, %srays/s\n", median, o.repeat,
+                r.setupSeconds, humanCount(median > 0 ? r.raysCast / median : 0).c_str());
+  }
+  return 0;
+}
+
+}  // namespace holocast::cli

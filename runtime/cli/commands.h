@@ -1,0 +1,47 @@
+// The holocast subcommands: options (as typed, with units) and what runs them.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace holocast::cli {
+
+const char* version();
+
+struct RenderOptions {
+  std::string scene, out;
+  std::string size = "1920x1080", pitch = "8um", wavelength = "635nm", thetaStep = "0.01deg";
+  std::string quality = "interactive";
+  int stride = -1;  // -1: from --quality
+  std::string offset = "0,0";
+  std::string phaseField = "lattice", phaseCell = "auto";
+  unsigned seed = 1;
+  std::string camera;
+  double ka = 0.2, kd = 0.8;
+  std::string backend = "vulkan", device;
+  std::string fit;
+  std::string tMin;  // hidden
+  int maxTileRows = 0;
+};
+
+struct InfoOptions {
+  bool json = false;
+};
+
+struct BenchOptions {
+  std::string scene;
+  RenderOptions render;
+  int repeat = 1;
+  bool json = false;
+};
+
+CLI::App* addRenderCommand(CLI::App& app, RenderOptions& options);
+CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& options);
+
+int runRenderCommand(const RenderOptions& options);
+int runInfoCommand(const InfoOptions& options);
+int runBenchCommand(const BenchOptions& options);
+
+}  // namespace holocast::cli

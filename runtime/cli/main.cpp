@@ -1,0 +1,59 @@
+// holocast: the command line. SPEC §10: exit 0 on success, 2 on a usage error, 1 otherwise,
+// with one line `holocast: error: ...` on stderr.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "runtime/cli/commands.h"
+#include "runtime/error.h"
+
+int main(int argc, char** argv) {
+  using namespace holocast;
+  CLI::App app{
+      "holocast: full-parallax ray-casting holograms with occlusion (Zhang, Tan, Jin 2013), "
+      "computed with Vulkan.\nUnits take SI suffixes: 635nm, 8um, 125mm, 0.01deg, 1.5mrad."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("holocast ") + cli::version());
+  cli::RenderOptions render;
+  cli::BenchOptions bench;
+  cli::InfoOptions info;
+  CLI::App* renderCmd = cli::addRenderCommand(app, render);
+  CLI::App* infoCmd = cli::addInfoCommand(app, info);
+  CLI::App* benchCmd = cli::addBenchCommand(app, bench);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (auto& c : what)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "holocast: error: %s (see holocast --help)\n", what.c_str());
+    return 2;
+  }
+  try {
+    if (*renderCmd) return cli::runRenderCommand(render);
+    if (*infoCmd) return cli::runInfoCommand(info);
+    if (*benchCmd) return cli::runBenchCommand(bench);
+  } catch (const Error& e) {
+    std::string what = e.what();
+    for (auto& c : what)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "holocast: error: %s\n", what.c_str());
+    return e.exitStatus();
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "holocast: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "holocast: error: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,113 @@
+#include "runtime/cli/render_job.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+
+#include "gpu/hologram_pass.h"
+#include "gpu/vulkan_context.h"
+#include "runtime/bvh.h"
+#include "runtime/error.h"
+#include "runtime/gltf_import.h"
+#include "runtime/hologram_cpu.h"
+#include "runtime/progress.h"
+
+namespace holocast::cli {
+
+bool validationRequested() {
+  const char* v = std::getenv("HOLOCAST_VALIDATION");
+  return v && std::strcmp(v, "0") != 0 && *v;
+}
+
+RenderResult runRender(const RenderRequest& request) {
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  RenderResult result;
+  result.fan = runtime::makeFan(request.settings);
+  runtime::Scene scene = runtime::importGltf(request.scenePath);
+  result.warnings = scene.warnings;
+  runtime::PlacementOptions placement = request.placement;
+  placement.fitHalfAngle = result.fan.thetaMax;
+  runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
+  runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+  result.triangles = geometry.triangleCount();
+  result.width = request.settings.width;
+  result.height = request.settings.height;
+
+  runtime::ProgressBar bar("render", request.progress);
+  auto progress = [&](double f) { bar.update(f); };
+  if (request.backend == Backend::Cpu) {
+    result.deviceName = "cpu-reference (double)";
+    result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+    auto t1 = clock::now();
+    runtime::CpuHologram h =
+        runtime::computeHologramCpu(geometry, bvh, request.settings, result.fan, progress);
+    result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
+    result.field.resize(h.field.size());
+    for (size_t k = 0; k < h.field.size(); ++k)
+      result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
+    result.raysCast = h.raysCast;
+    result.raysHit = h.raysHit;
+  } else {
+    const bool validation = validationRequested();
+    gpu::VulkanContext ctx(request.device, validation);
+    result.deviceName = ctx.info().name;
+    {
+      gpu::HologramPass pass(ctx, geometry, bvh);
+      result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+      auto t1 = clock::now();
+      gpu::GpuHologram h = pass.compute(request.settings, result.fan, progress, request.maxTileRows);
+      result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
+      result.field = std::move(h.field);
+      result.raysCast = h.raysCast;
+      result.raysHit = h.raysHit;
+      result.tiles = h.tiles;
+      result.culled = h.culled;
+    }
+    auto messages = ctx.validationMessages();
+    if (!messages.empty())
+      throw Error(ErrorKind::Device, std::to_string(messages.size()) +
+                                         " Vulkan validation message(s); first: " + messages[0]);
+  }
+  bar.finish();
+  return result;
+}
+
+nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
+  const auto& s = q.settings;
+  nlohmann::json j;
+  j["wavelength_m"] = s.wavelength;
+  j["pitch_m"] = s.pitch;
+  j["width"] = s.width;
+  j["height"] = s.height;
+  j["theta_step_rad"] = s.thetaStep;
+  j["theta_max_rad"] = r.fan.thetaMax;
+  j["fan_n"] = r.fan.n;
+  j["stride"] = s.stride;
+  j["offset"] = {s.offsetA, s.offsetB};
+  j["quality"] = q.quality;
+  j["rays_cast"] = r.raysCast;
+  j["rays_hit"] = r.raysHit;
+  j["rays_full_fan"] = uint64_t(s.width) * s.height *
+                       uint64_t((r.fan.n - s.offsetA + s.stride - 1) / s.stride) *
+                       uint64_t((r.fan.n - s.offsetB + s.stride - 1) / s.stride);
+  j["seconds"] = r.seconds;
+  j["setup_seconds"] = r.setupSeconds;
+  j["device"] = r.deviceName;
+  j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
+  j["scene"] = q.scenePath;
+  j["triangles"] = r.triangles;
+  j["time_s"] = 0.0;
+  j["seed"] = s.seed;
+  j["phase_field"] = s.phaseField == runtime::PhaseField::Zero ? "zero" : "lattice";
+  j["phase_cell_m"] = r.fan.phaseCell;
+  j["ka"] = s.ka;
+  j["kd"] = s.kd;
+  j["culled"] = r.culled;
+  j["tiles"] = r.tiles;
+  j["warnings"] = r.warnings;
+  j["field_dtype"] = "complex64";
+  return j;
+}
+
+}  // namespace holocast::cli

@@ -1,0 +1,53 @@
+// One hologram render from a scene file: import -> hologram-frame geometry -> BVH -> hologram
+// (Vulkan or CPU reference) -> field. Shared by `holocast render`, `holocast bench` and tests.
+#pragma once
+
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "runtime/hologram_settings.h"
+#include "runtime/scene_geometry.h"
+
+namespace holocast::cli {
+
+enum class Backend { Vulkan, Cpu };
+
+struct RenderRequest {
+  std::string scenePath;
+  runtime::HologramSettings settings;
+  runtime::PlacementOptions placement;  // fitHalfAngle is filled from the fan
+  Backend backend = Backend::Vulkan;
+  std::string device;        // --device NAME|INDEX; empty = automatic
+  bool progress = false;     // draw a progress bar on stderr
+  int maxTileRows = 0;       // 0 = automatic
+  std::string quality = "interactive";  // for the metadata only
+};
+
+struct RenderResult {
+  int width = 0, height = 0;
+  std::vector<std::complex<float>> field;  // complex64, row-major, row 0 at the top
+  uint64_t raysCast = 0, raysHit = 0;
+  double seconds = 0;        // the hologram computation alone (upload excluded)
+  double setupSeconds = 0;   // import, geometry, BVH, device and upload
+  std::string deviceName;
+  runtime::Fan fan;
+  size_t triangles = 0;
+  int tiles = 0;
+  bool culled = false;
+  std::vector<std::string> warnings;  // the importer's
+};
+
+// Validation is on when HOLOCAST_VALIDATION=1; any validation message then fails the render
+// (Error(Device) quoting the first).
+RenderResult runRender(const RenderRequest& request);
+
+// SPEC §8 metadata for PREFIX.json (field_hash is added by writeHologramFiles).
+nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& result);
+
+bool validationRequested();
+
+}  // namespace holocast::cli

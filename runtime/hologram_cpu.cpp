@@ -1,0 +1,177 @@
+#include "runtime/hologram_cpu.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "runtime/phase_field.h"
+
+namespace holocast::runtime {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+double luminance(const glm::dvec3& rgb) { return 0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b; }
+
+int wrapIndex(long long i, int size, TextureWrap wrap) {
+  switch (wrap) {
+    case TextureWrap::ClampToEdge:
+      return int(std::clamp<long long>(i, 0, size - 1));
+    case TextureWrap::MirroredRepeat: {
+      long long period = 2LL * size;
+      long long k = ((i % period) + period) % period;
+      return int(k < size ? k : period - 1 - k);
+    }
+    case TextureWrap::Repeat:
+    default:
+      return int(((i % size) + size) % size);
+  }
+}
+
+glm::dvec3 texel(const Texture& t, int x, int y) {
+  const float* p = &t.linearRgb[(size_t(y) * t.width + x) * 3];
+  return {p[0], p[1], p[2]};
+}
+
+// Texel coordinate of a texcoord, clamped to a range where long long cannot overflow.
+double texelCoordinate(double uv, int size) {
+  return std::clamp(uv * size - 0.5, -1e15, 1e15);
+}
+
+}  // namespace
+
+double materialLuminance(const SceneGeometry& g, uint32_t material, const glm::dvec2& uv) {
+  const Material& m = g.materials[material];
+  glm::dvec3 factor(m.baseColorFactor);
+  if (m.baseColorTexture < 0 || m.baseColorTexture >= int(g.textures.size()))
+    return luminance(factor);
+  const Texture& t = g.textures[m.baseColorTexture];
+  if (t.width <= 0 || t.height <= 0) return luminance(factor);
+  glm::dvec3 colour;
+  if (t.nearest) {
+    long long x = (long long)std::floor(std::clamp(uv.x * t.width, -1e15, 1e15));
+    long long y = (long long)std::floor(std::clamp(uv.y * t.height, -1e15, 1e15));
+    colour = texel(t, wrapIndex(x, t.width, t.wrapS), wrapIndex(y, t.height, t.wrapT));
+  } else {
+    double fx = texelCoordinate(uv.x, t.width), fy = texelCoordinate(uv.y, t.height);
+    double x0 = std::floor(fx), y0 = std::floor(fy);
+    double ax = fx - x0, ay = fy - y0;
+    int xa = wrapIndex((long long)x0, t.width, t.wrapS);
+    int xb = wrapIndex((long long)x0 + 1, t.width, t.wrapS);
+    int ya = wrapIndex((long long)y0, t.height, t.wrapT);
+    int yb = wrapIndex((long long)y0 + 1, t.height, t.wrapT);
+    colour = (1 - ay) * ((1 - ax) * texel(t, xa, ya) + ax * texel(t, xb, ya)) +
+             ay * ((1 - ax) * texel(t, xa, yb) + ax * texel(t, xb, yb));
+  }
+  return luminance(factor * colour);
+}
+
+std::complex<double> hologramSampleCpu(const SceneGeometry& g, const Bvh& bvh,
+                                       const HologramSettings& s, const Fan& fan, int i, int j,
+                                       uint64_t* raysCast, uint64_t* raysHit) {
+  const glm::dvec3 origin = samplePosition(s, i, j);
+  const double k = kTwoPi / s.wavelength;
+  const double infinity = std::numeric_limits<double>::infinity();
+  std::complex<double> sum = 0;
+  uint64_t cast = 0, hits = 0;
+  for (int n = s.offsetB; n < fan.n; n += s.stride) {
+    for (int m = s.offsetA; m < fan.n; m += s.stride) {
+      const double sx = fan.sines[m], sy = fan.sines[n];
+      const double q = 1.0 - sx * sx - sy * sy;
+      if (q <= 0) continue;  // evanescent (SPEC §2)
+      const glm::dvec3 d(sx, sy, -std::sqrt(q));
+      ++cast;
+      BvhHit h = traverseBvh(bvh, g.position, origin, d, s.tMin, infinity);
+      if (h.triangle == UINT32_MAX) continue;
+      ++hits;
+      const uint32_t tri = h.triangle;
+      const double t = h.hit.t;
+      const double b[3] = {h.hit.b0, h.hit.b1, h.hit.b2};
+      const glm::dvec3 point = origin + t * d;
+
+      // Shading normal (SPEC §3): interpolated vertex normal, else geometric; facing the origin.
+      glm::dvec3 normal(0.0);
+      if (g.flags[tri] & kTriangleHasNormals)
+        for (int v = 0; v < 3; ++v) normal += b[v] * glm::dvec3(g.normal[3 * tri + v]);
+      if (glm::length(normal) == 0.0)
+        normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
+                            g.position[3 * tri + 2] - g.position[3 * tri]);
+      double len = glm::length(normal);
+      normal = len > 0 ? normal / len : -d;
+      if (glm::dot(normal, d) > 0) normal = -normal;
+
+      glm::dvec2 uv(0.0);
+      if (g.flags[tri] & kTriangleHasTexcoords)
+        for (int v = 0; v < 3; ++v) uv += b[v] * glm::dvec2(g.texcoord[3 * tri + v]);
+      const double rho = materialLuminance(g, g.material[tri], uv);
+
+      double direct = 0;
+      for (const FrameLight& light : g.lights) {
+        if (light.type == LightType::Directional) {
+          direct += light.intensity * std::max(glm::dot(light.towardLight, normal), 0.0);
+        } else {
+          glm::dvec3 toLight = light.position - point;
+          double distance = glm::length(toLight);
+          if (distance == 0 || (light.range > 0 && distance > light.range)) continue;
+          direct += light.intensity / (distance * distance) *
+                    std::max(glm::dot(toLight / distance, normal), 0.0);
+        }
+      }
+      const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
+      const double amplitude = std::sqrt(std::max(intensity, 0.0));
+
+      double phi = 0;
+      if (s.phaseField == PhaseField::Lattice) {
+        glm::dvec3 rest(0.0);
+        for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
+        phi = kTwoPi * phaseCycles(s.seed, g.phaseId[tri], rest.x, rest.y, rest.z, fan.phaseCell);
+      }
+      sum += std::polar(fan.weight * amplitude / t, k * t + phi);
+    }
+  }
+  if (raysCast) *raysCast = cast;
+  if (raysHit) *raysHit = hits;
+  return sum;
+}
+
+CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s,
+                               const Fan& fan, const std::function<void(double)>& progress) {
+  CpuHologram out;
+  out.width = s.width;
+  out.height = s.height;
+  out.field.assign(size_t(s.width) * s.height, {0.0, 0.0});
+  std::vector<uint64_t> rowCast(s.height, 0), rowHit(s.height, 0);
+  std::atomic<int> nextRow{0}, rowsDone{0};
+  auto doRow = [&](int j) {
+    for (int i = 0; i < s.width; ++i) {
+      uint64_t c = 0, h = 0;
+      out.field[size_t(j) * s.width + i] = hologramSampleCpu(g, bvh, s, fan, i, j, &c, &h);
+      rowCast[j] += c;
+      rowHit[j] += h;
+    }
+    rowsDone.fetch_add(1);
+  };
+  auto worker = [&] {
+    for (int j; (j = nextRow.fetch_add(1)) < s.height;) doRow(j);
+  };
+  unsigned threads = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 64));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  // The calling thread works too, and reports progress between its rows.
+  for (int j; (j = nextRow.fetch_add(1)) < s.height;) {
+    doRow(j);
+    if (progress) progress(double(rowsDone.load()) / s.height);
+  }
+  for (auto& t : pool) t.join();
+  if (progress) progress(1.0);
+  for (int j = 0; j < s.height; ++j) {
+    out.raysCast += rowCast[j];
+    out.raysHit += rowHit[j];
+  }
+  return out;
+}
+
+}  // namespace holocast::runtime

@@ -1,0 +1,48 @@
+// The CPU reference of the hologram pass (SPEC §2–§6), double precision throughout.
+//
+// It is meant to be simple and obviously right, the oracle for the Vulkan path: every ray of
+// the (strided) fan is cast, with no culling; nearest hit by the BVH (itself tested against
+// brute force); shading, texture lookup and the wave of SPEC §4 all in double.
+// Threads: rows are split over std::thread workers; each sample is summed by one thread in a
+// fixed order (n outer, m inner), so results are bit-identical run to run.
+#pragma once
+
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "runtime/bvh.h"
+#include "runtime/hologram_settings.h"
+#include "runtime/scene_geometry.h"
+
+namespace holocast::runtime {
+
+struct CpuHologram {
+  int width = 0, height = 0;
+  std::vector<std::complex<double>> field;  // row-major, row 0 at the top
+  uint64_t raysCast = 0, raysHit = 0;
+};
+
+// progress(fraction) is called from the calling thread only.
+CpuHologram computeHologramCpu(const SceneGeometry& geometry, const Bvh& bvh,
+                               const HologramSettings& settings, const Fan& fan,
+                               const std::function<void(double)>& progress = {});
+
+// One hologram sample (SPEC §4), for tests that check single samples against closed forms.
+std::complex<double> hologramSampleCpu(const SceneGeometry& geometry, const Bvh& bvh,
+                                       const HologramSettings& settings, const Fan& fan, int i,
+                                       int j, uint64_t* raysCast = nullptr,
+                                       uint64_t* raysHit = nullptr);
+
+// Position of sample (i, j) in the hologram frame (SPEC §1), metres.
+inline glm::dvec3 samplePosition(const HologramSettings& s, int i, int j) {
+  return {(double(i) - 0.5 * double(s.width - 1)) * s.pitch,
+          (0.5 * double(s.height - 1) - double(j)) * s.pitch, 0.0};
+}
+
+// Luminance of the material's base colour at texcoord uv (SPEC §3): factor times texture,
+// texture sampled bilinearly (or nearest) with its wrap modes, in double.
+double materialLuminance(const SceneGeometry& geometry, uint32_t material, const glm::dvec2& uv);
+
+}  // namespace holocast::runtime

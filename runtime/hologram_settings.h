@@ -1,0 +1,41 @@
+// What one hologram computation needs besides the scene: SLM, fan, quality, phase, shading.
+// SPEC §2 (fan), §3 (shading), §5 (phase), §6 (stride). All lengths in metres, angles in radians.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace holocast::runtime {
+
+enum class PhaseField { Lattice, Zero };
+
+struct HologramSettings {
+  int width = 1920;                 // samples
+  int height = 1080;
+  double pitch = 8e-6;              // metres
+  double wavelength = 635e-9;       // metres
+  double thetaStep = 0.01 * 3.14159265358979323846 / 180.0;  // radians (the paper's 0.01°)
+  int stride = 10;                  // SPEC §6: interactive
+  int offsetA = 0, offsetB = 0;     // stride offset, 0 <= a, b < stride
+  PhaseField phaseField = PhaseField::Lattice;
+  double phaseCell = 0;             // metres; 0 = default (the pixel pitch, docs/phase-field.md)
+  uint32_t seed = 1;
+  double ka = 0.2, kd = 0.8, ambient = 1.0;
+  double tMin = 0;                  // hits need t > tMin (metres)
+};
+
+// The fan of SPEC §2, derived and validated.
+struct Fan {
+  double thetaMax = 0;           // asin(λ / 2p)
+  int n = 0;                     // rays per axis of the full fan
+  std::vector<double> sines;     // sin θ_m, m = 0 .. n-1
+  double weight = 0;             // s² Δθ² (SPEC §4, §6)
+  double phaseCell = 0;          // resolved cell size
+};
+
+// Validates the settings (SPEC §10: λ/2p ≥ 1, non-positive sizes, pitch or step, stride 0, offset
+// out of range, N < 1) and throws Error(Usage) naming the option at fault.
+Fan makeFan(const HologramSettings& settings);
+
+}  // namespace holocast::runtime

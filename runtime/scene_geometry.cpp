@@ -1,0 +1,257 @@
+// Scene flattening into the hologram frame (SPEC §1), light resolution (SPEC §3) and --fit.
+#include "runtime/scene_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "runtime/error.h"
+
+namespace holocast::runtime {
+
+namespace {
+
+double luminance(const glm::dvec3& rgb) { return 0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b; }
+
+bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Messages are one line (SPEC §10), whatever names the file or the command line holds.
+std::string oneLine(std::string text) {
+  for (char& c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return text;
+}
+
+[[noreturn]] void failInput(const Scene& scene, const std::string& what) {
+  throwInput(oneLine(scene.sourcePath + ": " + what));
+}
+
+std::string nodeLabel(const Node& node) {
+  std::string label = "nodes[" + std::to_string(node.gltfIndex) + "]";
+  if (!node.name.empty()) label += " ('" + node.name + "')";
+  return label;
+}
+
+// The name --camera knows a camera node by: the node's, else its camera's.
+std::string cameraNodeName(const Scene& scene, const Node& node) {
+  if (!node.name.empty()) return node.name;
+  const std::string& cameraName = scene.cameras[size_t(node.camera)].name;
+  return cameraName.empty() ? "node " + std::to_string(node.gltfIndex) : cameraName;
+}
+
+// The camera node that sets the hologram frame, or -1 for the identity (SPEC §1).
+int frameCameraNode(const Scene& scene, const std::string& requested) {
+  std::vector<int> cameraNodes;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (scene.nodes[i].camera >= 0) cameraNodes.push_back(int(i));
+  if (requested.empty()) return cameraNodes.size() == 1 ? cameraNodes[0] : -1;
+
+  // A node name is the more specific match; a camera's name may be shared by several nodes.
+  for (bool byNodeName : {true, false}) {
+    std::vector<int> matches;
+    for (int i : cameraNodes) {
+      const Node& node = scene.nodes[size_t(i)];
+      const std::string& name = byNodeName ? node.name : scene.cameras[size_t(node.camera)].name;
+      if (name == requested) matches.push_back(i);
+    }
+    if (matches.size() == 1) return matches[0];
+    if (matches.size() > 1)
+      throwUsage(oneLine("--camera: '" + requested + "' names " + std::to_string(matches.size()) +
+                         " camera nodes in " + scene.sourcePath + "; name one node instead"));
+  }
+  std::string known;
+  for (int i : cameraNodes) {
+    if (!known.empty()) known += ", ";
+    known += cameraNodeName(scene, scene.nodes[size_t(i)]);
+  }
+  throwUsage(oneLine("--camera: no camera named '" + requested + "' in " + scene.sourcePath +
+                     " (cameras: " + (known.empty() ? std::string("none") : known) + ")"));
+}
+
+// World -> hologram frame: the inverse of the camera node's rigid world transform. Scale is
+// dropped from the camera (glTF cameras are not meant to be scaled) so that the hologram frame
+// stays in metres; the rotation is re-orthonormalized by Gram-Schmidt on its -Z (view) and +Y
+// (up) axes, which keeps the view direction exact.
+glm::dmat4 worldToHologram(const Scene& scene, int cameraNode) {
+  if (cameraNode < 0) return glm::dmat4(1.0);
+  const Node& node = scene.nodes[size_t(cameraNode)];
+  const glm::dmat4& m = node.world;
+  glm::dvec3 back(m[2]), up(m[1]);
+  double backLength = glm::length(back);
+  if (!(backLength > 0)) failInput(scene, nodeLabel(node) + ": camera transform is degenerate");
+  glm::dvec3 z = back / backLength;
+  glm::dvec3 y = up - glm::dot(up, z) * z;
+  double yLength = glm::length(y);
+  if (!(yLength > 0)) failInput(scene, nodeLabel(node) + ": camera transform is degenerate");
+  y /= yLength;
+  glm::dvec3 x = glm::cross(y, z);
+  glm::dvec3 origin(m[3]);
+  // Inverse of [x y z origin]: rows x, y, z and translation -R^T origin.
+  glm::dmat4 inverse(1.0);
+  for (int c = 0; c < 3; ++c) inverse[c] = glm::dvec4(x[c], y[c], z[c], 0.0);
+  inverse[3] = glm::dvec4(-glm::dot(x, origin), -glm::dot(y, origin), -glm::dot(z, origin), 1.0);
+  return inverse;
+}
+
+constexpr double kMaxCoordinate = double(std::numeric_limits<float>::max());
+
+// The indices a Scene holds are the importer's to get right, but scenes are also built in code
+// (tests, samples): a wrong one is caught here, before it is used to index an array.
+void checkSceneIndices(const Scene& scene) {
+  auto fail = [&](const std::string& what) {
+    throw Error(ErrorKind::Internal, oneLine(scene.sourcePath + ": inconsistent scene: " + what));
+  };
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& node = scene.nodes[i];
+    if (node.parent >= int(i)) fail("a node's parent does not come before it");
+    if (node.mesh >= int(scene.meshes.size())) fail("a node's mesh is out of range");
+    if (node.light >= int(scene.lights.size())) fail("a node's light is out of range");
+    if (node.camera >= int(scene.cameras.size())) fail("a node's camera is out of range");
+  }
+  for (const Mesh& mesh : scene.meshes)
+    for (const Primitive& p : mesh.primitives) {
+      const size_t n = p.positions.size();
+      if ((!p.normals.empty() && p.normals.size() != n) || (!p.texcoords.empty() && p.texcoords.size() != n))
+        fail("mesh '" + mesh.name + "': attribute counts differ");
+      if (p.material >= int(scene.materials.size())) fail("mesh '" + mesh.name + "': material out of range");
+      for (uint32_t k : p.indices)
+        if (k >= n) fail("mesh '" + mesh.name + "': index out of range");
+    }
+}
+
+}  // namespace
+
+SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement) {
+  const bool fit = placement.fitDistance != 0;
+  if (fit) {
+    if (!(placement.fitDistance > 0) || !std::isfinite(placement.fitDistance))
+      throwUsage("--fit: the distance must be a positive length");
+    if (!(placement.fitHalfAngle > 0 && placement.fitHalfAngle < 1.5707963267948966))
+      throwUsage("--fit: the fan's half angle must be in (0, 90°)");
+  }
+  checkSceneIndices(scene);
+  const glm::dmat4 toHologram = worldToHologram(scene, frameCameraNode(scene, placement.cameraName));
+
+  SceneGeometry g;
+  g.materials = scene.materials;
+  const uint32_t defaultMaterial = uint32_t(g.materials.size());
+  g.materials.push_back(Material{"default", glm::dvec4(1.0), -1, 0});  // glTF §3.9.6: white
+  g.textures = scene.textures;
+
+  size_t triangles = 0;
+  for (const Node& node : scene.nodes)
+    if (node.mesh >= 0)
+      for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) triangles += p.indices.size() / 3;
+  g.position.reserve(3 * triangles);
+  g.normal.reserve(3 * triangles);
+  g.texcoord.reserve(3 * triangles);
+  g.restPosition.reserve(3 * triangles);
+  g.material.reserve(triangles);
+  g.phaseId.reserve(triangles);
+  g.flags.reserve(triangles);
+
+  uint32_t instance = 0;
+  for (const Node& node : scene.nodes) {
+    if (node.mesh < 0) continue;
+    const glm::dmat4 m = toHologram * node.world;
+    const glm::dmat3 linear(m);
+    // Normals go by the inverse transpose (SPEC §3); a singular transform has none.
+    const double det = glm::determinant(linear);
+    const bool normalsUsable = det != 0 && std::isfinite(det);
+    const glm::dmat3 normalMatrix = normalsUsable ? glm::transpose(glm::inverse(linear)) : glm::dmat3(1.0);
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
+      const uint32_t material = p.material >= 0 ? uint32_t(p.material) : defaultMaterial;
+      const bool hasTexcoords = !p.texcoords.empty();
+      for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+        uint32_t flags = hasTexcoords ? uint32_t(kTriangleHasTexcoords) : 0u;
+        glm::vec3 normals[3]{};
+        bool hasNormals = normalsUsable && !p.normals.empty();
+        for (int v = 0; v < 3; ++v) {
+          const uint32_t k = p.indices[t + size_t(v)];
+          const glm::dvec3 rest(p.positions[k]);
+          const glm::dvec3 position(m * glm::dvec4(rest, 1.0));
+          if (!finite(position))
+            failInput(scene, nodeLabel(node) + ": a vertex in the hologram frame is not finite");
+          g.position.push_back(position);
+          g.restPosition.push_back(p.positions[k]);
+          g.texcoord.push_back(hasTexcoords ? p.texcoords[k] : glm::vec2(0.0f));
+          if (hasNormals) {
+            glm::dvec3 n = normalMatrix * glm::dvec3(p.normals[k]);
+            double length = glm::length(n);
+            if (length > 0 && std::isfinite(length)) normals[v] = glm::vec3(n / length);
+            else hasNormals = false;
+          }
+        }
+        // A zero-length normal anywhere in the triangle: shade it by its geometric normal.
+        if (hasNormals) flags |= kTriangleHasNormals;
+        for (int v = 0; v < 3; ++v) g.normal.push_back(hasNormals ? normals[v] : glm::vec3(0.0f));
+        g.material.push_back(material);
+        g.phaseId.push_back(instance);
+        g.flags.push_back(flags);
+      }
+    }
+    ++instance;
+  }
+
+  for (const Node& node : scene.nodes) {
+    if (node.light < 0) continue;
+    const Light& light = scene.lights[size_t(node.light)];
+    const glm::dmat4 m = toHologram * node.world;
+    FrameLight frame;
+    frame.type = light.type;
+    frame.intensity = light.intensity * luminance(light.color);
+    frame.range = light.range;
+    if (light.type == LightType::Directional) {
+      // KHR_lights_punctual: the light shines along its node's -Z.
+      glm::dvec3 shines = glm::dmat3(m) * glm::dvec3(0, 0, -1);
+      double length = glm::length(shines);
+      if (!(length > 0) || !std::isfinite(length))
+        failInput(scene, nodeLabel(node) + ": the light's direction is degenerate");
+      frame.towardLight = -shines / length;
+    } else {
+      frame.position = glm::dvec3(m * glm::dvec4(0, 0, 0, 1));
+      if (!finite(frame.position))
+        failInput(scene, nodeLabel(node) + ": the light's position is not finite");
+    }
+    g.lights.push_back(frame);
+  }
+  if (g.lights.empty()) g.lights.push_back(FrameLight{});  // SPEC §3: along -Z, intensity 1
+
+  for (const glm::dvec3& p : g.position) g.bounds.grow(p);
+
+  if (fit && !g.bounds.empty()) {
+    const glm::dvec3 half = 0.5 * g.bounds.extent();
+    const double lateral = std::max(half.x, half.y);
+    const double distance = placement.fitDistance;
+    const double infinity = std::numeric_limits<double>::infinity();
+    const double lateralScale = lateral > 0 ? distance * std::tan(placement.fitHalfAngle) * 0.9 / lateral : infinity;
+    const double depthScale = half.z > 0 ? 0.5 * distance / half.z : infinity;
+    double scale = std::min(lateralScale, depthScale);
+    if (scale == infinity) scale = 1;  // a single point: only moved
+    const glm::dvec3 centre = g.bounds.centre();
+    const glm::dvec3 target(0, 0, -distance);
+    for (glm::dvec3& p : g.position) p = scale * (p - centre) + target;
+    for (FrameLight& light : g.lights) {
+      if (light.type != LightType::Point) continue;
+      // The scene keeps its look: a point light moves with it and its 1/d² falloff is rescaled.
+      light.position = scale * (light.position - centre) + target;
+      light.intensity *= scale * scale;
+      light.range *= scale;
+    }
+    g.bounds = Aabb{};
+    for (const glm::dvec3& p : g.position) g.bounds.grow(p);
+  }
+
+  for (const glm::dvec3& p : g.position)
+    if (!finite(p) || std::abs(p.x) > kMaxCoordinate || std::abs(p.y) > kMaxCoordinate ||
+        std::abs(p.z) > kMaxCoordinate)
+      failInput(scene, "the scene reaches beyond the float range (3.4e38 m) in the hologram frame");
+  for (const FrameLight& light : g.lights)
+    if (!finite(light.position) || !finite(light.towardLight) || !std::isfinite(light.intensity) ||
+        !std::isfinite(light.range))
+      failInput(scene, "a light is not finite in the hologram frame");
+  return g;
+}
+
+}  // namespace holocast::runtime

@@ -1,0 +1,106 @@
+// The scene flattened for the hologram pass: world-space triangles expressed in the hologram
+// frame (SPEC §1: hologram in z = 0, objects at z < 0), plus everything shading needs.
+//
+// Positions are double (they set the phase k·t: SPEC §9); normals, texcoords and rest-pose
+// positions keep the file's float32. Triangle t owns entries [3t, 3t+3) of the per-vertex arrays.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "runtime/scene.h"
+
+namespace holocast::runtime {
+
+struct Aabb {
+  glm::dvec3 min{1e300, 1e300, 1e300};
+  glm::dvec3 max{-1e300, -1e300, -1e300};
+  void grow(const glm::dvec3& p) {
+    min = glm::min(min, p);
+    max = glm::max(max, p);
+  }
+  void grow(const Aabb& b) {
+    min = glm::min(min, b.min);
+    max = glm::max(max, b.max);
+  }
+  bool empty() const { return min.x > max.x; }
+  glm::dvec3 centre() const { return 0.5 * (min + max); }
+  glm::dvec3 extent() const { return max - min; }
+  double halfArea() const {
+    if (empty()) return 0.0;
+    glm::dvec3 e = extent();
+    return e.x * e.y + e.y * e.z + e.z * e.x;
+  }
+};
+
+enum TriangleFlags : uint32_t {
+  kTriangleHasNormals = 1u << 0,
+  kTriangleHasTexcoords = 1u << 1,
+};
+
+// A light in the hologram frame, ready for shading (SPEC §3).
+struct FrameLight {
+  LightType type = LightType::Directional;
+  glm::dvec3 towardLight{0, 0, 1};  // directional: unit vector from the surface toward the light
+  glm::dvec3 position{0, 0, 0};     // point: position in the hologram frame
+  double intensity = 1.0;           // I_l: intensity times the luminance of the light's colour
+  double range = 0.0;               // 0 = unlimited
+};
+
+struct SceneGeometry {
+  std::vector<glm::dvec3> position;  // 3 per triangle, hologram frame, metres
+  std::vector<glm::vec3> normal;     // 3 per triangle, hologram frame, unit (zero when absent)
+  std::vector<glm::vec2> texcoord;   // 3 per triangle (zero when absent)
+  std::vector<glm::vec3> restPosition;  // 3 per triangle, object space as in the file (SPEC §5)
+  std::vector<uint32_t> material;    // per triangle, index into SceneGeometry::materials
+  std::vector<uint32_t> phaseId;     // per triangle: the "mesh" of SPEC §5 (one per node instance)
+  std::vector<uint32_t> flags;       // per triangle, TriangleFlags
+
+  std::vector<Material> materials;   // the scene's, plus a default white one at the end
+  std::vector<Texture> textures;     // the scene's (Material::baseColorTexture indexes these)
+  std::vector<FrameLight> lights;    // the scene's lights, or SPEC §3's default one
+  Aabb bounds;                       // of all positions
+
+  size_t triangleCount() const { return material.size(); }
+};
+
+// Options that place the scene in front of the hologram.
+struct PlacementOptions {
+  std::string cameraName;  // --camera: empty = the scene's only camera, or identity
+  double fitDistance = 0;  // --fit D in metres; 0 = no fit
+  double fitHalfAngle = 0; // θmax of the fan, used by --fit (radians)
+};
+
+// Flattens the scene's mesh instances into the hologram frame (SPEC §1), applies --fit, and
+// resolves lights (SPEC §3).
+//
+// Hologram frame: the world transform of a camera node, or the identity. `cameraName` picks the
+// camera node whose node name, else whose camera's name, matches; empty picks the scene's only
+// camera node if it has exactly one. Only the camera node's rigid part is used (its scale is
+// dropped, so the frame stays in metres): p_h = inverse(cameraRigid) * node.world * p.
+// Triangles: one per three Primitive::indices, in node order (Scene::nodes) then primitive order;
+// phaseId = the index of the node instance among the nodes with a mesh. Normals go by the inverse
+// transpose and are normalized; a triangle with a zero-length (or singular-transform) normal at
+// any vertex has none (kTriangleHasNormals clear, normals zero). Primitives with material -1 get
+// the default white material appended after the scene's.
+// Lights: each node with a light gives one FrameLight: a directional light shines along its
+// node's -Z (towardLight is the opposite), a point light sits at its node's origin; intensity =
+// Light::intensity × luminance(color). A scene with none gets SPEC §3's default light.
+// --fit D (fitDistance > 0): the scene is scaled by s about its bounding-box centre c and moved,
+// p' = s (p - c) + (0, 0, -D), with s the smaller of
+//   s_lateral = D · tan(fitHalfAngle) · 0.9 / max(hx, hy)   (the box's lateral half-size fills
+//               90% of the fan's half-width at distance D) and
+//   s_depth   = (D / 2) / hz                                (the box's depth stays within D ± D/2),
+// hx, hy, hz the box's half-extents (a zero one imposes no constraint; a single point is only
+// moved). Point lights move with the scene, their range scales by s and their intensity by s²,
+// so every surface keeps its illumination. An empty scene is left as it is.
+// Throws Error(Usage) for an unknown or ambiguous --camera name ("--camera: no camera named 'x'
+// in scene.gltf (cameras: a, b)") or bad --fit values, and Error(Input) for non-finite geometry or
+// coordinates beyond the float range in the hologram frame (the BVH is float); Error(Internal) for
+// a Scene whose indices are inconsistent (one built in code; importGltf's always are).
+SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement);
+
+}  // namespace holocast::runtime

@@ -1,0 +1,295 @@
+// The Vulkan hologram pass against the double CPU reference (SPEC §9: ‖ΔH‖/‖H‖ ≤ 1e-4), on
+// scenes that exercise each part of SPEC §2–§6, with the validation layer on.
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "gpu/hologram_pass.h"
+#include "runtime/bvh.h"
+#include "runtime/hologram_cpu.h"
+#include "tests/test_support.h"
+
+namespace holocast::test {
+namespace {
+
+using runtime::HologramSettings;
+using runtime::PhaseField;
+using runtime::SceneGeometry;
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+HologramSettings smallSettings() {
+  HologramSettings s;
+  s.width = 20;
+  s.height = 12;
+  s.pitch = 8e-6;
+  s.wavelength = 635e-9;
+  s.thetaStep = 0.1 * kDeg;  // N = 45: small enough for the CPU reference in a test
+  s.stride = 1;
+  return s;
+}
+
+struct Comparison {
+  double error = 0;
+  uint64_t gpuCast = 0, cpuCast = 0, gpuHit = 0, cpuHit = 0;
+  double norm = 0;
+};
+
+Comparison compareWithReference(const SceneGeometry& g, const HologramSettings& s,
+                                int maxTileRows = 0) {
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+  auto ctx = makeValidatedContext();
+  Comparison c;
+  {
+    gpu::HologramPass pass(*ctx, g, bvh);
+    auto gpuField = pass.compute(s, fan, {}, maxTileRows);
+    c.error = relativeError(gpuField.field, cpu.field);
+    c.gpuCast = gpuField.raysCast;
+    c.gpuHit = gpuField.raysHit;
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+  c.cpuCast = cpu.raysCast;
+  c.cpuHit = cpu.raysHit;
+  for (auto& v : cpu.field) c.norm += std::norm(v);
+  return c;
+}
+
+void expectWithinSpec(const SceneGeometry& g, HologramSettings s) {
+  for (PhaseField field : {PhaseField::Lattice, PhaseField::Zero}) {
+    s.phaseField = field;
+    Comparison c = compareWithReference(g, s);
+    SCOPED_TRACE(field == PhaseField::Zero ? "phase field zero" : "phase field lattice");
+    EXPECT_GT(c.norm, 0.0) << "the scene must be seen by the hologram";
+    EXPECT_GT(c.cpuHit, 0u);
+    EXPECT_LE(c.error, 1e-4);
+    // Culling must be lossless: the same rays hit, fewer (or as many) are cast.
+    EXPECT_EQ(c.gpuHit, c.cpuHit);
+    EXPECT_LE(c.gpuCast, c.cpuCast);
+  }
+}
+
+samples::GltfBuilder pyramids() {
+  samples::GltfBuilder b;
+  samples::buildPyramidsScene(b);
+  return b;
+}
+
+TEST(HologramGpu, PyramidsMatchReference) {
+  SceneGeometry g = geometryOf(pyramids());
+  expectWithinSpec(g, smallSettings());
+}
+
+TEST(HologramGpu, SmallObjectCastsOnlyRaysThatCanReachIt) {
+  // A 2 mm sphere at 100 mm subtends about a quarter of the fan's width on each axis: the
+  // window of directions toward its bounds skips most rays, and none that would hit.
+  samples::GltfBuilder b;
+  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.001, 1))};
+  ball.translation = {0.0003, 0.0, -0.1};
+  b.addNode(ball);
+  Comparison c = compareWithReference(geometryOf(b), smallSettings());
+  EXPECT_LT(c.gpuCast, c.cpuCast / 5);
+  EXPECT_EQ(c.gpuHit, c.cpuHit);
+  EXPECT_LE(c.error, 1e-4);
+}
+
+TEST(HologramGpu, StridesAndOffsetsMatchReference) {
+  SceneGeometry g = geometryOf(pyramids());
+  HologramSettings s = smallSettings();
+  s.stride = 3;
+  for (auto [a, b] : {std::pair{0, 0}, {1, 2}, {2, 1}}) {
+    s.offsetA = a;
+    s.offsetB = b;
+    SCOPED_TRACE("offset " + std::to_string(a) + "," + std::to_string(b));
+    expectWithinSpec(g, s);
+  }
+}
+
+TEST(HologramGpu, TilingDoesNotChangeTheField) {
+  SceneGeometry g = geometryOf(pyramids());
+  HologramSettings s = smallSettings();
+  s.stride = 2;
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto ctx = makeValidatedContext();
+  {
+    gpu::HologramPass pass(*ctx, g, bvh);
+    auto whole = pass.compute(s, fan);
+    auto tiled = pass.compute(s, fan, {}, 3);
+    EXPECT_GT(tiled.tiles, 3);
+    ASSERT_EQ(whole.field.size(), tiled.field.size());
+    EXPECT_EQ(0, std::memcmp(whole.field.data(), tiled.field.data(),
+                             whole.field.size() * sizeof(whole.field[0])));
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+TEST(HologramGpu, SameInputsGiveIdenticalBytes) {
+  SceneGeometry g = geometryOf(pyramids());
+  HologramSettings s = smallSettings();
+  s.stride = 2;
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto ctx = makeValidatedContext();
+  {
+    gpu::HologramPass first(*ctx, g, bvh);
+    auto a = first.compute(s, fan);
+    gpu::HologramPass second(*ctx, g, bvh);
+    auto b = second.compute(s, fan);
+    ASSERT_EQ(a.field.size(), b.field.size());
+    EXPECT_EQ(0, std::memcmp(a.field.data(), b.field.data(), a.field.size() * sizeof(a.field[0])));
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+TEST(HologramGpu, TiltedPlaneMatchesReference) {
+  samples::GltfBuilder b;
+  int mesh = b.addMesh(samples::makeQuad("plane", 0.04, 0.04));
+  samples::NodeData node;
+  node.name = "tilted";
+  node.mesh = mesh;
+  node.translation = {0.0, 0.0, -0.06};
+  node.rotation = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0)) *
+                  glm::angleAxis(10.0 * kDeg, glm::dvec3(1, 0, 0));
+  b.addNode(node);
+  expectWithinSpec(geometryOf(b), smallSettings());
+}
+
+TEST(HologramGpu, OccludingPairMatchesReference) {
+  samples::GltfBuilder b;
+  int dark = b.addMaterial({"dark", {0.3, 0.3, 0.3, 1.0}, -1});
+  int light = b.addMaterial({"light", {1.0, 0.9, 0.8, 1.0}, -1});
+  auto front = samples::makeQuad("front", 0.004, 0.004);
+  front.material = light;
+  auto back = samples::makeQuad("back", 0.012, 0.012);
+  back.material = dark;
+  samples::NodeData nf{"front", b.addMesh(front)};
+  nf.translation = {-0.0008, 0.0003, -0.05};
+  samples::NodeData nb{"back", b.addMesh(back)};
+  nb.translation = {0.0, 0.0, -0.08};
+  b.addNode(nf);
+  b.addNode(nb);
+  SceneGeometry g = geometryOf(b);
+  expectWithinSpec(g, smallSettings());
+}
+
+TEST(HologramGpu, TexturedQuadMatchesReference) {
+  samples::GltfBuilder b;
+  samples::TextureData checker{"checker", 8, 8, {}, false, false};
+  std::mt19937 rng(7);
+  for (int p = 0; p < 64; ++p) {
+    for (int c = 0; c < 3; ++c) checker.rgba.push_back(uint8_t(rng() % 256));
+    checker.rgba.push_back(255);
+  }
+  samples::TextureData nearest = checker;
+  nearest.name = "nearest";
+  nearest.nearest = true;
+  nearest.clampToEdge = true;
+  int bilinearMat = b.addMaterial({"bilinear", {0.9, 1.0, 0.8, 1.0}, b.addTexture(checker)});
+  int nearestMat = b.addMaterial({"nearest", {1.0, 1.0, 1.0, 1.0}, b.addTexture(nearest)});
+  auto left = samples::makeQuad("left", 0.006, 0.008);
+  left.material = bilinearMat;
+  auto right = samples::makeQuad("right", 0.006, 0.008);
+  right.material = nearestMat;
+  samples::NodeData nl{"left", b.addMesh(left)};
+  nl.translation = {-0.003, 0.0, -0.04};
+  samples::NodeData nr{"right", b.addMesh(right)};
+  nr.translation = {0.003, 0.0, -0.045};
+  b.addNode(nl);
+  b.addNode(nr);
+  SceneGeometry g = geometryOf(b);
+  ASSERT_EQ(g.textures.size(), 2u);
+  EXPECT_TRUE(gpu::sceneFeatures(g).textures);
+  expectWithinSpec(g, smallSettings());
+}
+
+TEST(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
+  samples::GltfBuilder b;
+  auto sphere = samples::makeIcosphere("sphere", 0.003, 2);
+  sphere.normals.clear();
+  for (auto& p : sphere.positions) sphere.normals.push_back(glm::normalize(p));
+  samples::NodeData ns{"sphere", b.addMesh(sphere)};
+  ns.translation = {0.0005, -0.0002, -0.05};
+  b.addNode(ns);
+  samples::LightData lamp{"lamp", true, {1.0, 0.8, 0.6}, 4e-4, 0.2};
+  samples::NodeData nl{"lamp"};
+  nl.light = b.addLight(lamp);
+  nl.translation = {0.006, 0.004, -0.03};
+  b.addNode(nl);
+  SceneGeometry g = geometryOf(b);
+  auto features = gpu::sceneFeatures(g);
+  EXPECT_TRUE(features.pointLights);
+  EXPECT_TRUE(features.vertexNormals);
+  EXPECT_FALSE(features.textures);
+  expectWithinSpec(g, smallSettings());
+}
+
+// SPEC §4 closed form: an (effectively infinite) plane z = −D facing the hologram, phase zero,
+// default light along −Z: every ray hits at t = D / cos, with A = sqrt(ka + kd) = 1, so
+// H = Σ s²Δθ² exp(i k t) / t over the fan, the same at every sample.
+std::complex<double> closedFormPlane(const HologramSettings& s, const runtime::Fan& fan, double D) {
+  std::complex<double> sum = 0;
+  const double k = 2 * 3.14159265358979323846 / s.wavelength;
+  for (int n = s.offsetB; n < fan.n; n += s.stride)
+    for (int m = s.offsetA; m < fan.n; m += s.stride) {
+      double q = 1 - fan.sines[m] * fan.sines[m] - fan.sines[n] * fan.sines[n];
+      if (q <= 0) continue;
+      double t = D / std::sqrt(q);
+      sum += std::polar(fan.weight / t, k * t);
+    }
+  return sum;
+}
+
+TEST(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
+  const double D = 0.1;
+  samples::GltfBuilder b;
+  samples::NodeData plane{"plane", b.addMesh(samples::makeQuad("plane", 1.0, 1.0))};
+  plane.translation = {0.0, 0.0, -D};
+  b.addNode(plane);
+  SceneGeometry g = geometryOf(b);
+  HologramSettings s = smallSettings();
+  s.phaseField = PhaseField::Zero;
+  for (int stride : {1, 4}) {
+    s.stride = stride;
+    s.offsetA = stride - 1;
+    s.offsetB = 0;
+    auto fan = runtime::makeFan(s);
+    const std::complex<double> expected = closedFormPlane(s, fan, D);
+    runtime::Bvh bvh = runtime::buildBvh(g.position);
+    auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+    auto ctx = makeValidatedContext();
+    {
+      gpu::HologramPass pass(*ctx, g, bvh);
+      auto gpuField = pass.compute(s, fan);
+      for (size_t k = 0; k < cpu.field.size(); ++k) {
+        ASSERT_LE(std::abs(cpu.field[k] - expected), 1e-9 * std::abs(expected)) << "sample " << k;
+        std::complex<double> v(gpuField.field[k].real(), gpuField.field[k].imag());
+        ASSERT_LE(std::abs(v - expected), 1e-5 * std::abs(expected)) << "sample " << k;
+      }
+    }
+    EXPECT_NO_VALIDATION(*ctx);
+  }
+}
+
+TEST(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
+  samples::GltfBuilder b;
+  samples::NodeData empty{"empty"};
+  b.addNode(empty);
+  SceneGeometry g = geometryOf(b);
+  ASSERT_EQ(g.triangleCount(), 0u);
+  HologramSettings s = smallSettings();
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto ctx = makeValidatedContext();
+  {
+    gpu::HologramPass pass(*ctx, g, bvh);
+    auto h = pass.compute(s, fan);
+    EXPECT_EQ(h.raysCast, 0u);
+    for (auto& v : h.field) ASSERT_EQ(v, std::complex<float>(0, 0));
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+}  // namespace
+}  // namespace holocast::test
