@@ -18,7 +18,7 @@ namespace {
 
 double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
-constexpr uint32_t kBindings = 9;
+constexpr uint32_t kBindings = 10;
 
 }  // namespace
 
@@ -182,14 +182,15 @@ HologramPass::~HologramPass() {
   if (module_) vkDestroyShaderModule(dev, module_, nullptr);
 }
 
-VkPipeline HologramPass::pipeline(bool phaseLattice) {
-  auto it = pipelines_.find(phaseLattice);
+VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump) {
+  const int key = (phaseLattice ? 1 : 0) | (rayDump ? 2 : 0);
+  auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return it->second;
-  VkBool32 values[4] = {features_.textures, features_.pointLights, phaseLattice,
-                        features_.vertexNormals};
-  VkSpecializationMapEntry entries[4];
-  for (uint32_t k = 0; k < 4; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
-  VkSpecializationInfo spec{4, entries, sizeof(values), values};
+  VkBool32 values[5] = {features_.textures, features_.pointLights, phaseLattice,
+                        features_.vertexNormals, rayDump};
+  VkSpecializationMapEntry entries[5];
+  for (uint32_t k = 0; k < 5; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
+  VkSpecializationInfo spec{5, entries, sizeof(values), values};
   VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cpci.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -199,12 +200,28 @@ VkPipeline HologramPass::pipeline(bool phaseLattice) {
   cpci.layout = pipelineLayout_;
   VkPipeline p;
   HC_VK_CHECK(vkCreateComputePipelines(ctx_.device(), VK_NULL_HANDLE, 1, &cpci, nullptr, &p));
-  pipelines_[phaseLattice] = p;
+  pipelines_[key] = p;
   return p;
 }
 
 GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runtime::Fan& fan,
                                   const std::function<void(double)>& progress, int maxTileRows) {
+  return run(s, fan, progress, maxTileRows, nullptr);
+}
+
+std::vector<RayRecord> HologramPass::traceSample(const runtime::HologramSettings& s,
+                                                 const runtime::Fan& fan, int i, int j) {
+  if (i < 0 || j < 0 || i >= s.width || j >= s.height)
+    throw Error(ErrorKind::Usage, "traceSample: sample outside the hologram");
+  std::vector<RayRecord> records;
+  Dump dump{i, j, &records};
+  run(s, fan, {}, 1, &dump);
+  return records;
+}
+
+GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime::Fan& fan,
+                              const std::function<void(double)>& progress, int maxTileRows,
+                              const Dump* dump) {
   GpuHologram out;
   out.width = s.width;
   out.height = s.height;
@@ -224,8 +241,11 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
   params.boundsMinZ = bounds_.min.z;
   params.boundsMaxX = bounds_.max.x;
   params.boundsMaxY = bounds_.max.y;
-  params.boundsMaxZ = bounds_.max.z;
+  // Only z < 0 can be hit (rays leave z = 0 toward -z); clipping keeps the window exact for a
+  // mesh that crosses the plane.
+  params.boundsMaxZ = std::min(bounds_.max.z, 0.0);
   params.tMin = s.tMin;
+  params.nearLimit = s.wavelength;
   params.width = uint32_t(s.width);
   params.height = uint32_t(s.height);
   params.fanN = uint32_t(fan.n);
@@ -234,8 +254,7 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
   params.offsetB = uint32_t(s.offsetB);
   params.seed = s.seed;
   params.lightCount = lightCount_;
-  // The direction window is exact only for geometry entirely in front of the plane.
-  params.cull = bounds_.max.z < 0 ? 1u : 0u;
+  params.cull = 1u;
   out.culled = params.cull != 0;
   params.triangleCount = triangleCount_;
   params.nodeCount = nodeCount_;
@@ -258,13 +277,17 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
   int capRows = std::min(rowsByMemory, s.height);
   if (maxTileRows > 0) capRows = std::min(capRows, maxTileRows);
   Buffer output(ctx_, rowBytes * capRows, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  const size_t mCount = size_t((fan.n - 1 - s.offsetA) / s.stride + 1);
+  const size_t nCount = size_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  Buffer dumpBuffer(ctx_, dump ? mCount * nCount * sizeof(RayRecord) : 16,
+                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
 
   VkDescriptorBufferInfo infos[kBindings] = {
       {uniform.handle(), 0, VK_WHOLE_SIZE},   {nodes_.handle(), 0, VK_WHOLE_SIZE},
       {positions_.handle(), 0, VK_WHOLE_SIZE}, {shading_.handle(), 0, VK_WHOLE_SIZE},
       {materials_.handle(), 0, VK_WHOLE_SIZE}, {texels_.handle(), 0, VK_WHOLE_SIZE},
       {lights_.handle(), 0, VK_WHOLE_SIZE},    {sines.handle(), 0, VK_WHOLE_SIZE},
-      {output.handle(), 0, VK_WHOLE_SIZE}};
+      {output.handle(), 0, VK_WHOLE_SIZE},    {dumpBuffer.handle(), 0, VK_WHOLE_SIZE}};
   VkWriteDescriptorSet writes[kBindings];
   for (uint32_t b = 0; b < kBindings; ++b) {
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -275,7 +298,7 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
     writes[b].pBufferInfo = &infos[b];
   }
   vkUpdateDescriptorSets(ctx_.device(), kBindings, writes, 0, nullptr);
-  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice);
+  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice, dump != nullptr);
 
   // lavapipe stops a shader after 65535 loop iterations in all (gallivm's loop limiter, shared
   // by the lanes of one SIMD batch); 6000 per lane keeps 8 divergent lanes under it. Other
@@ -283,14 +306,15 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
   const uint32_t loopBudget = ctx_.info().type == "cpu" ? 6000u : (1u << 22);
   auto* accum = static_cast<SampleAccum*>(output.mapped());
 
-  int row = 0;
+  int row = dump ? dump->row : 0;
+  const int rowEnd = dump ? dump->row + 1 : s.height;
   int rows = std::min(capRows, HC_WORKGROUP_Y);  // a small first band measures the speed
   const double targetSeconds = 0.3;
-  while (row < s.height) {
-    rows = std::min(rows, s.height - row);
+  while (row < rowEnd) {
+    rows = std::min(rows, rowEnd - row);
     const size_t tileSamples = size_t(rows) * s.width;
     std::memset(accum, 0, tileSamples * sizeof(SampleAccum));
-    TilePush push{uint32_t(row), uint32_t(rows), loopBudget, 0};
+    TilePush push{uint32_t(row), uint32_t(rows), loopBudget, dump ? uint32_t(dump->column) : 0u};
     auto start = std::chrono::steady_clock::now();
     int passes = 0;
     for (;;) {
@@ -325,9 +349,14 @@ GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runt
         out.field[size_t(row + r) * s.width + i] = {float(a.re), float(a.im)};
         out.raysCast += a.raysCast;
         out.raysHit += a.raysHit;
+        out.raysNear += a.raysNear;
       }
     row += rows;
     ++out.tiles;
+    if (dump) {
+      const auto* records = static_cast<const RayRecord*>(dumpBuffer.mapped());
+      dump->records->assign(records, records + mCount * nCount);
+    }
     out.dispatches += passes;
     // Next band: as many rows as fit the target time per dispatch at the speed just measured.
     double perRowPass = seconds / (double(rows) * passes);

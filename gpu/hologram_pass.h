@@ -28,6 +28,7 @@ struct GpuHologram {
   int width = 0, height = 0;
   std::vector<std::complex<float>> field;  // row-major, row 0 at the top
   uint64_t raysCast = 0, raysHit = 0;
+  uint64_t raysNear = 0;  // nearest hits within one wavelength: dropped (docs/precision.md)
   int tiles = 0;
   int dispatches = 0;  // tiles times the passes their loop budget needed
   bool culled = false;  // rays outside the scene bounds' directions were skipped
@@ -54,10 +55,21 @@ class HologramPass {
   GpuHologram compute(const runtime::HologramSettings& settings, const runtime::Fan& fan,
                       const std::function<void(double)>& progress = {}, int maxTileRows = 0);
 
+  // Every ray of sample (i, j), in the strided fan's order (n outer, m inner) and without culling:
+  // what holocast check-numerics compares ray by ray with the CPU reference.
+  std::vector<RayRecord> traceSample(const runtime::HologramSettings& settings,
+                                     const runtime::Fan& fan, int i, int j);
+
   const SceneFeatures& features() const { return features_; }
 
  private:
-  VkPipeline pipeline(bool phaseLattice);
+  struct Dump {
+    int column = 0, row = 0;
+    std::vector<RayRecord>* records = nullptr;
+  };
+  GpuHologram run(const runtime::HologramSettings& settings, const runtime::Fan& fan,
+                  const std::function<void(double)>& progress, int maxTileRows, const Dump* dump);
+  VkPipeline pipeline(bool phaseLattice, bool rayDump);
 
   VulkanContext& ctx_;
   SceneFeatures features_;
@@ -69,7 +81,7 @@ class HologramPass {
   VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
-  std::map<bool, VkPipeline> pipelines_;
+  std::map<int, VkPipeline> pipelines_;
 };
 
 // Depth of the tree (root = 1).

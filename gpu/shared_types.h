@@ -68,7 +68,7 @@ struct HologramParams {
   double boundsMinX, boundsMinY, boundsMinZ;  // scene bounds in the hologram frame
   double boundsMaxX, boundsMaxY, boundsMaxZ;
   double tMin;           // nearest accepted hit distance, metres
-  double pad0;
+  double nearLimit;      // a nearest hit closer than this (one wavelength) contributes nothing
   uint width, height;    // hologram samples
   uint fanN, stride;     // rays per axis of the full fan; stride s
   uint offsetA, offsetB; // stride offset (a, b)
@@ -85,7 +85,16 @@ struct TilePush {
   uint row0;        // first hologram row of this tile
   uint rows;        // rows in this tile
   uint loopBudget;  // loop iterations one invocation may spend in this dispatch
-  uint pad0;
+  uint dumpColumn;  // with the ray-dump variant: the column whose rays are recorded
+};
+
+// One ray of a sample, recorded by the ray-dump variant (holocast check-numerics): the ray's
+// index k in the sample's strided fan order (n outer, m inner, no culling).
+struct RayRecord {
+  uint triangle;  // original index of the nearest hit, or 0xFFFFFFFF for a miss / evanescent
+  uint wasCast;   // 1 if the ray was cast (not evanescent)
+  double t;       // hit distance, metres
+  double cycles;  // t/λ + φ/2π: the ray's phase in cycles, before reduction
 };
 
 #define HC_SAMPLE_RUNNING 0u
@@ -100,8 +109,10 @@ struct SampleAccum {
   double re, im;
   uint raysCast;
   uint raysHit;
-  uint nextRay;  // index into the sample's (strided, culled) ray sequence
-  uint status;   // HC_SAMPLE_*
+  uint nextRay;   // index into the sample's (strided, culled) ray sequence
+  uint status;    // HC_SAMPLE_*
+  uint raysNear;  // nearest hits closer than nearLimit (dropped: docs/precision.md)
+  uint pad0;
 };
 
 #ifdef __cplusplus
@@ -112,8 +123,9 @@ static_assert(sizeof(LightGpu) == 32);
 static_assert(offsetof(HologramParams, width) == 96);
 static_assert(offsetof(HologramParams, ka) == 144);
 static_assert(sizeof(HologramParams) == 160);
-static_assert(sizeof(SampleAccum) == 32);
+static_assert(sizeof(SampleAccum) == 40);
 static_assert(sizeof(TilePush) == 16);
+static_assert(sizeof(RayRecord) == 24);
 }  // namespace holocast::gpu
 #endif
 

@@ -8,7 +8,9 @@
 #include "runtime/gltf_import.h"
 
 #include <fcntl.h>
+#include <stb_image.h>  // the decoder is libstb (Debian's stb package)
 #include <sys/stat.h>
+#include <tiny_gltf.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,15 +22,13 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string_view>
 #include <system_error>
-
-#include <nlohmann/json.hpp>
-#include <stb_image.h>  // the decoder is libstb (Debian's stb package)
-#include <tiny_gltf.h>
 
 #include "runtime/error.h"
 
@@ -43,6 +43,10 @@ constexpr uint64_t kMaxFileBytes = uint64_t(INT_MAX);
 constexpr uint64_t kMaxZeroAccessorElements = uint64_t(1) << 24;
 // linearRgb holds 12 bytes per texel.
 constexpr uint64_t kMaxTexturePixels = uint64_t(1) << 26;
+constexpr uint64_t kMaxTotalTexturePixels = uint64_t(1) << 28;
+// Accessors may share bytes, and many primitives may read one accessor: the arrays decoded from
+// the buffers are bounded as a whole, not by the file's size.
+constexpr uint64_t kMaxDecodedBytes = uint64_t(1) << 32;
 // tinygltf converts extras recursively, and so do nlohmann's dump and integralFloatsToIntegers;
 // this bounds their stack use. Real glTF JSON nests less than 20 deep.
 constexpr int kMaxJsonDepth = 256;
@@ -51,8 +55,25 @@ constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbChunkJson = 0x4E4F534A;  // "JSON"
 constexpr uint32_t kGlbChunkBin = 0x004E4942;   // "BIN\0"
 
-// Messages are one line (SPEC §10): tinygltf's messages and names taken from the file may hold
-// newlines and control characters.
+// The length of the valid UTF-8 sequence at p (RFC 3629: no overlongs, surrogates or code
+// points above U+10FFFF), or 0.
+size_t utf8SequenceLength(const unsigned char* p, size_t left) {
+  if (p[0] < 0x80) return 1;
+  size_t length = p[0] >= 0xF0 ? 4 : p[0] >= 0xE0 ? 3 : p[0] >= 0xC2 ? 2 : 0;
+  if (length == 0 || length > left || p[0] > 0xF4) return 0;
+  for (size_t i = 1; i < length; ++i)
+    if ((p[i] & 0xC0) != 0x80) return 0;
+  if (p[0] == 0xE0 && p[1] < 0xA0) return 0;  // overlong
+  if (p[0] == 0xED && p[1] > 0x9F) return 0;  // surrogate
+  if (p[0] == 0xF0 && p[1] < 0x90) return 0;  // overlong
+  if (p[0] == 0xF4 && p[1] > 0x8F) return 0;  // above U+10FFFF
+  return length;
+}
+
+// Messages are one line of text (SPEC §10): tinygltf's messages, names from the file and the
+// bytes that nlohmann quotes from broken JSON may hold newlines, control characters and bytes that
+// are not UTF-8. Lines are joined with "; ", other control characters become spaces and stray
+// bytes '?'.
 std::string oneLine(std::string_view text) {
   std::string out;
   std::string line;
@@ -65,12 +86,21 @@ std::string oneLine(std::string_view text) {
     }
     line.clear();
   };
-  for (char c : text) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  for (size_t i = 0; i < text.size();) {
+    unsigned char c = bytes[i];
     if (c == '\n' || c == '\r') {
       flush();
+      ++i;
+    } else if (c < 0x20 || c == 0x7f) {
+      line += ' ';
+      ++i;
+    } else if (size_t length = utf8SequenceLength(bytes + i, text.size() - i)) {
+      line.append(text.data() + i, length);
+      i += length;
     } else {
-      unsigned char u = static_cast<unsigned char>(c);
-      line += (u < 0x20 || u == 0x7f) ? ' ' : c;
+      line += '?';
+      ++i;
     }
   }
   flush();
@@ -168,7 +198,8 @@ bool fsWriteWholeFile(std::string* err, const std::string&, const std::vector<un
   return false;
 }
 
-// --- the container: .gltf text or .glb chunks ------------------------------------------------------
+// --- the container: .gltf text or .glb chunks
+// ------------------------------------------------------
 
 // The deepest array/object nesting of a JSON text (strings skipped), to keep tinygltf's
 // recursive conversion of extras from overflowing the stack.
@@ -233,8 +264,8 @@ GlbChunks splitGlb(const std::string& file, const std::vector<unsigned char>& by
     uint32_t chunkLength = readLe32(&bytes[offset]);
     uint32_t chunkType = readLe32(&bytes[offset + 4]);
     if (chunkLength > length - offset - 8)
-      fail("truncated .glb: chunk " + std::to_string(index) + " at byte " +
-           std::to_string(offset) + " claims " + std::to_string(chunkLength) + " bytes, only " +
+      fail("truncated .glb: chunk " + std::to_string(index) + " at byte " + std::to_string(offset) +
+           " claims " + std::to_string(chunkLength) + " bytes, only " +
            std::to_string(length - offset - 8) + " remain");
     const unsigned char* data = &bytes[offset + 8];
     if (index == 0) {
@@ -257,7 +288,8 @@ GlbChunks splitGlb(const std::string& file, const std::vector<unsigned char>& by
   return chunks;
 }
 
-// --- buffers and images: loaded here, not by tinygltf ---------------------------------------------
+// --- buffers and images: loaded here, not by tinygltf
+// ---------------------------------------------
 //
 // tinygltf 2.7 loads every buffer and image while it parses, fails the whole file on one it cannot
 // read (a .gltf buffer without uri, a URL, a non-base64 data URI) even when nothing uses it, and
@@ -267,8 +299,11 @@ GlbChunks splitGlb(const std::string& file, const std::vector<unsigned char>& by
 // read only for the textures a material uses.
 
 struct SourceBuffer {
-  std::vector<unsigned char> data;  // exactly byteLength bytes, when available
-  std::string unavailable;          // why the data cannot be had; empty when available
+  // The bytes are (*storage)[0, byteLength). Buffers that name the same file share its storage,
+  // so that a file of many buffers cannot multiply the memory an import takes.
+  std::shared_ptr<const std::vector<unsigned char>> storage;
+  size_t byteLength = 0;
+  std::string unavailable;  // why the data cannot be had; empty when available
 };
 
 struct SourceImage {
@@ -315,6 +350,15 @@ bool percentDecode(std::string_view in, std::string* out) {
   return true;
 }
 
+int base64Digit(char c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '+') return 62;
+  if (c == '/') return 63;
+  return -1;
+}
+
 // RFC 4648 base64; '=' padding optional; any other character is an error.
 bool base64Decode(std::string_view in, std::vector<unsigned char>* out) {
   while (!in.empty() && in.back() == '=') in.remove_suffix(1);
@@ -324,13 +368,8 @@ bool base64Decode(std::string_view in, std::vector<unsigned char>* out) {
   uint32_t bits = 0;
   int count = 0;
   for (char c : in) {
-    int v;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-    else if (c >= '0' && c <= '9') v = c - '0' + 52;
-    else if (c == '+') v = 62;
-    else if (c == '/') v = 63;
-    else return false;
+    int v = base64Digit(c);
+    if (v < 0) return false;
     bits = (bits << 6) | uint32_t(v);
     if (++count == 4) {
       out->push_back(static_cast<unsigned char>(bits >> 16));
@@ -388,10 +427,9 @@ bool hasScheme(const std::string& uri) {
   return true;
 }
 
-// The bytes a buffer's or an image's uri names: a data URI, or a file relative to the glTF.
-bool readUri(const std::string& baseDir, const std::string& uri, std::vector<unsigned char>* out,
+// The file a (non-data) URI names, relative to the glTF's directory.
+bool uriPath(const std::string& baseDir, const std::string& uri, std::string* path,
              std::string* why) {
-  if (isDataUri(uri)) return decodeDataUri(uri, out, why);
   if (hasScheme(uri)) {
     *why = uriLabel(uri) + " is not a relative reference to a file";
     return false;
@@ -401,8 +439,16 @@ bool readUri(const std::string& baseDir, const std::string& uri, std::vector<uns
     *why = uriLabel(uri) + " is malformed";
     return false;
   }
-  std::string path = baseDir.empty() ? relative : (std::filesystem::path(baseDir) / relative).string();
-  std::string reason;
+  *path = baseDir.empty() ? relative : (std::filesystem::path(baseDir) / relative).string();
+  return true;
+}
+
+// The bytes a buffer's or an image's uri names: a data URI, or a file relative to the glTF.
+bool readUri(const std::string& baseDir, const std::string& uri, std::vector<unsigned char>* out,
+             std::string* why) {
+  if (isDataUri(uri)) return decodeDataUri(uri, out, why);
+  std::string path, reason;
+  if (!uriPath(baseDir, uri, &path, why)) return false;
   if (!readRegularFile(path, out, &reason)) {
     *why = "cannot read " + uriLabel(uri) + ": " + reason;
     return false;
@@ -428,7 +474,8 @@ void integralFloatsToIntegers(json& value) {
 // Spec §3.12: a required extension that holocast does not implement means the asset cannot be
 // shown as meant, so it is refused; an unknown used one is ignored with a warning. Checked before
 // anything else is read: a glTF 1.0 or an extension may give the other properties another form.
-void checkAssetAndExtensions(const std::string& file, const json& doc, std::vector<std::string>* warnings) {
+void checkAssetAndExtensions(const std::string& file, const json& doc,
+                             std::vector<std::string>* warnings) {
   auto fail = [&](const std::string& where, const std::string& what) {
     throwInput(oneLine(file + ": " + where + ": " + what));
   };
@@ -440,7 +487,8 @@ void checkAssetAndExtensions(const std::string& file, const json& doc, std::vect
     if (!found->is_string()) fail(where, "is not a string");
     const std::string v = found->get<std::string>();
     size_t dot = v.find('.');
-    bool wellFormed = dot != std::string::npos && dot > 0 && dot < 7 && dot + 1 < v.size() && v.size() - dot < 8;
+    bool wellFormed =
+        dot != std::string::npos && dot > 0 && dot < 7 && dot + 1 < v.size() && v.size() - dot < 8;
     for (size_t i = 0; wellFormed && i < v.size(); ++i)
       wellFormed = i == dot || (v[i] >= '0' && v[i] <= '9');
     if (!wellFormed) fail(where, quoted(v) + " is not of the form <major>.<minor>");
@@ -464,7 +512,8 @@ void checkAssetAndExtensions(const std::string& file, const json& doc, std::vect
     if (found == doc.end()) return list;
     if (!found->is_array()) fail(field, "is not an array");
     for (size_t i = 0; i < found->size(); ++i) {
-      if (!(*found)[i].is_string()) fail(std::string(field) + "[" + std::to_string(i) + "]", "is not a string");
+      if (!(*found)[i].is_string())
+        fail(std::string(field) + "[" + std::to_string(i) + "]", "is not a string");
       std::string name = (*found)[i].get<std::string>();
       if (std::find(kImplemented.begin(), kImplemented.end(), name) == kImplemented.end())
         list.push_back(std::move(name));
@@ -474,17 +523,20 @@ void checkAssetAndExtensions(const std::string& file, const json& doc, std::vect
   for (const std::string& name : names("extensionsRequired"))
     throwInput(oneLine(file + ": extension " + quoted(name) + " is required but not supported"));
   for (const std::string& name : names("extensionsUsed"))
-    warnings->push_back(oneLine("extension " + quoted(name) + " is used but not supported; ignored"));
+    warnings->push_back(
+        oneLine("extension " + quoted(name) + " is used but not supported; ignored"));
 }
 
 // Loads every buffer of the document (spec §3.6.1): data URI, external file, or (the first
 // buffer of a .glb without uri) the BIN chunk.
-std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc, const GlbChunks* glb,
-                                      const std::string& baseDir) {
+std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc,
+                                      const GlbChunks* glb, const std::string& baseDir) {
   auto fail = [&](const std::string& where, const std::string& what) {
     throwInput(oneLine(file + ": " + where + ": " + what));
   };
   std::vector<SourceBuffer> buffers;
+  using FileId = std::pair<uint64_t, uint64_t>;  // st_dev, st_ino
+  std::map<FileId, std::shared_ptr<const std::vector<unsigned char>>> files;
   auto found = doc.find("buffers");
   if (found == doc.end()) return buffers;
   if (!found->is_array()) fail("buffers", "is not an array");
@@ -499,27 +551,51 @@ std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc, 
     if (!(length >= 1 && length <= double(kMaxFileBytes)) || length != std::floor(length))
       fail(at + ".byteLength", formatNumber(length) + " is not a byte count in [1, 2^31)");
     SourceBuffer buffer;
+    buffer.byteLength = size_t(length);
     auto uri = source.find("uri");
     if (uri != source.end()) {
       if (!uri->is_string()) fail(at + ".uri", "is not a string");
-      std::string why;
-      if (!readUri(baseDir, uri->get<std::string>(), &buffer.data, &why)) buffer.unavailable = why;
+      const std::string& text = uri->get_ref<const std::string&>();
+      std::string why, path;
+      if (isDataUri(text)) {
+        auto data = std::make_shared<std::vector<unsigned char>>();
+        if (decodeDataUri(text, data.get(), &why)) buffer.storage = std::move(data);
+      } else if (uriPath(baseDir, text, &path, &why)) {
+        // One read per file, however many buffers (and spellings of its path) name it.
+        struct stat st {};
+        const bool known = ::stat(path.c_str(), &st) == 0;
+        const FileId id{uint64_t(st.st_dev), uint64_t(st.st_ino)};
+        if (auto cached = files.find(id); known && cached != files.end()) {
+          buffer.storage = cached->second;
+        } else {
+          auto data = std::make_shared<std::vector<unsigned char>>();
+          std::string reason;
+          if (readRegularFile(path, data.get(), &reason)) {
+            buffer.storage = std::move(data);
+            if (known) files[id] = buffer.storage;
+          } else {
+            why = "cannot read " + uriLabel(text) + ": " + reason;
+          }
+        }
+      }
+      if (!buffer.storage) buffer.unavailable = why;
     } else if (glb && i == 0) {
-      if (glb->bin) buffer.data.assign(glb->bin, glb->bin + glb->binSize);
-      else buffer.unavailable = "the .glb has no BIN chunk";
-    } else {
-      buffer.unavailable = glb ? "has no uri (only the first buffer of a .glb is its BIN chunk)"
-                               : "has no uri";
-    }
-    if (buffer.unavailable.empty()) {
-      // A .glb's BIN chunk may carry up to 3 bytes of padding past byteLength (spec §4.4.3.3).
-      if (buffer.data.size() < size_t(length))
-        buffer.unavailable = "holds " + std::to_string(buffer.data.size()) +
-                             " bytes, byteLength says " + std::to_string(size_t(length));
+      if (glb->bin)
+        buffer.storage =
+            std::make_shared<std::vector<unsigned char>>(glb->bin, glb->bin + glb->binSize);
       else
-        buffer.data.resize(size_t(length));
+        buffer.unavailable = "the .glb has no BIN chunk";
+    } else {
+      buffer.unavailable =
+          glb ? "has no uri (only the first buffer of a .glb is its BIN chunk)" : "has no uri";
     }
-    if (!buffer.unavailable.empty()) buffer.data = {};
+    // A .glb's BIN chunk may carry up to 3 bytes of padding past byteLength (spec §4.4.3.3), and
+    // a file may hold more than its buffer.
+    if (buffer.storage && buffer.storage->size() < buffer.byteLength) {
+      buffer.unavailable = "holds " + std::to_string(buffer.storage->size()) +
+                           " bytes, byteLength says " + std::to_string(buffer.byteLength);
+      buffer.storage = nullptr;
+    }
     buffers.push_back(std::move(buffer));
   }
   return buffers;
@@ -566,72 +642,101 @@ double srgbToLinear(double encoded) {
 int componentBytes(int componentType) {
   switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
   }
 }
 
 int typeComponents(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    case TINYGLTF_TYPE_MAT2: return 4;
-    case TINYGLTF_TYPE_MAT3: return 9;
-    case TINYGLTF_TYPE_MAT4: return 16;
-    default: return 0;
+    case TINYGLTF_TYPE_SCALAR:
+      return 1;
+    case TINYGLTF_TYPE_VEC2:
+      return 2;
+    case TINYGLTF_TYPE_VEC3:
+      return 3;
+    case TINYGLTF_TYPE_VEC4:
+      return 4;
+    case TINYGLTF_TYPE_MAT2:
+      return 4;
+    case TINYGLTF_TYPE_MAT3:
+      return 9;
+    case TINYGLTF_TYPE_MAT4:
+      return 16;
+    default:
+      return 0;
   }
 }
 
 std::string typeName(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-    case TINYGLTF_TYPE_VEC2: return "VEC2";
-    case TINYGLTF_TYPE_VEC3: return "VEC3";
-    case TINYGLTF_TYPE_VEC4: return "VEC4";
-    case TINYGLTF_TYPE_MAT2: return "MAT2";
-    case TINYGLTF_TYPE_MAT3: return "MAT3";
-    case TINYGLTF_TYPE_MAT4: return "MAT4";
-    default: return "type " + std::to_string(type);
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    case TINYGLTF_TYPE_MAT2:
+      return "MAT2";
+    case TINYGLTF_TYPE_MAT3:
+      return "MAT3";
+    case TINYGLTF_TYPE_MAT4:
+      return "MAT4";
+    default:
+      return "type " + std::to_string(type);
   }
 }
 
 std::string componentName(int componentType, bool normalized) {
   std::string n = normalized ? "normalized " : "";
   switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: return n + "byte";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return n + "unsigned byte";
-    case TINYGLTF_COMPONENT_TYPE_SHORT: return n + "short";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return n + "unsigned short";
-    case TINYGLTF_COMPONENT_TYPE_INT: return n + "int";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return n + "unsigned int";
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return n + "float";
-    default: return "component type " + std::to_string(componentType);
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+      return n + "byte";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return n + "unsigned byte";
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+      return n + "short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return n + "unsigned short";
+    case TINYGLTF_COMPONENT_TYPE_INT:
+      return n + "int";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      return n + "unsigned int";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return n + "float";
+    default:
+      return "component type " + std::to_string(componentType);
   }
 }
 
 // What a use of an accessor requires of it.
 struct AccessorRequirement {
-  int type;                                       // TINYGLTF_TYPE_*
-  std::vector<std::pair<int, bool>> components;   // allowed (componentType, normalized)
-  const char* description;                        // for messages: "VEC3 float"
+  int type;                                      // TINYGLTF_TYPE_*
+  std::vector<std::pair<int, bool>> components;  // allowed (componentType, normalized)
+  const char* description;                       // for messages: "VEC3 float"
 };
 
 const AccessorRequirement kPositionRequirement{
     TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
 const AccessorRequirement kNormalRequirement{
     TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
-const AccessorRequirement kTexcoordRequirement{TINYGLTF_TYPE_VEC2,
-                                               {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
-                                                {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
-                                                {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
-                                               "VEC2 float, normalized unsigned byte or normalized unsigned short"};
+const AccessorRequirement kTexcoordRequirement{
+    TINYGLTF_TYPE_VEC2,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "VEC2 float, normalized unsigned byte or normalized unsigned short"};
 // Index accessors are never normalized; the flag is ignored rather than refused.
 const AccessorRequirement kIndexRequirement{TINYGLTF_TYPE_SCALAR,
                                             {{TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
@@ -644,9 +749,12 @@ const AccessorRequirement kIndexRequirement{TINYGLTF_TYPE_SCALAR,
 
 uint32_t readUnsigned(const unsigned char* p, int componentType) {
   switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0];
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return uint32_t(p[0]) | uint32_t(p[1]) << 8;
-    default: return readLe32(p);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return p[0];
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return uint32_t(p[0]) | uint32_t(p[1]) << 8;
+    default:
+      return readLe32(p);
   }
 }
 
@@ -659,10 +767,12 @@ float readFloatComponent(const unsigned char* p, int componentType) {
       std::memcpy(&v, &bits, sizeof v);
       return v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return float(double(p[0]) / 255.0);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return float(double(p[0]) / 255.0);
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
       return float(double(readUnsigned(p, componentType)) / 65535.0);
-    default: return 0.0f;  // excluded by AccessorRequirement
+    default:
+      return 0.0f;  // excluded by AccessorRequirement
   }
 }
 
@@ -681,7 +791,8 @@ struct ViewBytes {
   size_t size = 0;
 };
 
-// --- the importer ---------------------------------------------------------------------------------
+// --- the importer
+// ---------------------------------------------------------------------------------
 
 class Importer {
  public:
@@ -710,10 +821,17 @@ class Importer {
     return size_t(index);
   }
 
+  // Counts `bytes` more of decoded vertex and index data against kMaxDecodedBytes.
+  void spend(uint64_t bytes, const std::string& where) {
+    decodedBytes_ += bytes;
+    if (decodedBytes_ > kMaxDecodedBytes)
+      fail(where, "the meshes decode to more than holocast's limit of " +
+                      std::to_string(kMaxDecodedBytes >> 30) + " GiB");
+  }
+
   void checkFinite(const std::vector<double>& values, const std::string& where) const {
     for (size_t i = 0; i < values.size(); ++i)
-      if (!std::isfinite(values[i]))
-        fail(where + "[" + std::to_string(i) + "]", "is not finite");
+      if (!std::isfinite(values[i])) fail(where + "[" + std::to_string(i) + "]", "is not finite");
   }
 
   std::vector<int> sceneRoots();
@@ -728,7 +846,7 @@ class Importer {
   ViewBytes viewBytes(int viewIndex, const std::string& where) const;
   template <typename T>
   std::vector<T> readAccessor(int accessorIndex, const std::string& where,
-                              const AccessorRequirement& requirement) const;
+                              const AccessorRequirement& requirement);
 
   std::string file_;
   std::string baseDir_;  // external URIs are relative to it
@@ -737,6 +855,8 @@ class Importer {
   std::vector<SourceImage> images_;    // the file's images, by index (tinygltf's are empty)
   Scene scene_;
   std::vector<int> lightSlot_;  // file light -> Scene::lights index; -1: skipped
+  uint64_t decodedBytes_ = 0;   // vertex and index data decoded so far (kMaxDecodedBytes)
+  uint64_t texturePixels_ = 0;  // texels decoded so far (kMaxTotalTexturePixels)
 };
 
 Scene Importer::run() {
@@ -757,8 +877,9 @@ Scene Importer::run() {
 // node's child.
 std::vector<int> Importer::sceneRoots() {
   if (!model_.scenes.empty()) {
-    size_t sceneIndex =
-        model_.defaultScene == -1 ? 0 : checkIndex(model_.defaultScene, model_.scenes, "scenes", "scene");
+    size_t sceneIndex = model_.defaultScene == -1
+                            ? 0
+                            : checkIndex(model_.defaultScene, model_.scenes, "scenes", "scene");
     return model_.scenes[sceneIndex].nodes;
   }
   std::vector<bool> isChild(model_.nodes.size(), false);
@@ -776,8 +897,9 @@ std::vector<int> Importer::sceneRoots() {
 void Importer::importNodes() {
   std::vector<int> roots = sceneRoots();
   const std::string sceneWhere =
-      model_.scenes.empty() ? std::string("nodes")
-                            : "scenes[" + std::to_string(std::max(model_.defaultScene, 0)) + "].nodes";
+      model_.scenes.empty()
+          ? std::string("nodes")
+          : "scenes[" + std::to_string(std::max(model_.defaultScene, 0)) + "].nodes";
   std::vector<int> sceneIndexOf(model_.nodes.size(), -1);  // file node -> Scene::nodes index
   struct Pending {
     int fileIndex;
@@ -800,18 +922,20 @@ void Importer::importNodes() {
       for (int a = item.parent; a >= 0; a = scene_.nodes[size_t(a)].parent)
         if (scene_.nodes[size_t(a)].gltfIndex == int(fileIndex)) cycle = true;
       fail(named, cycle ? "is its own ancestor (the node hierarchy has a cycle)"
-                     : "is reached twice from the scene (a node has at most one parent)");
+                        : "is reached twice from the scene (a node has at most one parent)");
     }
     Node node;
     node.name = source.name;
     node.parent = item.parent;
     node.gltfIndex = int(fileIndex);
     node.local = localTransform(source, at);
-    node.world = item.parent >= 0 ? scene_.nodes[size_t(item.parent)].world * node.local : node.local;
+    node.world =
+        item.parent >= 0 ? scene_.nodes[size_t(item.parent)].world * node.local : node.local;
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r)
         if (!std::isfinite(node.world[c][r])) fail(named, "its world transform is not finite");
-    if (source.mesh != -1) node.mesh = int(checkIndex(source.mesh, model_.meshes, "meshes", at + ".mesh"));
+    if (source.mesh != -1)
+      node.mesh = int(checkIndex(source.mesh, model_.meshes, "meshes", at + ".mesh"));
     if (source.camera != -1)
       node.camera = int(checkIndex(source.camera, model_.cameras, "cameras", at + ".camera"));
     node.light = nodeLight(source, at);
@@ -836,14 +960,16 @@ glm::dmat4 Importer::localTransform(const tinygltf::Node& node, const std::strin
   }
   auto sized = [&](const std::vector<double>& v, size_t n, const char* field) {
     if (!v.empty() && v.size() != n)
-      fail(at + "." + field, "has " + std::to_string(v.size()) + " numbers, not " + std::to_string(n));
+      fail(at + "." + field,
+           "has " + std::to_string(v.size()) + " numbers, not " + std::to_string(n));
     checkFinite(v, at + "." + field);
   };
   sized(node.translation, 3, "translation");
   sized(node.rotation, 4, "rotation");
   sized(node.scale, 3, "scale");
   glm::dvec3 t(0.0), s(1.0);
-  if (!node.translation.empty()) t = {node.translation[0], node.translation[1], node.translation[2]};
+  if (!node.translation.empty())
+    t = {node.translation[0], node.translation[1], node.translation[2]};
   if (!node.scale.empty()) s = {node.scale[0], node.scale[1], node.scale[2]};
   double x = 0, y = 0, z = 0, w = 1;
   if (!node.rotation.empty()) {
@@ -851,7 +977,8 @@ glm::dmat4 Importer::localTransform(const tinygltf::Node& node, const std::strin
     // Spec: unit quaternions; a slightly denormalized one (float round-off in exporters) is
     // normalized rather than allowed to scale.
     double length = std::sqrt(x * x + y * y + z * z + w * w);
-    if (!(length > 0) || !std::isfinite(length)) fail(at + ".rotation", "is not a rotation quaternion");
+    if (!(length > 0) || !std::isfinite(length))
+      fail(at + ".rotation", "is not a rotation quaternion");
     x /= length, y /= length, z /= length, w /= length;
   }
   // The rotation matrix of the unit quaternion (x, y, z, w), written out so that glm's
@@ -880,8 +1007,9 @@ void Importer::importLights() {
       light.type = LightType::Point;
     } else {
       const std::string name = described("light", i, source.name);
-      warn(source.type == "spot" ? name + ": spot lights not supported, skipped"
-                                 : name + ": type " + quoted(source.type) + " not supported, skipped");
+      warn(source.type == "spot"
+               ? name + ": spot lights not supported, skipped"
+               : name + ": type " + quoted(source.type) + " not supported, skipped");
       continue;
     }
     if (!source.color.empty()) {
@@ -935,9 +1063,11 @@ void Importer::importMaterials() {
     material.baseColorFactor = {factor[0], factor[1], factor[2], factor[3]};
     const tinygltf::TextureInfo& info = source.pbrMetallicRoughness.baseColorTexture;
     if (info.index != -1) {
-      size_t texture = checkIndex(info.index, model_.textures, "textures", at + ".baseColorTexture.index");
+      size_t texture =
+          checkIndex(info.index, model_.textures, "textures", at + ".baseColorTexture.index");
       if (info.texCoord < 0 || info.texCoord > 255)
-        fail(at + ".baseColorTexture.texCoord", std::to_string(info.texCoord) + " is not a TEXCOORD set");
+        fail(at + ".baseColorTexture.texCoord",
+             std::to_string(info.texCoord) + " is not a TEXCOORD set");
       if (!textureDone[texture]) {
         textureUsable[texture] = importTexture(texture);
         textureDone[texture] = true;
@@ -957,13 +1087,14 @@ bool Importer::importTexture(size_t textureIndex) {
   const std::string at = pointer("textures", textureIndex);
   // Spec §3.8.3: without a source an extension supplies the image; none that holocast knows.
   if (source.source == -1) {
-    warn(described("texture", textureIndex, source.name) + ": no image source; materials using it are untextured");
+    warn(described("texture", textureIndex, source.name) +
+         ": no image source; materials using it are untextured");
     return false;
   }
   size_t imageIndex = checkIndex(source.source, images_, "images", at + ".source");
   const SourceImage& image = images_[imageIndex];
-  const std::string imageAt =
-      pointer("textures", textureIndex, source.name) + ": " + pointer("images", imageIndex, image.name);
+  const std::string imageAt = pointer("textures", textureIndex, source.name) + ": " +
+                              pointer("images", imageIndex, image.name);
   std::vector<unsigned char> encoded;
   const unsigned char* bytes = nullptr;
   size_t byteCount = 0;
@@ -994,13 +1125,18 @@ bool Importer::importTexture(size_t textureIndex) {
     fail(imageAt, std::string("cannot be decoded: ") + stbi_failure_reason());
   if (width <= 0 || height <= 0 || uint64_t(width) * uint64_t(height) > kMaxTexturePixels)
     fail(imageAt, std::to_string(width) + "x" + std::to_string(height) +
-                      " pixels is outside holocast's limit of " + std::to_string(kMaxTexturePixels) +
-                      " pixels");
+                      " pixels is outside holocast's limit of " +
+                      std::to_string(kMaxTexturePixels) + " pixels");
+  texturePixels_ += uint64_t(width) * uint64_t(height);
+  if (texturePixels_ > kMaxTotalTexturePixels)
+    fail(imageAt, "the textures decode to more than holocast's limit of " +
+                      std::to_string(kMaxTotalTexturePixels) + " pixels in all");
   stbi_set_flip_vertically_on_load_thread(0);  // row 0 at the top, as glTF addresses v = 0
   const bool sixteenBit = stbi_is_16_bit_from_memory(bytes, size) != 0;
   std::unique_ptr<void, void (*)(void*)> pixels(
-      sixteenBit ? static_cast<void*>(stbi_load_16_from_memory(bytes, size, &width, &height, &channels, 0))
-                 : static_cast<void*>(stbi_load_from_memory(bytes, size, &width, &height, &channels, 0)),
+      sixteenBit
+          ? static_cast<void*>(stbi_load_16_from_memory(bytes, size, &width, &height, &channels, 0))
+          : static_cast<void*>(stbi_load_from_memory(bytes, size, &width, &height, &channels, 0)),
       stbi_image_free);
   if (!pixels) fail(imageAt, std::string("cannot be decoded: ") + stbi_failure_reason());
   if (width <= 0 || height <= 0 || uint64_t(width) * uint64_t(height) > kMaxTexturePixels ||
@@ -1010,7 +1146,8 @@ bool Importer::importTexture(size_t textureIndex) {
   // One table per bit depth: the sRGB EOTF of every code value.
   const int levels = sixteenBit ? 65536 : 256;
   std::vector<float> linear(static_cast<size_t>(levels));
-  for (int v = 0; v < levels; ++v) linear[size_t(v)] = float(srgbToLinear(double(v) / (levels - 1)));
+  for (int v = 0; v < levels; ++v)
+    linear[size_t(v)] = float(srgbToLinear(double(v) / (levels - 1)));
 
   Texture texture;
   texture.name = !source.name.empty() ? source.name : image.name;
@@ -1035,10 +1172,14 @@ bool Importer::importTexture(size_t textureIndex) {
     const std::string samplerAt = pointer("samplers", samplerIndex);
     auto wrap = [&](int mode, const char* field) {
       switch (mode) {
-        case TINYGLTF_TEXTURE_WRAP_REPEAT: return TextureWrap::Repeat;
-        case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return TextureWrap::ClampToEdge;
-        case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return TextureWrap::MirroredRepeat;
-        default: fail(samplerAt + "." + field, std::to_string(mode) + " is not a glTF wrap mode");
+        case TINYGLTF_TEXTURE_WRAP_REPEAT:
+          return TextureWrap::Repeat;
+        case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+          return TextureWrap::ClampToEdge;
+        case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+          return TextureWrap::MirroredRepeat;
+        default:
+          fail(samplerAt + "." + field, std::to_string(mode) + " is not a glTF wrap mode");
       }
     };
     texture.wrapS = wrap(sampler.wrapS, "wrapS");
@@ -1046,7 +1187,8 @@ bool Importer::importTexture(size_t textureIndex) {
     if (sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST) {
       texture.nearest = true;
     } else if (sampler.magFilter != -1 && sampler.magFilter != TINYGLTF_TEXTURE_FILTER_LINEAR) {
-      fail(samplerAt + ".magFilter", std::to_string(sampler.magFilter) + " is not a glTF magnification filter");
+      fail(samplerAt + ".magFilter",
+           std::to_string(sampler.magFilter) + " is not a glTF magnification filter");
     }
   }
   scene_.textures[textureIndex] = std::move(texture);
@@ -1065,8 +1207,10 @@ void Importer::importMesh(size_t meshIndex) {
 std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t primitiveIndex) {
   const tinygltf::Mesh& mesh = model_.meshes[meshIndex];
   const tinygltf::Primitive& source = mesh.primitives[primitiveIndex];
-  const std::string at = pointer("meshes", meshIndex) + ".primitives[" + std::to_string(primitiveIndex) + "]";
-  const std::string name = described("mesh", meshIndex, mesh.name) + " primitive " + std::to_string(primitiveIndex);
+  const std::string at =
+      pointer("meshes", meshIndex) + ".primitives[" + std::to_string(primitiveIndex) + "]";
+  const std::string name =
+      described("mesh", meshIndex, mesh.name) + " primitive " + std::to_string(primitiveIndex);
 
   static const char* const kModeNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
   if (source.mode >= TINYGLTF_MODE_POINTS && source.mode <= TINYGLTF_MODE_LINE_STRIP) {
@@ -1089,7 +1233,8 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
 
   Primitive primitive;
   const std::string positionAt = at + ".attributes.POSITION";
-  std::vector<float> positions = readAccessor<float>(positionAccessor, positionAt, kPositionRequirement);
+  std::vector<float> positions =
+      readAccessor<float>(positionAccessor, positionAt, kPositionRequirement);
   const size_t vertexCount = positions.size() / 3;
   if (vertexCount > size_t(UINT32_MAX)) fail(positionAt, "has more than 2^32 - 1 vertices");
   primitive.positions.resize(vertexCount);
@@ -1099,7 +1244,8 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
 
   auto sameCount = [&](size_t count, const std::string& where) {
     if (count != vertexCount)
-      fail(where, "has " + std::to_string(count) + " elements, POSITION has " + std::to_string(vertexCount));
+      fail(where, "has " + std::to_string(count) + " elements, POSITION has " +
+                      std::to_string(vertexCount));
   };
   if (int normalAccessor = attribute("NORMAL"); normalAccessor != -1) {
     const std::string normalAt = at + ".attributes.NORMAL";
@@ -1111,13 +1257,15 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
   }
 
   if (source.material != -1) {
-    primitive.material = int(checkIndex(source.material, model_.materials, "materials", at + ".material"));
+    primitive.material =
+        int(checkIndex(source.material, model_.materials, "materials", at + ".material"));
     const Material& material = scene_.materials[size_t(primitive.material)];
     if (material.baseColorTexture >= 0) {
       const std::string semantic = "TEXCOORD_" + std::to_string(material.texCoord);
       if (int texcoordAccessor = attribute(semantic); texcoordAccessor != -1) {
         const std::string texcoordAt = at + ".attributes." + semantic;
-        std::vector<float> texcoords = readAccessor<float>(texcoordAccessor, texcoordAt, kTexcoordRequirement);
+        std::vector<float> texcoords =
+            readAccessor<float>(texcoordAccessor, texcoordAt, kTexcoordRequirement);
         sameCount(texcoords.size() / 2, texcoordAt);
         primitive.texcoords.resize(vertexCount);
         for (size_t v = 0; v < vertexCount; ++v)
@@ -1139,6 +1287,7 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
         fail(indicesAt, "index " + std::to_string(indices[i]) + " at element " + std::to_string(i) +
                             " is out of range (" + std::to_string(vertexCount) + " vertices)");
   } else {
+    spend(vertexCount * sizeof(uint32_t), positionAt);
     indices.resize(vertexCount);
     for (size_t v = 0; v < vertexCount; ++v) indices[v] = uint32_t(v);
   }
@@ -1148,12 +1297,14 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
   const size_t n = indices.size();
   if (source.mode == TINYGLTF_MODE_TRIANGLES) {
     if (n % 3 != 0)
-      warn(name + ": " + std::to_string(n) + " vertices are not a whole number of triangles; the last " +
-           std::to_string(n % 3) + " dropped");
+      warn(name + ": " + std::to_string(n) +
+           " vertices are not a whole number of triangles; the last " + std::to_string(n % 3) +
+           " dropped");
     indices.resize(n - n % 3);
     primitive.indices = std::move(indices);
   } else {
     if (n < 3) warn(name + ": " + std::to_string(n) + " vertices are too few for a triangle");
+    spend(n >= 3 ? (n - 2) * 3 * sizeof(uint32_t) : 0, at);
     primitive.indices.reserve(n >= 3 ? (n - 2) * 3 : 0);
     for (size_t i = 0; i + 2 < n; ++i) {
       if (source.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
@@ -1162,7 +1313,8 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
                                  {indices[i], indices[i + 1 + i % 2], indices[i + 2 - i % 2]});
       } else {
         // p_i = {v_{i+1}, v_{i+2}, v_0}
-        primitive.indices.insert(primitive.indices.end(), {indices[i + 1], indices[i + 2], indices[0]});
+        primitive.indices.insert(primitive.indices.end(),
+                                 {indices[i + 1], indices[i + 2], indices[0]});
       }
     }
   }
@@ -1177,14 +1329,15 @@ ViewBytes Importer::viewBytes(int viewIndex, const std::string& where) const {
   size_t b = checkIndex(view.buffer, buffers_, "buffers", viewAt + ".buffer");
   const SourceBuffer& buffer = buffers_[b];
   if (!buffer.unavailable.empty()) fail(viewAt + ": " + pointer("buffers", b), buffer.unavailable);
-  if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset) {
+  if (view.byteOffset > buffer.byteLength ||
+      view.byteLength > buffer.byteLength - view.byteOffset) {
     std::string needs = view.byteOffset > SIZE_MAX - view.byteLength
                             ? "more than 2^64"
                             : std::to_string(view.byteOffset + view.byteLength);
-    fail(viewAt, "range exceeds buffers[" + std::to_string(b) + "] (needs " + needs + " bytes, has " +
-                     std::to_string(buffer.data.size()) + ")");
+    fail(viewAt, "range exceeds buffers[" + std::to_string(b) + "] (needs " + needs +
+                     " bytes, has " + std::to_string(buffer.byteLength) + ")");
   }
-  return {buffer.data.data() + view.byteOffset, view.byteLength};
+  return {buffer.storage->data() + view.byteOffset, view.byteLength};
 }
 
 // Reads an accessor (spec §3.6) into count * components values of T, after checking its type
@@ -1192,17 +1345,18 @@ ViewBytes Importer::viewBytes(int viewIndex, const std::string& where) const {
 // sparse substitution (spec §3.6.2.3). Floats must be finite.
 template <typename T>
 std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& where,
-                                      const AccessorRequirement& requirement) const {
+                                      const AccessorRequirement& requirement) {
   size_t index = checkIndex(accessorIndex, model_.accessors, "accessors", where);
   const tinygltf::Accessor& accessor = model_.accessors[index];
   const std::string at = where + ": " + pointer("accessors", index);
   bool allowed = accessor.type == requirement.type;
   bool componentAllowed = false;
   for (auto [componentType, normalized] : requirement.components)
-    componentAllowed |= accessor.componentType == componentType && accessor.normalized == normalized;
+    componentAllowed |=
+        accessor.componentType == componentType && accessor.normalized == normalized;
   if (!allowed || !componentAllowed)
-    fail(at, "must be " + std::string(requirement.description) + ", is " + typeName(accessor.type) + " " +
-                 componentName(accessor.componentType, accessor.normalized));
+    fail(at, "must be " + std::string(requirement.description) + ", is " + typeName(accessor.type) +
+                 " " + componentName(accessor.componentType, accessor.normalized));
   const size_t components = size_t(typeComponents(accessor.type));
   const size_t bytesPerComponent = size_t(componentBytes(accessor.componentType));
   const size_t elementBytes = components * bytesPerComponent;
@@ -1212,8 +1366,10 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
   std::vector<T> values;
   if (accessor.bufferView == -1) {
     if (count > kMaxZeroAccessorElements)
-      fail(at + ".count", std::to_string(count) + " elements without a bufferView exceed holocast's limit of " +
+      fail(at + ".count", std::to_string(count) +
+                              " elements without a bufferView exceed holocast's limit of " +
                               std::to_string(kMaxZeroAccessorElements));
+    spend(count * components * sizeof(T), at);
     values.assign(count * components, T(0));
   } else {
     ViewBytes view = viewBytes(accessor.bufferView, at);
@@ -1224,13 +1380,15 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
       stride = bufferView.byteStride;
       if (stride < elementBytes)
         fail(at, "bufferViews[" + std::to_string(accessor.bufferView) + "].byteStride " +
-                     std::to_string(stride) + " is less than the element size " + std::to_string(elementBytes));
+                     std::to_string(stride) + " is less than the element size " +
+                     std::to_string(elementBytes));
       if (stride % bytesPerComponent != 0)
         fail(at, "bufferViews[" + std::to_string(accessor.bufferView) + "].byteStride " +
                      std::to_string(stride) + " is not a multiple of the component size");
     }
     // byteOffset + stride * (count - 1) + elementBytes <= view.size, without overflow.
-    bool fits = accessor.byteOffset <= view.size && elementBytes <= view.size - accessor.byteOffset &&
+    bool fits = accessor.byteOffset <= view.size &&
+                elementBytes <= view.size - accessor.byteOffset &&
                 count - 1 <= (view.size - accessor.byteOffset - elementBytes) / stride;
     if (!fits) {
       unsigned long long needs = 0;
@@ -1238,9 +1396,10 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
                       __builtin_add_overflow(needs, accessor.byteOffset, &needs) ||
                       __builtin_add_overflow(needs, elementBytes, &needs);
       fail(at, "elements exceed bufferViews[" + std::to_string(accessor.bufferView) + "] (needs " +
-                   (overflow ? std::string("more than 2^64") : std::to_string(needs)) + " bytes, has " +
-                   std::to_string(view.size) + ")");
+                   (overflow ? std::string("more than 2^64") : std::to_string(needs)) +
+                   " bytes, has " + std::to_string(view.size) + ")");
     }
+    spend(count * components * sizeof(T), at);  // count <= view.size: no overflow
     values.resize(count * components);
     const unsigned char* base = view.data + accessor.byteOffset;
     for (size_t e = 0; e < count; ++e)
@@ -1253,13 +1412,17 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
     const std::string sparseAt = at + ".sparse";
     const int sparseCount = accessor.sparse.count;
     if (sparseCount < 1 || size_t(sparseCount) > count)
-      fail(sparseAt + ".count", std::to_string(sparseCount) + " is not in [1, " + std::to_string(count) + "]");
+      fail(sparseAt + ".count",
+           std::to_string(sparseCount) + " is not in [1, " + std::to_string(count) + "]");
     const int indexType = accessor.sparse.indices.componentType;
     if (indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-        indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-      fail(sparseAt + ".indices.componentType", componentName(indexType, false) + " is not an unsigned index type");
+        indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      fail(sparseAt + ".indices.componentType",
+           componentName(indexType, false) + " is not an unsigned index type");
     // Sparse indices and values are tightly packed (spec §3.6.2.3).
-    auto range = [&](int viewIndex, int byteOffset, size_t bytesPerItem, const std::string& where2) {
+    auto range = [&](int viewIndex, int byteOffset, size_t bytesPerItem,
+                     const std::string& where2) {
       ViewBytes view = viewBytes(viewIndex, where2);
       if (byteOffset < 0) fail(where2 + ".byteOffset", "is negative");
       size_t needs = size_t(byteOffset) + size_t(sparseCount) * bytesPerItem;  // both < 2^31 * 16
@@ -1271,16 +1434,19 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
     const unsigned char* sparseIndices =
         range(accessor.sparse.indices.bufferView, accessor.sparse.indices.byteOffset,
               size_t(componentBytes(indexType)), sparseAt + ".indices");
-    const unsigned char* sparseValues = range(accessor.sparse.values.bufferView,
-                                              accessor.sparse.values.byteOffset, elementBytes, sparseAt + ".values");
+    const unsigned char* sparseValues =
+        range(accessor.sparse.values.bufferView, accessor.sparse.values.byteOffset, elementBytes,
+              sparseAt + ".values");
     for (size_t k = 0; k < size_t(sparseCount); ++k) {
-      uint32_t target = readUnsigned(sparseIndices + k * size_t(componentBytes(indexType)), indexType);
+      uint32_t target =
+          readUnsigned(sparseIndices + k * size_t(componentBytes(indexType)), indexType);
       if (target >= count)
-        fail(sparseAt + ".indices", "index " + std::to_string(target) + " at element " + std::to_string(k) +
-                                        " is out of range (count " + std::to_string(count) + ")");
+        fail(sparseAt + ".indices", "index " + std::to_string(target) + " at element " +
+                                        std::to_string(k) + " is out of range (count " +
+                                        std::to_string(count) + ")");
       for (size_t c = 0; c < components; ++c)
-        values[size_t(target) * components + c] =
-            readComponent<T>(sparseValues + k * elementBytes + c * bytesPerComponent, accessor.componentType);
+        values[size_t(target) * components + c] = readComponent<T>(
+            sparseValues + k * elementBytes + c * bytesPerComponent, accessor.componentType);
     }
   }
 
@@ -1343,8 +1509,10 @@ Scene importGltf(const std::string& path) {
     doc = {};
 
     tinygltf::TinyGLTF loader;
-    loader.SetFsCallbacks({&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, nullptr});
-    loaded = loader.LoadASCIIFromString(&model, &err, &warn, structure.data(), unsigned(structure.size()), "");
+    loader.SetFsCallbacks(
+        {&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, nullptr});
+    loaded = loader.LoadASCIIFromString(&model, &err, &warn, structure.data(),
+                                        unsigned(structure.size()), "");
   } catch (const Error&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -1354,7 +1522,8 @@ Scene importGltf(const std::string& path) {
   }
   if (!loaded) {
     std::string message = oneLine(err);
-    fail("cannot parse glTF: " + (message.empty() ? std::string("unknown tinygltf error") : message));
+    fail("cannot parse glTF: " +
+         (message.empty() ? std::string("unknown tinygltf error") : message));
   }
 
   // On success tinygltf's messages (err, warn) are left out: they complain of properties that

@@ -34,8 +34,10 @@
 // "light 'x': spot lights not supported, skipped", a primitive without POSITION, vertices left
 // over from whole triangles, a missing TEXCOORD set, unknown extensionsUsed.
 //
-// Limits (so that no input exhausts memory or stack): files up to 2^31 - 1 bytes, textures up to
-// 2^26 pixels, accessors without a bufferView up to 2^24 elements, JSON nested up to 256 deep.
+// Limits (so that no input exhausts memory or stack; beyond them, an error): files up to
+// 2^31 - 1 bytes, each read once however many buffers name it; a texture up to 2^26 pixels and
+// all of them 2^28; accessors without a bufferView up to 2^24 elements; 4 GiB of decoded vertex
+// and index data in all (accessors may share bytes); JSON nested up to 256 deep.
 // Thread safety: none shared; concurrent imports of different files are fine.
 #pragma once
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include "runtime/phase_field.h"
@@ -69,72 +70,122 @@ double materialLuminance(const SceneGeometry& g, uint32_t material, const glm::d
   return luminance(factor * colour);
 }
 
-std::complex<double> hologramSampleCpu(const SceneGeometry& g, const Bvh& bvh,
-                                       const HologramSettings& s, const Fan& fan, int i, int j,
-                                       uint64_t* raysCast, uint64_t* raysHit) {
-  const glm::dvec3 origin = samplePosition(s, i, j);
-  const double k = kTwoPi / s.wavelength;
+namespace {
+
+enum class RayOutcome { Miss, Near, Hit };
+
+// One ray of the fan (SPEC §3–§5): the nearest hit and its wave. A nearest hit within one
+// wavelength of the sample contributes nothing (Near; docs/precision.md).
+RayOutcome castRay(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s, const Fan& fan,
+             const glm::dvec3& origin, const glm::dvec3& d, std::complex<double>& wave,
+             gpu::RayRecord& record) {
   const double infinity = std::numeric_limits<double>::infinity();
-  std::complex<double> sum = 0;
-  uint64_t cast = 0, hits = 0;
-  for (int n = s.offsetB; n < fan.n; n += s.stride) {
+  BvhHit h = traverseBvh(bvh, g.position, origin, d, s.tMin, infinity);
+  if (h.triangle == UINT32_MAX) return RayOutcome::Miss;
+  const uint32_t tri = h.triangle;
+  const double t = h.hit.t;
+  if (t < s.wavelength) return RayOutcome::Near;
+  const double b[3] = {h.hit.b0, h.hit.b1, h.hit.b2};
+  const glm::dvec3 point = origin + t * d;
+
+  // Shading normal (SPEC §3): interpolated vertex normal, else geometric; facing the origin.
+  glm::dvec3 normal(0.0);
+  if (g.flags[tri] & kTriangleHasNormals)
+    for (int v = 0; v < 3; ++v) normal += b[v] * glm::dvec3(g.normal[3 * tri + v]);
+  if (glm::length(normal) == 0.0)
+    normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
+                        g.position[3 * tri + 2] - g.position[3 * tri]);
+  double len = glm::length(normal);
+  normal = len > 0 ? normal / len : -d;
+  if (glm::dot(normal, d) > 0) normal = -normal;
+
+  glm::dvec2 uv(0.0);
+  if (g.flags[tri] & kTriangleHasTexcoords)
+    for (int v = 0; v < 3; ++v) uv += b[v] * glm::dvec2(g.texcoord[3 * tri + v]);
+  const double rho = materialLuminance(g, g.material[tri], uv);
+
+  double direct = 0;
+  for (const FrameLight& light : g.lights) {
+    if (light.type == LightType::Directional) {
+      direct += light.intensity * std::max(glm::dot(light.towardLight, normal), 0.0);
+    } else {
+      glm::dvec3 toLight = light.position - point;
+      double distance = glm::length(toLight);
+      if (distance == 0 || (light.range > 0 && distance > light.range)) continue;
+      direct += light.intensity / (distance * distance) *
+                std::max(glm::dot(toLight / distance, normal), 0.0);
+    }
+  }
+  const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
+  const double amplitude = std::sqrt(std::max(intensity, 0.0));
+
+  double phiCycles = 0;
+  if (s.phaseField == PhaseField::Lattice) {
+    glm::dvec3 rest(0.0);
+    for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
+    phiCycles = phaseCycles(s.seed, g.phaseId[tri], rest.x, rest.y, rest.z, fan.phaseCell);
+  }
+  const double k = kTwoPi / s.wavelength;
+  wave = std::polar(fan.weight * amplitude / t, k * t + kTwoPi * phiCycles);
+  record.triangle = tri;
+  record.t = t;
+  record.cycles = t / s.wavelength + phiCycles;
+  return RayOutcome::Hit;
+}
+
+// Walks the strided fan of sample (i, j) in the order of SPEC §6 (n outer, m inner).
+template <class F>
+void forEachRay(const HologramSettings& s, const Fan& fan, F&& f) {
+  for (int n = s.offsetB; n < fan.n; n += s.stride)
     for (int m = s.offsetA; m < fan.n; m += s.stride) {
       const double sx = fan.sines[m], sy = fan.sines[n];
       const double q = 1.0 - sx * sx - sy * sy;
-      if (q <= 0) continue;  // evanescent (SPEC §2)
-      const glm::dvec3 d(sx, sy, -std::sqrt(q));
-      ++cast;
-      BvhHit h = traverseBvh(bvh, g.position, origin, d, s.tMin, infinity);
-      if (h.triangle == UINT32_MAX) continue;
-      ++hits;
-      const uint32_t tri = h.triangle;
-      const double t = h.hit.t;
-      const double b[3] = {h.hit.b0, h.hit.b1, h.hit.b2};
-      const glm::dvec3 point = origin + t * d;
-
-      // Shading normal (SPEC §3): interpolated vertex normal, else geometric; facing the origin.
-      glm::dvec3 normal(0.0);
-      if (g.flags[tri] & kTriangleHasNormals)
-        for (int v = 0; v < 3; ++v) normal += b[v] * glm::dvec3(g.normal[3 * tri + v]);
-      if (glm::length(normal) == 0.0)
-        normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
-                            g.position[3 * tri + 2] - g.position[3 * tri]);
-      double len = glm::length(normal);
-      normal = len > 0 ? normal / len : -d;
-      if (glm::dot(normal, d) > 0) normal = -normal;
-
-      glm::dvec2 uv(0.0);
-      if (g.flags[tri] & kTriangleHasTexcoords)
-        for (int v = 0; v < 3; ++v) uv += b[v] * glm::dvec2(g.texcoord[3 * tri + v]);
-      const double rho = materialLuminance(g, g.material[tri], uv);
-
-      double direct = 0;
-      for (const FrameLight& light : g.lights) {
-        if (light.type == LightType::Directional) {
-          direct += light.intensity * std::max(glm::dot(light.towardLight, normal), 0.0);
-        } else {
-          glm::dvec3 toLight = light.position - point;
-          double distance = glm::length(toLight);
-          if (distance == 0 || (light.range > 0 && distance > light.range)) continue;
-          direct += light.intensity / (distance * distance) *
-                    std::max(glm::dot(toLight / distance, normal), 0.0);
-        }
-      }
-      const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
-      const double amplitude = std::sqrt(std::max(intensity, 0.0));
-
-      double phi = 0;
-      if (s.phaseField == PhaseField::Lattice) {
-        glm::dvec3 rest(0.0);
-        for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
-        phi = kTwoPi * phaseCycles(s.seed, g.phaseId[tri], rest.x, rest.y, rest.z, fan.phaseCell);
-      }
-      sum += std::polar(fan.weight * amplitude / t, k * t + phi);
+      // Evanescent rays (SPEC §2) are not cast.
+      f(q > 0 ? std::optional<glm::dvec3>(glm::dvec3(sx, sy, -std::sqrt(q))) : std::nullopt);
     }
-  }
+}
+
+}  // namespace
+
+std::complex<double> hologramSampleCpu(const SceneGeometry& g, const Bvh& bvh,
+                                       const HologramSettings& s, const Fan& fan, int i, int j,
+                                       uint64_t* raysCast, uint64_t* raysHit,
+                                       uint64_t* raysNear) {
+  const glm::dvec3 origin = samplePosition(s, i, j);
+  std::complex<double> sum = 0;
+  uint64_t cast = 0, hits = 0, near = 0;
+  forEachRay(s, fan, [&](const std::optional<glm::dvec3>& d) {
+    if (!d) return;
+    ++cast;
+    std::complex<double> wave;
+    gpu::RayRecord record{};
+    RayOutcome outcome = castRay(g, bvh, s, fan, origin, *d, wave, record);
+    near += outcome == RayOutcome::Near;
+    if (outcome != RayOutcome::Hit) return;
+    ++hits;
+    sum += wave;
+  });
   if (raysCast) *raysCast = cast;
   if (raysHit) *raysHit = hits;
+  if (raysNear) *raysNear = near;
   return sum;
+}
+
+std::vector<gpu::RayRecord> traceSampleCpu(const SceneGeometry& g, const Bvh& bvh,
+                                           const HologramSettings& s, const Fan& fan, int i,
+                                           int j) {
+  const glm::dvec3 origin = samplePosition(s, i, j);
+  std::vector<gpu::RayRecord> records;
+  forEachRay(s, fan, [&](const std::optional<glm::dvec3>& d) {
+    gpu::RayRecord record{UINT32_MAX, 0u, 0.0, 0.0};
+    if (d) {
+      record.wasCast = 1;
+      std::complex<double> wave;
+      castRay(g, bvh, s, fan, origin, *d, wave, record);
+    }
+    records.push_back(record);
+  });
+  return records;
 }
 
 CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s,
@@ -143,14 +194,15 @@ CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const Hol
   out.width = s.width;
   out.height = s.height;
   out.field.assign(size_t(s.width) * s.height, {0.0, 0.0});
-  std::vector<uint64_t> rowCast(s.height, 0), rowHit(s.height, 0);
+  std::vector<uint64_t> rowCast(s.height, 0), rowHit(s.height, 0), rowNear(s.height, 0);
   std::atomic<int> nextRow{0}, rowsDone{0};
   auto doRow = [&](int j) {
     for (int i = 0; i < s.width; ++i) {
-      uint64_t c = 0, h = 0;
-      out.field[size_t(j) * s.width + i] = hologramSampleCpu(g, bvh, s, fan, i, j, &c, &h);
+      uint64_t c = 0, h = 0, n = 0;
+      out.field[size_t(j) * s.width + i] = hologramSampleCpu(g, bvh, s, fan, i, j, &c, &h, &n);
       rowCast[j] += c;
       rowHit[j] += h;
+      rowNear[j] += n;
     }
     rowsDone.fetch_add(1);
   };
@@ -170,6 +222,7 @@ CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const Hol
   for (int j = 0; j < s.height; ++j) {
     out.raysCast += rowCast[j];
     out.raysHit += rowHit[j];
+    out.raysNear += rowNear[j];
   }
   return out;
 }

@@ -22,6 +22,7 @@ struct CpuHologram {
   int width = 0, height = 0;
   std::vector<std::complex<double>> field;  // row-major, row 0 at the top
   uint64_t raysCast = 0, raysHit = 0;
+  uint64_t raysNear = 0;  // nearest hits within one wavelength: dropped (docs/precision.md)
 };
 
 // progress(fraction) is called from the calling thread only.
@@ -33,7 +34,13 @@ CpuHologram computeHologramCpu(const SceneGeometry& geometry, const Bvh& bvh,
 std::complex<double> hologramSampleCpu(const SceneGeometry& geometry, const Bvh& bvh,
                                        const HologramSettings& settings, const Fan& fan, int i,
                                        int j, uint64_t* raysCast = nullptr,
-                                       uint64_t* raysHit = nullptr);
+                                       uint64_t* raysHit = nullptr, uint64_t* raysNear = nullptr);
+
+// Every ray of sample (i, j) in the strided fan's order (n outer, m inner), as the GPU's
+// HologramPass::traceSample records them: the oracle of holocast check-numerics.
+std::vector<gpu::RayRecord> traceSampleCpu(const SceneGeometry& geometry, const Bvh& bvh,
+                                           const HologramSettings& settings, const Fan& fan, int i,
+                                           int j);
 
 // Position of sample (i, j) in the hologram frame (SPEC §1), metres.
 inline glm::dvec3 samplePosition(const HologramSettings& s, int i, int j) {

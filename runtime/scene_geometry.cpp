@@ -14,7 +14,9 @@ namespace {
 
 double luminance(const glm::dvec3& rgb) { return 0.2126 * rgb.r + 0.7152 * rgb.g + 0.0722 * rgb.b; }
 
-bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // Messages are one line (SPEC §10), whatever names the file or the command line holds.
 std::string oneLine(std::string text) {
@@ -95,6 +97,9 @@ glm::dmat4 worldToHologram(const Scene& scene, int cameraNode) {
 }
 
 constexpr double kMaxCoordinate = double(std::numeric_limits<float>::max());
+// Instancing multiplies triangles (a small file may instance a big mesh many times); about
+// 180 bytes each are stored, so the flattened scene is bounded before anything is allocated.
+constexpr size_t kMaxTriangles = size_t(1) << 26;
 
 // The indices a Scene holds are the importer's to get right, but scenes are also built in code
 // (tests, samples): a wrong one is caught here, before it is used to index an array.
@@ -112,9 +117,11 @@ void checkSceneIndices(const Scene& scene) {
   for (const Mesh& mesh : scene.meshes)
     for (const Primitive& p : mesh.primitives) {
       const size_t n = p.positions.size();
-      if ((!p.normals.empty() && p.normals.size() != n) || (!p.texcoords.empty() && p.texcoords.size() != n))
+      if ((!p.normals.empty() && p.normals.size() != n) ||
+          (!p.texcoords.empty() && p.texcoords.size() != n))
         fail("mesh '" + mesh.name + "': attribute counts differ");
-      if (p.material >= int(scene.materials.size())) fail("mesh '" + mesh.name + "': material out of range");
+      if (p.material >= int(scene.materials.size()))
+        fail("mesh '" + mesh.name + "': material out of range");
       for (uint32_t k : p.indices)
         if (k >= n) fail("mesh '" + mesh.name + "': index out of range");
     }
@@ -131,7 +138,8 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
       throwUsage("--fit: the fan's half angle must be in (0, 90°)");
   }
   checkSceneIndices(scene);
-  const glm::dmat4 toHologram = worldToHologram(scene, frameCameraNode(scene, placement.cameraName));
+  const glm::dmat4 toHologram =
+      worldToHologram(scene, frameCameraNode(scene, placement.cameraName));
 
   SceneGeometry g;
   g.materials = scene.materials;
@@ -140,9 +148,14 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
   g.textures = scene.textures;
 
   size_t triangles = 0;
-  for (const Node& node : scene.nodes)
-    if (node.mesh >= 0)
-      for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) triangles += p.indices.size() / 3;
+  for (const Node& node : scene.nodes) {
+    if (node.mesh < 0) continue;
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+      triangles += p.indices.size() / 3;
+    if (triangles > kMaxTriangles)
+      failInput(scene, "the scene flattens to more than holocast's limit of " +
+                           std::to_string(kMaxTriangles) + " triangles");
+  }
   g.position.reserve(3 * triangles);
   g.normal.reserve(3 * triangles);
   g.texcoord.reserve(3 * triangles);
@@ -159,7 +172,8 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     // Normals go by the inverse transpose (SPEC §3); a singular transform has none.
     const double det = glm::determinant(linear);
     const bool normalsUsable = det != 0 && std::isfinite(det);
-    const glm::dmat3 normalMatrix = normalsUsable ? glm::transpose(glm::inverse(linear)) : glm::dmat3(1.0);
+    const glm::dmat3 normalMatrix =
+        normalsUsable ? glm::transpose(glm::inverse(linear)) : glm::dmat3(1.0);
     for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
       const uint32_t material = p.material >= 0 ? uint32_t(p.material) : defaultMaterial;
       const bool hasTexcoords = !p.texcoords.empty();
@@ -179,8 +193,10 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
           if (hasNormals) {
             glm::dvec3 n = normalMatrix * glm::dvec3(p.normals[k]);
             double length = glm::length(n);
-            if (length > 0 && std::isfinite(length)) normals[v] = glm::vec3(n / length);
-            else hasNormals = false;
+            if (length > 0 && std::isfinite(length))
+              normals[v] = glm::vec3(n / length);
+            else
+              hasNormals = false;
           }
         }
         // A zero-length normal anywhere in the triangle: shade it by its geometric normal.
@@ -225,7 +241,8 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     const double lateral = std::max(half.x, half.y);
     const double distance = placement.fitDistance;
     const double infinity = std::numeric_limits<double>::infinity();
-    const double lateralScale = lateral > 0 ? distance * std::tan(placement.fitHalfAngle) * 0.9 / lateral : infinity;
+    const double lateralScale =
+        lateral > 0 ? distance * std::tan(placement.fitHalfAngle) * 0.9 / lateral : infinity;
     const double depthScale = half.z > 0 ? 0.5 * distance / half.z : infinity;
     double scale = std::min(lateralScale, depthScale);
     if (scale == infinity) scale = 1;  // a single point: only moved

@@ -99,7 +99,8 @@ struct PlacementOptions {
 // so every surface keeps its illumination. An empty scene is left as it is.
 // Throws Error(Usage) for an unknown or ambiguous --camera name ("--camera: no camera named 'x'
 // in scene.gltf (cameras: a, b)") or bad --fit values, and Error(Input) for non-finite geometry or
-// coordinates beyond the float range in the hologram frame (the BVH is float); Error(Internal) for
+// coordinates beyond the float range in the hologram frame (the BVH is float), or more than 2^26
+// triangles (instancing can multiply a small file's triangles); Error(Internal) for
 // a Scene whose indices are inconsistent (one built in code; importGltf's always are).
 SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement);
 

@@ -242,3 +242,39 @@ TEST(Cli, HelpNamesEveryOptionWithItsUnit) {
 
 }  // namespace
 }  // namespace holocast::test
+
+namespace holocast::test {
+namespace {
+
+TEST_F(CliOptions, RefuseWorkThatWouldTakeFarTooLongUnlessForced) {
+  // 1e-4 deg over the HEO 1080P's fan: 45 000² rays per sample at 1920x1080.
+  CliRun r = runCli(dir_, "render '" + scene_ + "' --theta-step 0.0001deg --stride 1 --out '" +
+                              dir_.file("result") + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("would cast about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_.file("result.json")));
+}
+
+TEST(Cli, TrianglesBehindThePlaneAreRemovedAndCounted) {
+  TempDir dir;
+  samples::GltfBuilder b;
+  samples::NodeData front{"front", b.addMesh(samples::makeQuad("front", 0.01, 0.01))};
+  front.translation = {0, 0, -0.05};
+  samples::NodeData behind{"behind", b.addMesh(samples::makeQuad("behind", 0.01, 0.01))};
+  behind.translation = {0, 0, 0.02};  // at z > 0: behind the hologram, never hit
+  b.addNode(front);
+  b.addNode(behind);
+  b.write(dir.file("two.gltf"));
+  CliRun r = runCli(dir, "render '" + dir.file("two.gltf") +
+                             "' --size 6x4 --theta-step 0.5deg --out '" + dir.file("h") + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto meta = nlohmann::json::parse(slurp(dir.file("h.json")));
+  EXPECT_EQ(meta["triangles_behind_plane"], 2);
+  EXPECT_EQ(meta["triangles"], 2);
+  EXPECT_GT(meta["rays_hit"].get<uint64_t>(), 0u);
+}
+
+}  // namespace
+}  // namespace holocast::test

@@ -8,12 +8,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <glm/glm.hpp>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
-#include <nlohmann/json.hpp>
 
 #include "runtime/error.h"
 #include "runtime/gltf_import.h"
@@ -24,12 +23,13 @@ namespace {
 
 using nlohmann::json;
 
-constexpr int kByte = 5121;    // UNSIGNED_BYTE
-constexpr int kShort = 5123;   // UNSIGNED_SHORT
-constexpr int kInt = 5125;     // UNSIGNED_INT
+constexpr int kByte = 5121;   // UNSIGNED_BYTE
+constexpr int kShort = 5123;  // UNSIGNED_SHORT
+constexpr int kInt = 5125;    // UNSIGNED_INT
 constexpr int kFloat = 5126;
 
-// --- writing test files ---------------------------------------------------------------------------
+// --- writing test files
+// ---------------------------------------------------------------------------
 
 // A folder per test process, removed at exit; files are named after the running test.
 class TempFolder : public ::testing::Environment {
@@ -128,8 +128,9 @@ class TestGltf {
   std::string gltf() const {
     json d = doc;
     if (!bin.empty())
-      d["buffers"] = json::array(
-          {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+      d["buffers"] =
+          json::array({{{"byteLength", bin.size()},
+                        {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     return d.dump();
   }
   // The same document as a .glb: the buffer in the BIN chunk (spec §4.4).
@@ -196,7 +197,8 @@ bool contains(const std::string& text, const std::string& part) {
 
 // A PNG (8 or 16 bits per channel, 1-4 channels) with a stored (uncompressed) zlib stream, so
 // the test controls every sample, including 16-bit ones that stb_image_write cannot write.
-std::vector<uint8_t> png(int width, int height, int channels, int bits, const std::vector<uint16_t>& samples) {
+std::vector<uint8_t> png(int width, int height, int channels, int bits,
+                         const std::vector<uint16_t>& samples) {
   auto crc32 = [](const std::vector<uint8_t>& data, size_t from) {
     uint32_t c = 0xFFFFFFFFu;
     for (size_t i = from; i < data.size(); ++i) {
@@ -232,8 +234,13 @@ std::vector<uint8_t> png(int width, int height, int channels, int bits, const st
       raw.push_back(uint8_t(samples[s]));
     }
   }
-  std::vector<uint8_t> z = {0x78, 0x01, 0x01, uint8_t(raw.size()), uint8_t(raw.size() >> 8),
-                            uint8_t(~raw.size()), uint8_t(~raw.size() >> 8)};
+  std::vector<uint8_t> z = {0x78,
+                            0x01,
+                            0x01,
+                            uint8_t(raw.size()),
+                            uint8_t(raw.size() >> 8),
+                            uint8_t(~raw.size()),
+                            uint8_t(~raw.size() >> 8)};
   z.insert(z.end(), raw.begin(), raw.end());
   uint32_t a = 1, b = 0;
   for (uint8_t byte : raw) a = (a + byte) % 65521, b = (b + a) % 65521;
@@ -249,8 +256,10 @@ TestGltf texturedTriangle(const std::vector<uint8_t>& image, json sampler = json
   int p = g.positions({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
   std::vector<float> uv = {0, 0, 1, 0, 0, 1};
   int t = g.accessor(g.view(bytesOf(uv)), kFloat, 3, "VEC2");
-  g.mesh("Quad", json::array({{{"attributes", {{"POSITION", p}, {"TEXCOORD_0", t}}}, {"material", 0}}}));
-  g.push("materials", {{"name", "Painted"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+  g.mesh("Quad",
+         json::array({{{"attributes", {{"POSITION", p}, {"TEXCOORD_0", t}}}, {"material", 0}}}));
+  g.push("materials",
+         {{"name", "Painted"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
   json texture = {{"source", 0}, {"name", "Checker"}};
   if (!sampler.empty()) {
     g.push("samplers", sampler);
@@ -270,7 +279,8 @@ void expectNear(const glm::dvec3& actual, const glm::dvec3& expected, double tol
   EXPECT_NEAR(actual.z, expected.z, tolerance);
 }
 
-// --- meshes ---------------------------------------------------------------------------------------
+// --- meshes
+// ---------------------------------------------------------------------------------------
 
 TEST(GltfImport, ReadsUnsignedByteShortAndIntIndices) {
   TestGltf g;
@@ -338,13 +348,16 @@ TEST(GltfImport, SkipsLinePrimitivesWithAWarningNamingMeshAndPrimitive) {
 TEST(GltfImport, DropsVerticesLeftOverFromWholeTrianglesWithAWarning) {
   TestGltf g;
   int p = g.positions({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}});
-  g.mesh("Ragged", json::array({{{"attributes", {{"POSITION", p}}}}, {{"attributes", json::object()}}}));
+  g.mesh("Ragged",
+         json::array({{{"attributes", {{"POSITION", p}}}}, {{"attributes", json::object()}}}));
   g.scene({g.node({{"mesh", 0}})});
   Scene scene = importGltf(g.write());
   ASSERT_EQ(scene.meshes[0].primitives.size(), 1u);
   EXPECT_EQ(scene.meshes[0].primitives[0].indices, (std::vector<uint32_t>{0, 1, 2}));
   ASSERT_EQ(scene.warnings.size(), 2u);
-  EXPECT_EQ(scene.warnings[0], "mesh 'Ragged' primitive 0: 4 vertices are not a whole number of triangles; the last 1 dropped");
+  EXPECT_EQ(scene.warnings[0],
+            "mesh 'Ragged' primitive 0: 4 vertices are not a whole number of triangles; the last 1 "
+            "dropped");
   EXPECT_EQ(scene.warnings[1], "mesh 'Ragged' primitive 1: no POSITION attribute, skipped");
 }
 
@@ -371,7 +384,8 @@ TEST(GltfImport, HonoursTheDefaultScene) {
   EXPECT_TRUE(contains(importError(g.write()), "scene: 2 is not an index into scenes (2 scenes)"));
 }
 
-// --- buffers --------------------------------------------------------------------------------------
+// --- buffers
+// --------------------------------------------------------------------------------------
 
 TEST(GltfImport, ReadsExternalAndPercentEncodedBuffers) {
   TestGltf g = oneTriangle();
@@ -395,22 +409,26 @@ TEST(GltfImport, ReadsExternalAndPercentEncodedBuffers) {
     escaped += hex;
   }
   doc["buffers"][0]["uri"] = "data:application/octet-stream," + escaped;
-  EXPECT_EQ(importGltf(writeFile(".gltf", doc.dump())).meshes[0].primitives[0].positions[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(importGltf(writeFile(".gltf", doc.dump())).meshes[0].primitives[0].positions[1],
+            glm::vec3(1, 0, 0));
 }
 
 TEST(GltfImport, RefusesAUsedBufferThatCannotBeHad) {
   TestGltf g = oneTriangle();
   json doc = json::parse(g.gltf());
   doc["buffers"][0].erase("uri");
-  EXPECT_TRUE(contains(importError(writeFile(".gltf", doc.dump())), "bufferViews[0]: buffers[0]: has no uri"));
-  doc["buffers"][0]["uri"] = "https://example.com/triangle.bin";
   EXPECT_TRUE(contains(importError(writeFile(".gltf", doc.dump())),
-                       "buffers[0]: URI 'https://example.com/triangle.bin' is not a relative reference to a file"));
+                       "bufferViews[0]: buffers[0]: has no uri"));
+  doc["buffers"][0]["uri"] = "https://example.com/triangle.bin";
+  EXPECT_TRUE(contains(
+      importError(writeFile(".gltf", doc.dump())),
+      "buffers[0]: URI 'https://example.com/triangle.bin' is not a relative reference to a file"));
   doc["buffers"][0]["uri"] = "missing.bin";
   EXPECT_TRUE(contains(importError(writeFile(".gltf", doc.dump())),
                        "buffers[0]: cannot read URI 'missing.bin': No such file or directory"));
   doc["buffers"][0]["uri"] = "data:application/octet-stream;base64,AAAA";
-  EXPECT_TRUE(contains(importError(writeFile(".gltf", doc.dump())), "buffers[0]: holds 3 bytes, byteLength says 36"));
+  EXPECT_TRUE(contains(importError(writeFile(".gltf", doc.dump())),
+                       "buffers[0]: holds 3 bytes, byteLength says 36"));
 }
 
 TEST(GltfImport, DecodesSparseAccessorsOverABufferAndOverZeros) {
@@ -425,7 +443,8 @@ TEST(GltfImport, DecodesSparseAccessorsOverABufferAndOverZeros) {
   json sparse2 = sparse;
   sparse2["count"] = 2;
   int zeros = g.accessor(-1, kFloat, 3, "VEC3", {{"sparse", sparse2}});
-  g.mesh("", json::array({{{"attributes", {{"POSITION", p}}}}, {{"attributes", {{"POSITION", zeros}}}}}));
+  g.mesh("", json::array(
+                 {{{"attributes", {{"POSITION", p}}}}, {{"attributes", {{"POSITION", zeros}}}}}));
   g.scene({g.node({{"mesh", 0}})});
   Scene scene = importGltf(g.write());
   const auto& primitives = scene.meshes[0].primitives;
@@ -451,8 +470,11 @@ TEST(GltfImport, ReadsInterleavedAttributesThroughByteStride) {
 TEST(GltfImport, ReadsNormalizedUnsignedShortTexcoords) {
   TestGltf g = texturedTriangle(png(1, 1, 3, 8, {255, 255, 255}));
   std::vector<uint16_t> uv = {0, 0, 65535, 0, 0, 32768};
-  g.doc["accessors"][1] = {{"bufferView", g.view(bytesOf(uv))}, {"componentType", kShort}, {"normalized", true},
-                           {"count", 3}, {"type", "VEC2"}};
+  g.doc["accessors"][1] = {{"bufferView", g.view(bytesOf(uv))},
+                           {"componentType", kShort},
+                           {"normalized", true},
+                           {"count", 3},
+                           {"type", "VEC2"}};
   Scene scene = importGltf(g.write());
   const Primitive& primitive = scene.meshes[0].primitives[0];
   ASSERT_EQ(primitive.texcoords.size(), 3u);
@@ -460,15 +482,17 @@ TEST(GltfImport, ReadsNormalizedUnsignedShortTexcoords) {
   EXPECT_EQ(primitive.texcoords[2].y, float(32768.0 / 65535.0));
 }
 
-// --- nodes ----------------------------------------------------------------------------------------
+// --- nodes
+// ----------------------------------------------------------------------------------------
 
 TEST(GltfImport, ComposesTrsAndMatrixTransformsParentsFirst) {
   TestGltf g = oneTriangle();
   g.doc.erase("nodes");
   // The child comes first in the file; Scene::nodes must still put the parent first.
-  int child = g.node({{"name", "Child"},
-                      {"mesh", 0},
-                      {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 6, 7, 1}}});  // translate (5, 6, 7)
+  int child = g.node(
+      {{"name", "Child"},
+       {"mesh", 0},
+       {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 6, 7, 1}}});  // translate (5, 6, 7)
   const double h = std::sqrt(0.5);
   int parent = g.node({{"name", "Parent"},
                        {"children", {child}},
@@ -528,17 +552,26 @@ TEST(GltfImport, RefusesNonFiniteTransforms) {
   EXPECT_TRUE(contains(importError(g.write()), "nodes[1]: its world transform is not finite"));
 }
 
-// --- malformed files ------------------------------------------------------------------------------
+// --- malformed files
+// ------------------------------------------------------------------------------
 
 TEST(GltfImport, RefusesMissingEmptyAndNonJsonFiles) {
   std::string missing = (TempFolder::path() / "no-such-file.gltf").string();
   EXPECT_TRUE(contains(importError(missing), "No such file or directory"));
   EXPECT_TRUE(contains(importError(writeFile(".gltf", "")), "empty"));
-  EXPECT_TRUE(contains(importError(writeFile(".gltf", "this is not JSON at all")), "not valid JSON"));
+  EXPECT_TRUE(
+      contains(importError(writeFile(".gltf", "this is not JSON at all")), "not valid JSON"));
   EXPECT_TRUE(contains(importError(writeFile(".gltf", "[1, 2, 3]")), "the JSON is not an object"));
-  EXPECT_TRUE(contains(importError(writeFile(".gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [{\"mesh\": \"x\"}")),
-                       "not valid JSON"));
+  EXPECT_TRUE(
+      contains(importError(writeFile(
+                   ".gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [{\"mesh\": \"x\"}")),
+               "not valid JSON"));
   importError(TempFolder::path().string());  // a directory
+  // Broken bytes that the JSON parser quotes come back as printable text on one line.
+  std::string broken =
+      importError(writeFile(".gltf", "{\"asset\": {\"version\": \"2.0\xff\x01\n\"}}"));
+  EXPECT_EQ(broken.find('\xff'), std::string::npos) << broken;
+  EXPECT_EQ(broken.find('\x01'), std::string::npos) << broken;
 }
 
 TEST(GltfImport, RefusesJsonNestedDeeperThanTheParserCanRecurse) {
@@ -581,8 +614,9 @@ TEST(GltfImport, RefusesAnAccessorOutsideItsBufferView) {
   TestGltf g = oneTriangle();
   g.doc["accessors"][0]["count"] = 4;
   std::string message = importError(g.write());
-  EXPECT_TRUE(contains(message, "meshes[0].primitives[0].attributes.POSITION: accessors[0]: elements exceed "
-                                "bufferViews[0] (needs 48 bytes, has 36)"))
+  EXPECT_TRUE(contains(message,
+                       "meshes[0].primitives[0].attributes.POSITION: accessors[0]: elements exceed "
+                       "bufferViews[0] (needs 48 bytes, has 36)"))
       << message;
 
   TestGltf offset = oneTriangle();
@@ -597,7 +631,8 @@ TEST(GltfImport, RefusesAnAccessorOutsideItsBufferView) {
 TEST(GltfImport, RefusesABufferViewOutsideItsBuffer) {
   TestGltf g = oneTriangle();
   g.doc["bufferViews"][0]["byteLength"] = 40;
-  EXPECT_TRUE(contains(importError(g.write()), "bufferViews[0]: range exceeds buffers[0] (needs 40 bytes, has 36)"));
+  EXPECT_TRUE(contains(importError(g.write()),
+                       "bufferViews[0]: range exceeds buffers[0] (needs 40 bytes, has 36)"));
 }
 
 TEST(GltfImport, RefusesAByteStrideSmallerThanTheElement) {
@@ -612,18 +647,21 @@ TEST(GltfImport, RefusesAnIndexOutOfRange) {
   int i = g.indices(std::vector<uint16_t>{0, 1, 3}, kShort);
   g.mesh("", json::array({{{"attributes", {{"POSITION", p}}}, {"indices", i}}}));
   g.scene({g.node({{"mesh", 0}})});
-  EXPECT_TRUE(contains(importError(g.write()),
-                       "meshes[0].primitives[0].indices: index 3 at element 2 is out of range (3 vertices)"));
+  EXPECT_TRUE(contains(
+      importError(g.write()),
+      "meshes[0].primitives[0].indices: index 3 at element 2 is out of range (3 vertices)"));
 }
 
 TEST(GltfImport, RefusesASparseIndexOutOfRange) {
   TestGltf g = oneTriangle();
   int indices = g.view(bytesOf(std::vector<uint8_t>{3, 0, 0, 0}));
   int values = g.view(bytesOf(std::vector<glm::vec3>{{0, 0, 0}}));
-  g.doc["accessors"][0]["sparse"] = {{"count", 1},
-                                     {"indices", {{"bufferView", indices}, {"componentType", kByte}}},
-                                     {"values", {{"bufferView", values}}}};
-  EXPECT_TRUE(contains(importError(g.write()), "sparse.indices: index 3 at element 0 is out of range"));
+  g.doc["accessors"][0]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", indices}, {"componentType", kByte}}},
+      {"values", {{"bufferView", values}}}};
+  EXPECT_TRUE(
+      contains(importError(g.write()), "sparse.indices: index 3 at element 0 is out of range"));
 }
 
 TEST(GltfImport, RefusesWrongAccessorTypes) {
@@ -635,7 +673,8 @@ TEST(GltfImport, RefusesWrongAccessorTypes) {
   TestGltf indices = oneTriangle();
   int i = indices.accessor(indices.view(bytesOf(std::vector<float>{0, 1, 2})), kFloat, 3, "SCALAR");
   indices.doc["meshes"][0]["primitives"][0]["indices"] = i;
-  EXPECT_TRUE(contains(importError(indices.write()), "must be SCALAR unsigned byte, unsigned short or unsigned int"));
+  EXPECT_TRUE(contains(importError(indices.write()),
+                       "must be SCALAR unsigned byte, unsigned short or unsigned int"));
 }
 
 TEST(GltfImport, RefusesNonFinitePositionsAndNormals) {
@@ -643,12 +682,14 @@ TEST(GltfImport, RefusesNonFinitePositionsAndNormals) {
   int p = g.positions({{0, 0, 0}, {std::numeric_limits<float>::quiet_NaN(), 0, 0}, {0, 1, 0}});
   g.mesh("", json::array({{{"attributes", {{"POSITION", p}}}}}));
   g.scene({g.node({{"mesh", 0}})});
-  EXPECT_TRUE(contains(importError(g.write()), "POSITION: accessors[0]: element 1 is not finite (nan)"));
+  EXPECT_TRUE(
+      contains(importError(g.write()), "POSITION: accessors[0]: element 1 is not finite (nan)"));
 
   TestGltf n = oneTriangle();
   int normal = n.normals({{0, 0, 1}, {0, 0, 1}, {0, 0, std::numeric_limits<float>::infinity()}});
   n.doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = normal;
-  EXPECT_TRUE(contains(importError(n.write()), "NORMAL: accessors[1]: element 2 is not finite (inf)"));
+  EXPECT_TRUE(
+      contains(importError(n.write()), "NORMAL: accessors[1]: element 2 is not finite (inf)"));
 }
 
 TEST(GltfImport, RefusesUnknownRequiredExtensionsAndWarnsOfUnknownUsedOnes) {
@@ -674,7 +715,8 @@ TEST(GltfImport, RefusesGltfVersionsOtherThan2) {
   EXPECT_TRUE(contains(importError(g.write()), "asset.minVersion"));
 }
 
-// --- materials and textures -----------------------------------------------------------------------
+// --- materials and textures
+// -----------------------------------------------------------------------
 
 TEST(GltfImport, DecodesSrgbTexelsToLinearWithTheExactEotf) {
   // 2x1 RGB: codes 0, 10 (linear segment), 11 (power segment) | 128, 200, 255.
@@ -687,7 +729,8 @@ TEST(GltfImport, DecodesSrgbTexelsToLinearWithTheExactEotf) {
   ASSERT_EQ(t.width, 2);
   ASSERT_EQ(t.height, 1);
   const int codes[6] = {0, 10, 11, 128, 200, 255};
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(t.linearRgb[size_t(i)], float(srgbEotf(codes[i] / 255.0))) << codes[i];
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(t.linearRgb[size_t(i)], float(srgbEotf(codes[i] / 255.0))) << codes[i];
   EXPECT_EQ(t.linearRgb[0], 0.0f);
   EXPECT_FLOAT_EQ(t.linearRgb[1], 10 / 255.0 / 12.92);
   EXPECT_FLOAT_EQ(t.linearRgb[3], 0.21586050011389926f);  // the textbook value of sRGB 128
@@ -722,15 +765,19 @@ TEST(GltfImport, RefusesABaseColorTextureWhoseImageCannotBeDecoded) {
   std::vector<uint8_t> broken = png(2, 2, 3, 8, std::vector<uint16_t>(12, 9));
   broken.resize(40);  // cut inside IDAT
   std::string message = importError(texturedTriangle(broken).write());
-  EXPECT_TRUE(contains(message, "textures[0] ('Checker'): images[0]: cannot be decoded")) << message;
+  EXPECT_TRUE(contains(message, "textures[0] ('Checker'): images[0]: cannot be decoded"))
+      << message;
 
   TestGltf gif = texturedTriangle({'G', 'I', 'F', '8', '9', 'a', 0, 0});
-  gif.doc["images"][0]["uri"] = "data:image/gif;base64," + base64({'G', 'I', 'F', '8', '9', 'a', 0, 0});
+  gif.doc["images"][0]["uri"] =
+      "data:image/gif;base64," + base64({'G', 'I', 'F', '8', '9', 'a', 0, 0});
   EXPECT_TRUE(contains(importError(gif.write()), "is neither PNG nor JPEG"));
 
   TestGltf missing = texturedTriangle(png(1, 1, 3, 8, {1, 2, 3}));
   missing.doc["images"][0]["uri"] = "no-such-image.png";
-  EXPECT_TRUE(contains(importError(missing.write()), "images[0]: cannot read URI 'no-such-image.png': No such file or directory"));
+  EXPECT_TRUE(
+      contains(importError(missing.write()),
+               "images[0]: cannot read URI 'no-such-image.png': No such file or directory"));
 }
 
 TEST(GltfImport, DecodesAnImageStoredInABufferViewOfAGlb) {
@@ -743,7 +790,8 @@ TEST(GltfImport, DecodesAnImageStoredInABufferViewOfAGlb) {
 
   g.doc["bufferViews"][size_t(g.doc["images"][0]["bufferView"])]["byteLength"] = 4096;
   std::string message = importError(writeFile(".glb", g.glb()));
-  EXPECT_TRUE(contains(message, "textures[0] ('Checker'): images[0]: bufferViews[2]: range exceeds buffers[0]"))
+  EXPECT_TRUE(contains(
+      message, "textures[0] ('Checker'): images[0]: bufferViews[2]: range exceeds buffers[0]"))
       << message;
 }
 
@@ -756,12 +804,14 @@ TEST(GltfImport, KeepsMaterialFactorsAndWarnsOfAMissingTexcoordSet) {
   EXPECT_EQ(scene.materials[0].texCoord, 1);
   EXPECT_TRUE(scene.meshes[0].primitives[0].texcoords.empty());
   ASSERT_EQ(scene.warnings.size(), 1u);
-  EXPECT_EQ(scene.warnings[0],
-            "mesh 'Quad' primitive 0: no TEXCOORD_1 for the base colour texture of material 'Painted'; "
-            "the primitive has no texture coordinates");
+  EXPECT_EQ(
+      scene.warnings[0],
+      "mesh 'Quad' primitive 0: no TEXCOORD_1 for the base colour texture of material 'Painted'; "
+      "the primitive has no texture coordinates");
 }
 
-// --- lights ---------------------------------------------------------------------------------------
+// --- lights
+// ---------------------------------------------------------------------------------------
 
 TEST(GltfImport, AttachesDirectionalAndPointLightsAndSkipsSpotLights) {
   TestGltf g = oneTriangle();
@@ -810,16 +860,20 @@ TEST(SceneGeometry, GivesASceneWithoutLightsOneAlongMinusZ) {
   EXPECT_EQ(geometry.lights[0].intensity, 1.0);
 }
 
-// --- the hologram frame ---------------------------------------------------------------------------
+// --- the hologram frame
+// ---------------------------------------------------------------------------
 
 // A camera at (1, 2, 3) turned 90° about +Y looks along world -X; the triangle is 4-5 m in front.
 TestGltf cameraScene() {
   TestGltf g;
   int p = g.positions({{0, 0, 0}, {0, 1, 1}, {1, 0, 0}});
   g.mesh("", json::array({{{"attributes", {{"POSITION", p}}}}}));
-  g.push("cameras", {{"name", "Lens"}, {"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.01}}}});
+  g.push("cameras", {{"name", "Lens"},
+                     {"type", "perspective"},
+                     {"perspective", {{"yfov", 0.5}, {"znear", 0.01}}}});
   const double h = std::sqrt(0.5);
-  int camera = g.node({{"name", "Eye"}, {"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, h, 0, h}}});
+  int camera = g.node(
+      {{"name", "Eye"}, {"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, h, 0, h}}});
   int mesh = g.node({{"mesh", 0}, {"translation", {-4, 2, 3}}});
   g.scene({camera, mesh});
   return g;
@@ -832,7 +886,8 @@ TEST(SceneGeometry, ExpressesVerticesInTheOnlyCamerasFrame) {
   EXPECT_TRUE(scene.cameras[0].perspective);
   SceneGeometry geometry = buildSceneGeometry(scene, {});
   ASSERT_EQ(geometry.triangleCount(), 1u);
-  // Camera axes in the world: x = (0, 0, -1), y = (0, 1, 0), z = (1, 0, 0); p_h = R^T (p - (1, 2, 3)).
+  // Camera axes in the world: x = (0, 0, -1), y = (0, 1, 0), z = (1, 0, 0); p_h = R^T (p - (1, 2,
+  // 3)).
   expectNear(geometry.position[0], {0, 0, -5}, 1e-12);   // world (-4, 2, 3)
   expectNear(geometry.position[1], {-1, 1, -5}, 1e-12);  // world (-4, 3, 4)
   expectNear(geometry.position[2], {0, 0, -4}, 1e-12);   // world (-3, 2, 3)
@@ -848,7 +903,8 @@ TEST(SceneGeometry, FindsTheCameraByNodeOrCameraNameAndListsThemWhenUnknown) {
   unknown.cameraName = "Nope";
   expectNear(buildSceneGeometry(scene, byNode).position[0], {0, 0, -5}, 1e-12);
   expectNear(buildSceneGeometry(scene, byCamera).position[0], {0, 0, -5}, 1e-12);
-  std::string message = errorOf([&] { buildSceneGeometry(scene, unknown); }, "--camera: ", ErrorKind::Usage);
+  std::string message =
+      errorOf([&] { buildSceneGeometry(scene, unknown); }, "--camera: ", ErrorKind::Usage);
   EXPECT_EQ(message, "--camera: no camera named 'Nope' in " + scene.sourcePath + " (cameras: Eye)");
 }
 
@@ -889,11 +945,26 @@ TEST(SceneGeometry, GivesEachNodeInstanceItsOwnPhaseId) {
   EXPECT_EQ(geometry.phaseId, (std::vector<uint32_t>{0, 1, 2}));
 }
 
-// --- --fit ----------------------------------------------------------------------------------------
+TEST(SceneGeometry, RefusesToFlattenMoreTrianglesThanItsLimit) {
+  // 2^22 zero vertices (no bufferView) make 1398101 triangles; 49 instances pass 2^26.
+  TestGltf g;
+  int p = g.accessor(-1, kFloat, size_t(1) << 22, "VEC3");
+  g.mesh("Big", json::array({{{"attributes", {{"POSITION", p}}}}}));
+  std::vector<int> roots;
+  for (int i = 0; i < 49; ++i) roots.push_back(g.node({{"mesh", 0}}));
+  g.scene(roots);
+  Scene scene = importGltf(g.write());
+  std::string message = errorOf([&] { buildSceneGeometry(scene, {}); }, scene.sourcePath + ": ");
+  EXPECT_TRUE(contains(message, "more than holocast's limit of 67108864 triangles")) << message;
+}
+
+// --- --fit
+// ----------------------------------------------------------------------------------------
 
 TestGltf box(glm::vec3 lo, glm::vec3 hi) {
   TestGltf g;
-  int p = g.positions({lo, {hi.x, lo.y, lo.z}, {lo.x, hi.y, hi.z}, hi, {hi.x, lo.y, hi.z}, {lo.x, hi.y, lo.z}});
+  int p = g.positions(
+      {lo, {hi.x, lo.y, lo.z}, {lo.x, hi.y, hi.z}, hi, {hi.x, lo.y, hi.z}, {lo.x, hi.y, lo.z}});
   g.mesh("", json::array({{{"attributes", {{"POSITION", p}}}}}));
   g.scene({g.node({{"mesh", 0}})});
   return g;

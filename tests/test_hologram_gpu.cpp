@@ -272,6 +272,36 @@ TEST(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
   }
 }
 
+TEST(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
+  // A plane tilted 30° that crosses z = 0 at x = 3.5 µm: the samples at x = 4 µm see it
+  // 0.29 µm away (within a wavelength: dropped and counted), samples further right see it as
+  // usual, samples left of the line have it behind them; nothing is inf or NaN.
+  samples::GltfBuilder b;
+  samples::NodeData plane{"crossing", b.addMesh(samples::makeQuad("crossing", 0.02, 0.02))};
+  plane.translation = {3.5e-6, 0.0, 0.0};
+  plane.rotation = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0));
+  b.addNode(plane);
+  SceneGeometry g = geometryOf(b);
+  ASSERT_GT(g.bounds.max.z, 0.0);
+  HologramSettings s = smallSettings();
+  s.width = 24;
+  s.height = 4;
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+  EXPECT_GT(cpu.raysNear, 0u);
+  auto ctx = makeValidatedContext();
+  {
+    gpu::HologramPass pass(*ctx, g, bvh);
+    auto h = pass.compute(s, fan);
+    EXPECT_EQ(h.raysNear, cpu.raysNear);
+    EXPECT_EQ(h.raysHit, cpu.raysHit);
+    for (auto& v : h.field) ASSERT_TRUE(std::isfinite(v.real()) && std::isfinite(v.imag()));
+    EXPECT_LE(relativeError(h.field, cpu.field), 1e-4);
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
 TEST(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
   samples::GltfBuilder b;
   samples::NodeData empty{"empty"};

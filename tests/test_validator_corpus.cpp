@@ -14,10 +14,9 @@
 #include <fstream>
 #include <future>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "runtime/error.h"
 #include "runtime/gltf_import.h"
@@ -48,7 +47,7 @@ const std::map<std::string, std::string> kRefusedValidFiles = {
 
 struct Outcome {
   bool loaded = false;
-  std::string message;  // of the holocast::Error, when refused
+  std::string message;     // of the holocast::Error, when refused
   std::string unexpected;  // anything that is not a clean result
 };
 
@@ -72,7 +71,8 @@ std::vector<std::filesystem::path> corpusFiles() {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(kCorpus)) {
     std::string extension = entry.path().extension().string();
-    if (entry.is_regular_file() && (extension == ".gltf" || extension == ".glb")) files.push_back(entry.path());
+    if (entry.is_regular_file() && (extension == ".gltf" || extension == ".glb"))
+      files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -107,7 +107,8 @@ TEST(ValidatorCorpus, EveryFileLoadsOrIsRefusedWithOneLineNamingIt) {
       ++refused;
       EXPECT_FALSE(outcome.message.empty());
       EXPECT_EQ(outcome.message.find_first_of("\n\r"), std::string::npos) << outcome.message;
-      EXPECT_NE(outcome.message.find(file.filename().string()), std::string::npos) << outcome.message;
+      EXPECT_NE(outcome.message.find(file.filename().string()), std::string::npos)
+          << outcome.message;
     }
     const int errors = reportedErrors(file);
     EXPECT_GE(errors, 0) << "no validator report";

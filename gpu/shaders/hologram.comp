@@ -19,6 +19,7 @@ layout(constant_id = 0) const bool kTextures = true;      // any material has a 
 layout(constant_id = 1) const bool kPointLights = true;   // any light is a point light
 layout(constant_id = 2) const bool kPhaseLattice = true;  // false: --phase-field zero
 layout(constant_id = 3) const bool kVertexNormals = true; // any triangle has vertex normals
+layout(constant_id = 4) const bool kRayDump = false;      // record every ray of one column
 
 layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
@@ -29,6 +30,8 @@ layout(std430, set = 0, binding = 5) readonly buffer TexelsBlock { float texels[
 layout(std430, set = 0, binding = 6) readonly buffer LightsBlock { LightGpu lights[]; };
 layout(std430, set = 0, binding = 7) readonly buffer SinesBlock { double sines[]; };
 layout(std430, set = 0, binding = 8) buffer AccumBlock { SampleAccum samples[]; };
+
+layout(std430, set = 0, binding = 9) writeonly buffer DumpBlock { RayRecord dump[]; };
 
 layout(push_constant) uniform TileBlock { TilePush tile; };
 
@@ -192,7 +195,7 @@ float materialLuminance(uint material, vec2 uv) {
 }
 
 // The contribution of one ray that hit triangle `tri` at distance t with barycentrics b.
-dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b) {
+dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out double cyclesOut) {
   TriangleShading s = shading[tri];
   vec3 fb = vec3(b);
   vec3 normal = vec3(0.0);
@@ -236,6 +239,7 @@ dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b) {
                  b.z * dvec3(s.r2x, s.r2y, s.r2z);
     cycles += phaseCycles(s.phaseId, rest);
   }
+  cyclesOut = cycles;
   vec2 wave = cisCycles(cycles);
   double scale = P.weight * double(amplitude) / t;
   return scale * dvec2(wave);
@@ -293,7 +297,7 @@ void main() {
 
   uvec2 mWindow = uvec2(P.offsetA, P.fanN - 1u);
   uvec2 nWindow = uvec2(P.offsetB, P.fanN - 1u);
-  if (P.cull != 0u) {
+  if (P.cull != 0u && !kRayDump) {
     double x0 = P.boundsMinX - origin.x, x1 = P.boundsMaxX - origin.x;
     double y0 = P.boundsMinY - origin.y, y1 = P.boundsMaxY - origin.y;
     double near2 = P.boundsMaxZ * P.boundsMaxZ, far2 = P.boundsMinZ * P.boundsMinZ;
@@ -318,9 +322,12 @@ void main() {
     ++spent;
     double sx = sines[m], sy = sines[n];
     double q = 1.0lf - sx * sx - sy * sy;
+    bool dumping = kRayDump && i == tile.dumpColumn;
+    if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, 0.0lf, 0.0lf);
     if (q <= 0.0lf) continue;  // evanescent (SPEC §2)
     dvec3 d = dvec3(sx, sy, -sqrt(q));
     ++state.raysCast;
+    if (dumping) dump[k - 1u].wasCast = 1u;
     Ray ray = prepareRay(origin, d);
     vec3 fd = vec3(d);
     // Zero direction components (the fan's centre ray) get a tiny stand-in, so the slab test
@@ -363,8 +370,14 @@ void main() {
       }
     }
     if (bestTri == 0xFFFFFFFFu) continue;
+    if (tBest < P.nearLimit) {  // within a wavelength of the sample: no point source there
+      ++state.raysNear;
+      continue;
+    }
     ++state.raysHit;
-    sum += contribution(bestTri, origin, d, tBest, bestB);
+    double cycles;
+    sum += contribution(bestTri, origin, d, tBest, bestB, cycles);
+    if (dumping) dump[k - 1u] = RayRecord(bestOriginal, 1u, tBest, cycles);
   }
   state.re = sum.x;
   state.im = sum.y;

@@ -48,6 +48,7 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--fit", o.fit,
                   "Scale and move the scene so its bounds sit centred at this distance, a length, "
                   "and fit the fan's view");
+  cmd->add_flag("--force", o.force, "Start even when the estimate says the render takes over an hour");
   cmd->add_option("--t-min", o.tMin, "Ignore hits nearer than this length (default 0)")
       ->group("");
   cmd->add_option("--max-tile-rows", o.maxTileRows, "Cap on rows per GPU dispatch")->group("");
@@ -87,6 +88,7 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
   q.device = o.device;
   q.maxTileRows = o.maxTileRows;
+  q.force = o.force;
   runtime::makeFan(s);  // validates before any file is read
   return q;
 }

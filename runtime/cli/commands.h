@@ -23,6 +23,7 @@ struct RenderOptions {
   std::string fit;
   std::string tMin;  // hidden
   int maxTileRows = 0;
+  bool force = false;
 };
 
 struct InfoOptions {

@@ -1,6 +1,8 @@
 #include "runtime/cli/render_job.h"
 
 #include <chrono>
+#include <cstdio>
+#include <thread>
 #include <cstdlib>
 #include <cstring>
 
@@ -8,6 +10,8 @@
 #include "gpu/vulkan_context.h"
 #include "runtime/bvh.h"
 #include "runtime/error.h"
+#include "runtime/fan_window.h"
+#include "runtime/geometry_filter.h"
 #include "runtime/gltf_import.h"
 #include "runtime/hologram_cpu.h"
 #include "runtime/progress.h"
@@ -19,6 +23,58 @@ bool validationRequested() {
   return v && std::strcmp(v, "0") != 0 && *v;
 }
 
+double expectedRaysPerSecond(const std::string& type, bool cpuBackend) {
+  // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
+  // reference ~9e6; GPUs are taken at a conservative guess.
+  const double cores = std::max(1u, std::thread::hardware_concurrency());
+  if (cpuBackend) return 8e6 * cores;
+  if (type == "cpu") return 4e6 * cores;
+  if (type == "integrated") return 2e8;
+  if (type == "discrete") return 2e9;
+  return 1e8;
+}
+
+namespace {
+
+std::string humanSeconds(double s) {
+  char buf[64];
+  if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 7200) std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+  else if (s < 172800) std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  else if (s < 3.15e7 * 2) std::snprintf(buf, sizeof buf, "%.0f days", s / 86400);
+  else std::snprintf(buf, sizeof buf, "%.3g years", s / 3.15e7);
+  return buf;
+}
+
+void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb& bounds,
+                   const std::string& deviceName, const std::string& deviceType) {
+  const bool cpu = q.backend == Backend::Cpu;
+  // The CPU reference casts the whole strided fan; the Vulkan pass only the culled window.
+  uint64_t rays = 0;
+  if (cpu || bounds.empty()) {
+    const auto& s = q.settings;
+    rays = uint64_t(s.width) * s.height *
+           uint64_t((r.fan.n - 1 - s.offsetA) / s.stride + 1) *
+           uint64_t((r.fan.n - 1 - s.offsetB) / s.stride + 1);
+    if (!cpu) rays = 0;  // an empty scene casts nothing
+  } else {
+    rays = runtime::estimateRaysCast(bounds, q.settings, r.fan);
+  }
+  const double rate = expectedRaysPerSecond(deviceType, cpu);
+  r.raysEstimated = rays;
+  r.secondsEstimated = double(rays) / rate;
+  char line[256];
+  std::snprintf(line, sizeof line, "about %.3g rays, %s on %s at ~%.2g rays/s", double(rays),
+                humanSeconds(r.secondsEstimated).c_str(), deviceName.c_str(), rate);
+  if (r.secondsEstimated > q.refuseAboveSeconds && !q.force)
+    throwUsage(std::string("this render would cast ") + line +
+               "; choose a coarser --quality, --stride or --theta-step or a smaller --size, or add --force");
+  if (q.progress && r.secondsEstimated > 10)
+    std::fprintf(stderr, "holocast: estimated %s\n", line);
+}
+
+}  // namespace
+
 RenderResult runRender(const RenderRequest& request) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
@@ -29,6 +85,7 @@ RenderResult runRender(const RenderRequest& request) {
   runtime::PlacementOptions placement = request.placement;
   placement.fitHalfAngle = result.fan.thetaMax;
   runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
+  result.trianglesBehindPlane = runtime::removeTrianglesBehindPlane(geometry);
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
@@ -38,6 +95,7 @@ RenderResult runRender(const RenderRequest& request) {
   auto progress = [&](double f) { bar.update(f); };
   if (request.backend == Backend::Cpu) {
     result.deviceName = "cpu-reference (double)";
+    checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
     runtime::CpuHologram h =
@@ -48,10 +106,12 @@ RenderResult runRender(const RenderRequest& request) {
       result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
     result.raysCast = h.raysCast;
     result.raysHit = h.raysHit;
+    result.raysNear = h.raysNear;
   } else {
     const bool validation = validationRequested();
     gpu::VulkanContext ctx(request.device, validation);
     result.deviceName = ctx.info().name;
+    checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type);
     {
       gpu::HologramPass pass(ctx, geometry, bvh);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -61,6 +121,7 @@ RenderResult runRender(const RenderRequest& request) {
       result.field = std::move(h.field);
       result.raysCast = h.raysCast;
       result.raysHit = h.raysHit;
+      result.raysNear = h.raysNear;
       result.tiles = h.tiles;
       result.culled = h.culled;
     }
@@ -88,6 +149,9 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["quality"] = q.quality;
   j["rays_cast"] = r.raysCast;
   j["rays_hit"] = r.raysHit;
+  j["rays_near"] = r.raysNear;
+  j["rays_estimated"] = r.raysEstimated;
+  j["triangles_behind_plane"] = r.trianglesBehindPlane;
   j["rays_full_fan"] = uint64_t(s.width) * s.height *
                        uint64_t((r.fan.n - s.offsetA + s.stride - 1) / s.stride) *
                        uint64_t((r.fan.n - s.offsetB + s.stride - 1) / s.stride);

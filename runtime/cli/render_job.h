@@ -25,12 +25,18 @@ struct RenderRequest {
   bool progress = false;     // draw a progress bar on stderr
   int maxTileRows = 0;       // 0 = automatic
   std::string quality = "interactive";  // for the metadata only
+  bool force = false;        // start even when the estimate says it would take hours
+  double refuseAboveSeconds = 3600;
 };
 
 struct RenderResult {
   int width = 0, height = 0;
   std::vector<std::complex<float>> field;  // complex64, row-major, row 0 at the top
   uint64_t raysCast = 0, raysHit = 0;
+  uint64_t raysNear = 0;            // nearest hits within one wavelength, dropped
+  uint64_t raysEstimated = 0;       // the estimate made before starting
+  double secondsEstimated = 0;
+  size_t trianglesBehindPlane = 0;  // removed: they can never be hit
   double seconds = 0;        // the hologram computation alone (upload excluded)
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
@@ -42,12 +48,18 @@ struct RenderResult {
 };
 
 // Validation is on when HOLOCAST_VALIDATION=1; any validation message then fails the render
-// (Error(Device) quoting the first).
+// (Error(Device) quoting the first). Before the hologram starts, the rays it will cast and the
+// time that takes are estimated; above request.refuseAboveSeconds it is refused (Error(Usage)
+// with the estimate) unless request.force.
 RenderResult runRender(const RenderRequest& request);
 
 // SPEC §8 metadata for PREFIX.json (field_hash is added by writeHologramFiles).
 nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& result);
 
 bool validationRequested();
+
+// Rough throughput (rays per second) of a device type ("cpu", "integrated", "discrete", ...) or
+// of the CPU reference, for the estimate.
+double expectedRaysPerSecond(const std::string& deviceType, bool cpuBackend);
 
 }  // namespace holocast::cli
