@@ -198,8 +198,7 @@ bool fsWriteWholeFile(std::string* err, const std::string&, const std::vector<un
   return false;
 }
 
-// --- the container: .gltf text or .glb chunks
-// ------------------------------------------------------
+// --- the container: .gltf text or .glb chunks ----------------------------------------------------
 
 // The deepest array/object nesting of a JSON text (strings skipped), to keep tinygltf's
 // recursive conversion of extras from overflowing the stack.
@@ -288,8 +287,7 @@ GlbChunks splitGlb(const std::string& file, const std::vector<unsigned char>& by
   return chunks;
 }
 
-// --- buffers and images: loaded here, not by tinygltf
-// ---------------------------------------------
+// --- buffers and images: loaded here, not by tinygltf --------------------------------------------
 //
 // tinygltf 2.7 loads every buffer and image while it parses, fails the whole file on one it cannot
 // read (a .gltf buffer without uri, a URL, a non-base64 data URI) even when nothing uses it, and
@@ -791,8 +789,7 @@ struct ViewBytes {
   size_t size = 0;
 };
 
-// --- the importer
-// ---------------------------------------------------------------------------------
+// --- the importer --------------------------------------------------------------------------------
 
 class Importer {
  public:

@@ -8,6 +8,10 @@ target_compile_definitions(holocast_tests PRIVATE
   HOLOCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   HOLOCAST_CLI="$<TARGET_FILE:holocast>")
 add_dependencies(holocast_tests holocast)
+# GCC 12's -Wrestrict misfires on `"literal" + std::string` chains at -O2 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(holocast_tests PRIVATE -Wno-restrict)
+endif()
 include(GoogleTest)
 # Every Vulkan test runs with the Khronos validation layer and fails on any message.
 gtest_discover_tests(holocast_tests

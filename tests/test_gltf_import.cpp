@@ -28,8 +28,7 @@ constexpr int kShort = 5123;  // UNSIGNED_SHORT
 constexpr int kInt = 5125;    // UNSIGNED_INT
 constexpr int kFloat = 5126;
 
-// --- writing test files
-// ---------------------------------------------------------------------------
+// --- writing test files --------------------------------------------------------------------------
 
 // A folder per test process, removed at exit; files are named after the running test.
 class TempFolder : public ::testing::Environment {
@@ -279,8 +278,7 @@ void expectNear(const glm::dvec3& actual, const glm::dvec3& expected, double tol
   EXPECT_NEAR(actual.z, expected.z, tolerance);
 }
 
-// --- meshes
-// ---------------------------------------------------------------------------------------
+// --- meshes --------------------------------------------------------------------------------------
 
 TEST(GltfImport, ReadsUnsignedByteShortAndIntIndices) {
   TestGltf g;
@@ -384,8 +382,7 @@ TEST(GltfImport, HonoursTheDefaultScene) {
   EXPECT_TRUE(contains(importError(g.write()), "scene: 2 is not an index into scenes (2 scenes)"));
 }
 
-// --- buffers
-// --------------------------------------------------------------------------------------
+// --- buffers -------------------------------------------------------------------------------------
 
 TEST(GltfImport, ReadsExternalAndPercentEncodedBuffers) {
   TestGltf g = oneTriangle();
@@ -482,8 +479,7 @@ TEST(GltfImport, ReadsNormalizedUnsignedShortTexcoords) {
   EXPECT_EQ(primitive.texcoords[2].y, float(32768.0 / 65535.0));
 }
 
-// --- nodes
-// ----------------------------------------------------------------------------------------
+// --- nodes ---------------------------------------------------------------------------------------
 
 TEST(GltfImport, ComposesTrsAndMatrixTransformsParentsFirst) {
   TestGltf g = oneTriangle();
@@ -552,8 +548,7 @@ TEST(GltfImport, RefusesNonFiniteTransforms) {
   EXPECT_TRUE(contains(importError(g.write()), "nodes[1]: its world transform is not finite"));
 }
 
-// --- malformed files
-// ------------------------------------------------------------------------------
+// --- malformed files -----------------------------------------------------------------------------
 
 TEST(GltfImport, RefusesMissingEmptyAndNonJsonFiles) {
   std::string missing = (TempFolder::path() / "no-such-file.gltf").string();
@@ -715,8 +710,7 @@ TEST(GltfImport, RefusesGltfVersionsOtherThan2) {
   EXPECT_TRUE(contains(importError(g.write()), "asset.minVersion"));
 }
 
-// --- materials and textures
-// -----------------------------------------------------------------------
+// --- materials and textures ----------------------------------------------------------------------
 
 TEST(GltfImport, DecodesSrgbTexelsToLinearWithTheExactEotf) {
   // 2x1 RGB: codes 0, 10 (linear segment), 11 (power segment) | 128, 200, 255.
@@ -810,8 +804,7 @@ TEST(GltfImport, KeepsMaterialFactorsAndWarnsOfAMissingTexcoordSet) {
       "the primitive has no texture coordinates");
 }
 
-// --- lights
-// ---------------------------------------------------------------------------------------
+// --- lights --------------------------------------------------------------------------------------
 
 TEST(GltfImport, AttachesDirectionalAndPointLightsAndSkipsSpotLights) {
   TestGltf g = oneTriangle();
@@ -860,8 +853,7 @@ TEST(SceneGeometry, GivesASceneWithoutLightsOneAlongMinusZ) {
   EXPECT_EQ(geometry.lights[0].intensity, 1.0);
 }
 
-// --- the hologram frame
-// ---------------------------------------------------------------------------
+// --- the hologram frame --------------------------------------------------------------------------
 
 // A camera at (1, 2, 3) turned 90° about +Y looks along world -X; the triangle is 4-5 m in front.
 TestGltf cameraScene() {
@@ -958,8 +950,7 @@ TEST(SceneGeometry, RefusesToFlattenMoreTrianglesThanItsLimit) {
   EXPECT_TRUE(contains(message, "more than holocast's limit of 67108864 triangles")) << message;
 }
 
-// --- --fit
-// ----------------------------------------------------------------------------------------
+// --- --fit ---------------------------------------------------------------------------------------
 
 TestGltf box(glm::vec3 lo, glm::vec3 hi) {
   TestGltf g;
@@ -981,6 +972,24 @@ TEST(SceneGeometry, FitCentresTheSceneAtMinusDWithTheStatedLateralSize) {
   EXPECT_NEAR(0.5 * geometry.bounds.extent().x, lateral, 1e-15);
   EXPECT_NEAR(0.5 * geometry.bounds.extent().y, lateral / 2, 1e-15);
   EXPECT_NEAR(0.5 * geometry.bounds.extent().z, lateral / 4, 1e-15);
+}
+
+TEST(SceneGeometry, FitMovesPointLightsWithTheSceneAndKeepsTheirIllumination) {
+  TestGltf g = box({0, 0, 0}, {2, 1, 0.5f});
+  g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {
+      {{"type", "point"}, {"intensity", 2}, {"range", 10}}};
+  g.doc["scenes"][0]["nodes"].push_back(g.node(
+      {{"translation", {1, 0.5, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}}));
+  PlacementOptions fit;
+  fit.fitDistance = 0.5;
+  fit.fitHalfAngle = 0.04;
+  SceneGeometry geometry = buildSceneGeometry(importGltf(g.write()), fit);
+  const double s = 0.5 * std::tan(0.04) * 0.9;  // lateral half-size 1 becomes this
+  ASSERT_EQ(geometry.lights.size(), 1u);
+  // The light sat 2.75 m in front of the box centre (1, 0.5, 0.25).
+  expectNear(geometry.lights[0].position, {0, 0, -0.5 + 2.75 * s}, 1e-15);
+  EXPECT_NEAR(geometry.lights[0].intensity, 2 * s * s, 1e-18);
+  EXPECT_NEAR(geometry.lights[0].range, 10 * s, 1e-15);
 }
 
 TEST(SceneGeometry, FitKeepsADeepSceneWithinHalfTheDistance) {

@@ -302,6 +302,43 @@ TEST(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
+TEST(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
+  // 4096 x 1024 samples of 40-byte accumulators (168 MB) exceed lavapipe's 128 MiB storage
+  // buffer range: the pass must band the rows, not refuse (and not trip the validation layer).
+  samples::GltfBuilder b;
+  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.0002, 1))};
+  ball.translation = {0.01, 0.003, -0.02};
+  b.addNode(ball);
+  SceneGeometry g = geometryOf(b);
+  HologramSettings s = smallSettings();
+  s.width = 4096;
+  s.height = 1024;
+  s.thetaStep = 0.2 * kDeg;
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto ctx = makeValidatedContext();
+  ASSERT_LT(ctx->info().maxStorageBufferRange, uint64_t(s.width) * s.height * 40);
+  {
+    gpu::HologramPass pass(*ctx, g, bvh);
+    auto h = pass.compute(s, fan);
+    EXPECT_GT(h.tiles, 1);
+    EXPECT_GT(h.raysHit, 0u);
+    // Spot checks against the reference where the ball is seen (x ≈ 9.2–10.8 mm, y ≈ 2.2–3.8 mm:
+    // rows 36–236) and in rows that must stay zero.
+    double diff = 0, norm = 0;
+    for (int j : {0, 100, 136, 200, 700, 1023})
+      for (int i = 3100; i < 3500; i += 5) {
+        std::complex<double> ref = runtime::hologramSampleCpu(g, bvh, s, fan, i, j);
+        std::complex<float> v = h.field[size_t(j) * s.width + i];
+        diff += std::norm(std::complex<double>(v.real(), v.imag()) - ref);
+        norm += std::norm(ref);
+      }
+    ASSERT_GT(norm, 0.0);
+    EXPECT_LE(std::sqrt(diff / norm), 1e-4);
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
 TEST(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
   samples::GltfBuilder b;
   samples::NodeData empty{"empty"};

@@ -27,22 +27,24 @@ namespace {
 
 const std::filesystem::path kCorpus = std::filesystem::path(HOLOCAST_TEST_DATA) / "gltf-validator";
 
-// Error-free files (numErrors == 0) that holocast refuses on purpose, relative to kCorpus.
+// Error-free files (numErrors == 0) that holocast refuses on purpose, relative to kCorpus, each
+// with a part of the message it must be refused with.
 const std::map<std::string, std::string> kRefusedValidFiles = {
     // glTF 2.0 §3.2: an asset whose minVersion is newer than the client's must not be loaded.
-    {"base/data/asset/min_version_valid.gltf", "asset.minVersion 2.1; holocast implements 2.0"},
+    {"base/data/asset/min_version_valid.gltf", "asset.minVersion: the asset needs glTF 2.1"},
     // glTF 2.0 §3.12: quantized positions need KHR_mesh_quantization, which the file requires.
-    {"ext/KHR_mesh_quantization/data/primitive/valid.gltf", "requires KHR_mesh_quantization"},
-    // The scene's meshes read a .gltf buffer without uri: the file has no geometry data to
-    // import (the validator checks the JSON only and skips the data it does not have).
-    {"base/data/root/named_objects.gltf", "scene's mesh data in a buffer without uri"},
-    {"base/data/root/unused_objects.gltf", "scene's mesh data in a buffer without uri"},
-    // tinygltf 2.7 refuses the whole file over an accessor whose type is none of the seven
-    // glTF types, even an unused one (the validator only warns).
-    {"base/data/accessor/unknown_type.gltf", "tinygltf: accessor type 'NotaVEC3'"},
-    // tinygltf 2.7 refuses an indices accessor without a bufferView (valid glTF: all zeros or
-    // sparse), even in an unused mesh.
-    {"base/data/mesh/valid.gltf", "tinygltf: indices accessor without bufferView"},
+    {"ext/KHR_mesh_quantization/data/primitive/valid.gltf",
+     "extension 'KHR_mesh_quantization' is required but not supported"},
+    // Their meshes read a .gltf buffer without uri: there is no geometry data to import (the
+    // validator checks the JSON and skips the data it does not have).
+    {"base/data/root/named_objects.gltf", "buffers[0]: has no uri"},
+    {"base/data/root/unused_objects.gltf", "buffers[0]: has no uri"},
+    // tinygltf 2.7 refuses the whole file over an accessor whose type is none of the seven glTF
+    // types, even an unused one (the validator only warns).
+    {"base/data/accessor/unknown_type.gltf", "Unsupported `type` for accessor object"},
+    // tinygltf 2.7 refuses an indices accessor without a bufferView (valid glTF: all zeros, or
+    // sparse).
+    {"base/data/mesh/valid.gltf", "accessor[0] invalid bufferView"},
 };
 
 struct Outcome {
@@ -112,12 +114,15 @@ TEST(ValidatorCorpus, EveryFileLoadsOrIsRefusedWithOneLineNamingIt) {
     }
     const int errors = reportedErrors(file);
     EXPECT_GE(errors, 0) << "no validator report";
-    const bool allowedToFail = kRefusedValidFiles.count(relative) != 0;
+    const auto listed = kRefusedValidFiles.find(relative);
+    const bool allowedToFail = listed != kRefusedValidFiles.end();
     if (errors == 0 && !allowedToFail) {
       EXPECT_TRUE(outcome.loaded) << "error-free file refused: " << outcome.message;
     }
     if (allowedToFail) {
       EXPECT_FALSE(outcome.loaded) << "listed in kRefusedValidFiles but loads: remove it";
+      EXPECT_NE(outcome.message.find(listed->second), std::string::npos)
+          << "refused for another reason than kRefusedValidFiles says: " << outcome.message;
     }
   }
   std::printf("[ corpus   ] %zu files: %d loaded, %d refused\n", files.size(), loaded, refused);

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "runtime/cli/check_numerics.h"
 #include "runtime/cli/commands.h"
 #include "runtime/error.h"
 
@@ -23,6 +24,8 @@ int main(int argc, char** argv) {
   CLI::App* renderCmd = cli::addRenderCommand(app, render);
   CLI::App* infoCmd = cli::addInfoCommand(app, info);
   CLI::App* benchCmd = cli::addBenchCommand(app, bench);
+  cli::CheckNumericsOptions numerics;
+  CLI::App* numericsCmd = cli::addCheckNumericsCommand(app, numerics);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
     if (*renderCmd) return cli::runRenderCommand(render);
     if (*infoCmd) return cli::runInfoCommand(info);
     if (*benchCmd) return cli::runBenchCommand(bench);
+    if (*numericsCmd) return cli::runCheckNumericsCommand(numerics);
   } catch (const Error& e) {
     std::string what = e.what();
     for (auto& c : what)
