@@ -96,7 +96,7 @@ if(HOLOCAST_TESTS)
 endif()
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/bench/microbench.cpp)
+if(benchmark_FOUND)
   add_executable(holocast_microbench bench/microbench.cpp)
   target_link_libraries(holocast_microbench PRIVATE holocast_gpu holocast_samples benchmark::benchmark)
 endif()

@@ -125,11 +125,13 @@ RayOutcome castRay(const SceneGeometry& g, const Bvh& bvh, const HologramSetting
     for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
     phiCycles = phaseCycles(s.seed, g.phaseId[tri], rest.x, rest.y, rest.z, fan.phaseCell);
   }
-  const double k = kTwoPi / s.wavelength;
-  wave = std::polar(fan.weight * amplitude / t, k * t + kTwoPi * phiCycles);
+  // The phase k·t + φ, formed in cycles and reduced before the multiplication by 2π: t/λ keeps
+  // 16 digits where k·t in radians would already have lost one (docs/precision.md).
+  const double cycles = t / s.wavelength + phiCycles;
+  wave = std::polar(fan.weight * amplitude / t, kTwoPi * (cycles - std::floor(cycles)));
   record.triangle = tri;
   record.t = t;
-  record.cycles = t / s.wavelength + phiCycles;
+  record.cycles = cycles;
   return RayOutcome::Hit;
 }
 

@@ -102,8 +102,9 @@ std::string humanCount(double v) {
   return buf;
 }
 
-void printWarnings(const RenderResult& r) {
-  for (const auto& w : r.warnings) std::fprintf(stderr, "holocast: warning: %s\n", w.c_str());
+void printWarnings(const std::string& scene, const RenderResult& r) {
+  for (const auto& w : r.warnings)
+    std::fprintf(stderr, "holocast: warning: %s: %s\n", scene.c_str(), w.c_str());
 }
 
 }  // namespace
@@ -140,7 +141,7 @@ int runRenderCommand(const RenderOptions& o) {
   RenderRequest q = makeRequest(o, o.scene);
   q.progress = runtime::stderrIsTerminal();
   RenderResult r = runRender(q);
-  printWarnings(r);
+  printWarnings(o.scene, r);
   std::filesystem::path prefix(o.out);
   if (prefix.has_parent_path()) {
     std::error_code ec;
@@ -211,7 +212,7 @@ int runBenchCommand(const BenchOptions& o) {
   q.progress = runtime::stderrIsTerminal();
   std::vector<RenderResult> runs;
   for (int k = 0; k < o.repeat; ++k) runs.push_back(runRender(q));
-  printWarnings(runs.front());
+  printWarnings(scene, runs.front());
   std::vector<double> seconds;
   for (auto& r : runs) seconds.push_back(r.seconds);
   std::sort(seconds.begin(), seconds.end());

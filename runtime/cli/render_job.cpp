@@ -1,5 +1,6 @@
 #include "runtime/cli/render_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -86,6 +87,16 @@ RenderResult runRender(const RenderRequest& request) {
   placement.fitHalfAngle = result.fan.thetaMax;
   runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
   result.trianglesBehindPlane = runtime::removeTrianglesBehindPlane(geometry);
+  // The phase t/λ is formed in double: beyond ~100 km its last digits are worth 1e-4 rad at
+  // 405 nm, the budget of SPEC §9 (docs/precision.md).
+  constexpr double kMaxReach = 1e5;
+  if (!geometry.bounds.empty()) {
+    const double reach = std::max({glm::length(geometry.bounds.min), glm::length(geometry.bounds.max)});
+    if (!(reach <= kMaxReach))
+      throw Error(ErrorKind::Input,
+                  request.scenePath + ": geometry reaches " + std::to_string(reach) +
+                      " m from the hologram; the phase precision holds to 100 km (docs/precision.md)");
+  }
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
