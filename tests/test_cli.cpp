@@ -191,6 +191,18 @@ TEST_F(CliOptions, RefuseZeroOrNegativeThetaStep) {
   refused("--theta-step 0deg", "--theta-step");
   refused("--theta-step=-0.1deg", "--theta-step");
 }
+TEST_F(CliOptions, RefuseThetaStepWiderThanTheFan) {
+  refused("--theta-step 5deg", "--theta-step");  // 2·θmax = 4.55° for 635 nm over 8 µm
+}
+TEST_F(CliOptions, RefuseNonFiniteShadingConstants) {
+  refused("--ka nan", "--ka");
+  refused("--kd inf", "--kd");
+}
+TEST_F(CliOptions, RefuseNonFiniteLengths) {
+  refused("--pitch nanum", "--pitch");
+  refused("--wavelength infnm", "--wavelength");
+}
+TEST_F(CliOptions, RefuseUnknownCamera) { refused("--camera nowhere", "nowhere"); }
 TEST_F(CliOptions, RefuseStrideZero) { refused("--stride 0", "--stride"); }
 TEST_F(CliOptions, RefuseUnknownOption) { refused("--frobnicate 3", "frobnicate"); }
 TEST_F(CliOptions, RefuseBareNumberWithoutUnit) { refused("--pitch 8", "--pitch"); }
@@ -255,6 +267,16 @@ TEST_F(CliOptions, RefuseWorkThatWouldTakeFarTooLongUnlessForced) {
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir_.file("result.json")));
+}
+
+TEST(Cli, RefusesGeometryBeyondTheReachOfThePhasePrecision) {
+  TempDir dir;
+  samples::GltfBuilder b;
+  samples::NodeData far{"far", b.addMesh(samples::makeQuad("far", 10.0, 10.0))};
+  far.translation = {0, 0, -2e5};  // 200 km
+  b.addNode(far);
+  b.write(dir.file("far.gltf"));
+  expectRefused(dir, "'" + dir.file("far.gltf") + "'", 1, "100 km");
 }
 
 TEST(Cli, TrianglesBehindThePlaneAreRemovedAndCounted) {
