@@ -6,11 +6,11 @@
 // past the end of a .glb whose BIN chunk overruns the file, hands image bufferViews to the
 // decoder unchecked, and recurses without limit into nested JSON.
 #include "runtime/gltf_import.h"
+#include "runtime/tiny_gltf_include.h"
 
 #include <fcntl.h>
 #include <stb_image.h>  // the decoder is libstb (Debian's stb package)
 #include <sys/stat.h>
-#include <tiny_gltf.h>
 #include <unistd.h>
 
 #include <algorithm>

@@ -12,15 +12,7 @@
 #include <sstream>
 #include <utility>
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#endif
-#include <tiny_gltf.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
+#include "runtime/tiny_gltf_include.h"
 
 #include "runtime/error.h"
 #include "runtime/hologram_output.h"

@@ -70,6 +70,16 @@ void expectWithinSpec(const SceneGeometry& g, HologramSettings s) {
   }
 }
 
+// A quad node of the given size and material at `position` (facing +z, toward the hologram).
+void addQuad(samples::GltfBuilder& b, const std::string& name, double width, double height,
+             int material, const glm::dvec3& position) {
+  auto quad = samples::makeQuad(name, width, height);
+  quad.material = material;
+  samples::NodeData node{name, b.addMesh(quad)};
+  node.translation = position;
+  b.addNode(node);
+}
+
 samples::GltfBuilder pyramids() {
   samples::GltfBuilder b;
   samples::buildPyramidsScene(b);
@@ -160,16 +170,8 @@ TEST(HologramGpu, OccludingPairMatchesReference) {
   samples::GltfBuilder b;
   int dark = b.addMaterial({"dark", {0.3, 0.3, 0.3, 1.0}, -1});
   int light = b.addMaterial({"light", {1.0, 0.9, 0.8, 1.0}, -1});
-  auto front = samples::makeQuad("front", 0.004, 0.004);
-  front.material = light;
-  auto back = samples::makeQuad("back", 0.012, 0.012);
-  back.material = dark;
-  samples::NodeData nf{"front", b.addMesh(front)};
-  nf.translation = {-0.0008, 0.0003, -0.05};
-  samples::NodeData nb{"back", b.addMesh(back)};
-  nb.translation = {0.0, 0.0, -0.08};
-  b.addNode(nf);
-  b.addNode(nb);
+  addQuad(b, "front", 0.004, 0.004, light, {-0.0008, 0.0003, -0.05});
+  addQuad(b, "back", 0.012, 0.012, dark, {0.0, 0.0, -0.08});
   SceneGeometry g = geometryOf(b);
   expectWithinSpec(g, smallSettings());
 }
@@ -188,16 +190,8 @@ TEST(HologramGpu, TexturedQuadMatchesReference) {
   nearest.clampToEdge = true;
   int bilinearMat = b.addMaterial({"bilinear", {0.9, 1.0, 0.8, 1.0}, b.addTexture(checker)});
   int nearestMat = b.addMaterial({"nearest", {1.0, 1.0, 1.0, 1.0}, b.addTexture(nearest)});
-  auto left = samples::makeQuad("left", 0.006, 0.008);
-  left.material = bilinearMat;
-  auto right = samples::makeQuad("right", 0.006, 0.008);
-  right.material = nearestMat;
-  samples::NodeData nl{"left", b.addMesh(left)};
-  nl.translation = {-0.003, 0.0, -0.04};
-  samples::NodeData nr{"right", b.addMesh(right)};
-  nr.translation = {0.003, 0.0, -0.045};
-  b.addNode(nl);
-  b.addNode(nr);
+  addQuad(b, "left", 0.006, 0.008, bilinearMat, {-0.003, 0.0, -0.04});
+  addQuad(b, "right", 0.006, 0.008, nearestMat, {0.003, 0.0, -0.045});
   SceneGeometry g = geometryOf(b);
   ASSERT_EQ(g.textures.size(), 2u);
   EXPECT_TRUE(gpu::sceneFeatures(g).textures);
