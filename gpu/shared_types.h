@@ -107,6 +107,7 @@ struct RayRecord {
 // work was split (lavapipe ends any shader after 65535 loop iterations in all).
 struct SampleAccum {
   double re, im;
+  double errorRe, errorIm;  // Kahan compensation of the running sum (negated lost low bits)
   uint raysCast;
   uint raysHit;
   uint nextRay;   // index into the sample's (strided, culled) ray sequence
@@ -123,7 +124,7 @@ static_assert(sizeof(LightGpu) == 32);
 static_assert(offsetof(HologramParams, width) == 96);
 static_assert(offsetof(HologramParams, ka) == 144);
 static_assert(sizeof(HologramParams) == 160);
-static_assert(sizeof(SampleAccum) == 40);
+static_assert(sizeof(SampleAccum) == 56);
 static_assert(sizeof(TilePush) == 16);
 static_assert(sizeof(RayRecord) == 24);
 }  // namespace holocast::gpu

@@ -154,7 +154,8 @@ std::complex<double> hologramSampleCpu(const SceneGeometry& g, const Bvh& bvh,
                                        uint64_t* raysCast, uint64_t* raysHit,
                                        uint64_t* raysNear) {
   const glm::dvec3 origin = samplePosition(s, i, j);
-  std::complex<double> sum = 0;
+  // Kahan summation: the rounding error stays at one ulp of the sum for any fan size.
+  std::complex<double> sum = 0, compensation = 0;
   uint64_t cast = 0, hits = 0, near = 0;
   forEachRay(s, fan, [&](const std::optional<glm::dvec3>& d) {
     if (!d) return;
@@ -165,7 +166,10 @@ std::complex<double> hologramSampleCpu(const SceneGeometry& g, const Bvh& bvh,
     near += outcome == RayOutcome::Near;
     if (outcome != RayOutcome::Hit) return;
     ++hits;
-    sum += wave;
+    const std::complex<double> y = wave - compensation;
+    const std::complex<double> next = sum + y;
+    compensation = (next - sum) - y;
+    sum = next;
   });
   if (raysCast) *raysCast = cast;
   if (raysHit) *raysHit = hits;

@@ -5,8 +5,9 @@
 // Precision (docs/precision.md): traversal of the BVH is float (boxes are padded outward on the
 // host), every ray/triangle test and the hit distance t are double, so hit decisions and t
 // agree with the double CPU reference (runtime/hologram_cpu.cpp); the phase is reduced to
-// cycles in double, fract(t/λ + φ/2π), before any float arithmetic; the sample sum is double in
-// a fixed order (no atomics), so frames are bit-identical run to run.
+// cycles in double, fract(t/λ + φ/2π), before any float arithmetic; the sample sum is a
+// compensated (Kahan) double sum in a fixed order (no atomics), so frames are bit-identical run
+// to run.
 #version 460
 #extension GL_GOOGLE_include_directive : require
 
@@ -314,6 +315,7 @@ void main() {
   uint spent = 0u;
   uint k = state.nextRay;
   dvec2 sum = dvec2(state.re, state.im);
+  dvec2 compensation = dvec2(state.errorRe, state.errorIm);
   uint stack[HC_BVH_STACK];
   while (k < total && spent < tile.loopBudget) {
     uint n = nWindow.x + (k / mCount) * P.stride;
@@ -376,11 +378,17 @@ void main() {
     }
     ++state.raysHit;
     double cycles;
-    sum += contribution(bestTri, origin, d, tBest, bestB, cycles);
+    // Kahan summation (precise: no reassociation may cancel the compensation away).
+    precise dvec2 y = contribution(bestTri, origin, d, tBest, bestB, cycles) - compensation;
+    precise dvec2 next = sum + y;
+    compensation = (next - sum) - y;
+    sum = next;
     if (dumping) dump[k - 1u] = RayRecord(bestOriginal, 1u, tBest, cycles);
   }
   state.re = sum.x;
   state.im = sum.y;
+  state.errorRe = compensation.x;
+  state.errorIm = compensation.y;
   state.nextRay = k;
   if (k >= total) state.status = HC_SAMPLE_DONE;
   // Stopped early without spending the budget: the driver cut the loop (lavapipe's limit).
