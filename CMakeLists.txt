@@ -62,6 +62,16 @@ target_include_directories(holocast_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(holocast_core PUBLIC glm::glm nlohmann_json::nlohmann_json
   PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH Threads::Threads)
 
+# anim/: poses the scene at a time t (glTF animation; later skins, morphs, BVH refit).
+file(GLOB HOLOCAST_ANIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/anim/*.cpp)
+if(HOLOCAST_ANIM_SOURCES)
+  add_library(holocast_anim STATIC ${HOLOCAST_ANIM_SOURCES})
+  target_include_directories(holocast_anim PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(holocast_anim PUBLIC holocast_core)
+else()
+  add_library(holocast_anim INTERFACE)
+endif()
+
 file(GLOB HOLOCAST_GPU_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/gpu/*.cpp)
 add_library(holocast_gpu STATIC ${HOLOCAST_GPU_SOURCES})
 add_dependencies(holocast_gpu holocast_shaders)
@@ -83,7 +93,7 @@ target_link_libraries(make_pyramids PRIVATE holocast_samples)
 file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli/*.cpp)
 list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
-target_link_libraries(holocast_cli PUBLIC holocast_gpu CLI11::CLI11)
+target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim CLI11::CLI11)
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
   HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf")
 
