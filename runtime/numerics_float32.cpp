@@ -42,8 +42,7 @@ FloatRay floatRay(const HologramSettings& s, const Fan& fan, int i, int j, int m
 }
 
 // Float slab test of a padded box; the pad (makeFloat32Scene) is far wider than its rounding.
-bool hitBox(const Float32Scene::Group& box, const glm::vec3& o, const glm::vec3& inv,
-            float tMax) {
+bool hitBox(const Float32Scene::Group& box, const glm::vec3& o, const glm::vec3& inv, float tMax) {
   const glm::vec3 t0 = (box.min - o) * inv, t1 = (box.max - o) * inv;
   const glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
   const float enter = std::max(std::max(lo.x, lo.y), lo.z);
@@ -73,8 +72,7 @@ struct FloatHit {
   float t = 0, u = 0, v = 0;
 };
 
-FloatHit nearestHit(const Float32Scene& scene, const glm::vec3& o, const glm::vec3& d,
-                    float tMin) {
+FloatHit nearestHit(const Float32Scene& scene, const glm::vec3& o, const glm::vec3& d, float tMin) {
   auto safeInverse = [](float c) { return 1.0f / (std::fabs(c) < 1e-30f ? 1e-30f : c); };
   const glm::vec3 inv(safeInverse(d.x), safeInverse(d.y), safeInverse(d.z));
   FloatHit best;
@@ -127,8 +125,8 @@ Outcome castRay(const SceneGeometry& g, const Float32Scene& scene, const Hologra
   float direct = 0.0f;
   for (const FrameLight& light : g.lights) {
     if (light.type == LightType::Directional) {
-      direct += float(light.intensity) *
-                std::max(glm::dot(glm::vec3(light.towardLight), normal), 0.0f);
+      direct +=
+          float(light.intensity) * std::max(glm::dot(glm::vec3(light.towardLight), normal), 0.0f);
     } else {
       const glm::vec3 toLight = glm::vec3(light.position) - point;
       const float distance = glm::length(toLight);
@@ -162,9 +160,7 @@ Outcome castRay(const SceneGeometry& g, const Float32Scene& scene, const Hologra
   return Outcome::Hit;
 }
 
-Float32Scene::Group emptyBox() {
-  return {glm::vec3(INFINITY), glm::vec3(-INFINITY), 0, 0};
-}
+Float32Scene::Group emptyBox() { return {glm::vec3(INFINITY), glm::vec3(-INFINITY), 0, 0}; }
 
 void growBox(Float32Scene::Group& box, const glm::dvec3& lo, const glm::dvec3& hi) {
   box.min = glm::min(box.min, glm::vec3(lo));
@@ -175,8 +171,8 @@ void growBox(Float32Scene::Group& box, const glm::dvec3& lo, const glm::dvec3& h
 // outward to float.
 void padBox(Float32Scene::Group& box, glm::dvec3 lo, glm::dvec3 hi) {
   const glm::dvec3 extent = hi - lo;
-  const double reach = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z),
-                                 std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)});
+  const double reach = std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x),
+                                 std::fabs(hi.y), std::fabs(hi.z)});
   const double pad = 1e-4 * std::max({extent.x, extent.y, extent.z}) + 1e-5 * reach + 1e-12;
   lo -= pad;
   hi += pad;

@@ -41,7 +41,7 @@ struct Float32Scene {
     glm::vec3 v0, e1, e2;  // e1 = v1 − v0, e2 = v2 − v0, formed in float from float vertices
   };
   struct Group {
-    glm::vec3 min, max;  // padded float box
+    glm::vec3 min, max;             // padded float box
     uint32_t first = 0, count = 0;  // triangles [first, first+count), or child groups for a super
   };
   std::vector<Triangle> triangles;

@@ -5,9 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <tuple>
-
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "gpu/hologram_pass.h"
 #include "runtime/bvh.h"
@@ -121,8 +120,8 @@ LocalMesh plate(double hu, double hv, int segments, const glm::dmat3& rotation) 
   LocalMesh m;
   for (int b = 0; b <= segments; ++b)
     for (int a = 0; a <= segments; ++a)
-      m.vertex(rotation * glm::dvec3(hu * (2.0 * a / segments - 1), hv * (2.0 * b / segments - 1),
-                                     0.0));
+      m.vertex(rotation *
+               glm::dvec3(hu * (2.0 * a / segments - 1), hv * (2.0 * b / segments - 1), 0.0));
   const uint32_t row = uint32_t(segments + 1);
   for (int b = 0; b < segments; ++b)
     for (int a = 0; a < segments; ++a) {
@@ -155,8 +154,8 @@ struct Size {
   int quick, normal;
   int pick(NumericsSize s) const { return s == NumericsSize::Quick ? quick : normal; }
 };
-constexpr Size kSamples{6, 12};   // samples per side of a typical case
-constexpr Size kFanRays{20, 32};  // rays per axis of a typical case
+constexpr Size kSamples{6, 16};   // samples per side of a typical case
+constexpr Size kFanRays{20, 48};  // rays per axis of a typical case
 
 // Settings with a fan of exactly `fanN` rays per axis (stride 1).
 runtime::HologramSettings settingsWithFan(double wavelength, double pitch, int samples, int fanN) {
@@ -207,7 +206,10 @@ NumericsCase bandEdgeCase(NumericsSize size) {
   b.add(plate(2.0, 2.0, 8, rotationXY(2 * kDeg, 1 * kDeg)), {0, 0, -10e-3});
   NumericsCase c{"band-edge-1550nm-0.8um",
                  "direction cosines at the band edge (lambda/2p = 0.97), evanescent corners",
-                 5e-3, b.finish(), s, centreAndCorner(s)};
+                 5e-3,
+                 b.finish(),
+                 s,
+                 centreAndCorner(s)};
   return c;
 }
 
@@ -219,20 +221,25 @@ NumericsCase fullFanCase(NumericsSize size) {
   s.wavelength = 635e-9;
   s.thetaStep = 0.01 * kDeg;
   s.stride = 1;
-  NumericsCase c = standardCase("full-fan-heo1080p",
-                                "the paper's full fan: 206,116 rays per sample (0.01 deg)", 0.125, s);
+  NumericsCase c = standardCase(
+      "full-fan-heo1080p", "the paper's full fan: 206,116 rays per sample (0.01 deg)", 0.125, s);
   c.traced = {{0, 0}};
   return c;
 }
 
 NumericsCase grazingWallCase(NumericsSize size, runtime::PhaseField field) {
-  // A wall at 1° to the z axis, 0.3 mm beside the hologram and 1–300 mm deep: the fan's rays
-  // between 1.06° and 2.27° meet it at grazing angles down to ~1e-3 rad, where t is
-  // ill-conditioned (dt/dθ ≈ t / angle).
+  // A wall that contains the y axis' direction and leans 1e-3 rad less than one of the fan's
+  // angles θ_k (θ_k ≈ 1.5°), 0.1 mm beside the hologram and 1–300 mm deep: the rays of angle
+  // θ_k meet it at 1e-3 rad, 40–160 mm away, those of the next angles at a few mrad, where t
+  // is ill-conditioned (dt/dθ ≈ t / angle ≈ 100 m/rad).
   runtime::HologramSettings s =
       settingsWithFan(635e-9, 8e-6, kSamples.pick(size), kFanRays.pick(size));
   s.phaseField = field;
-  const double alpha = 1.0 * kDeg, depth0 = 1e-3, depth1 = 0.3;
+  const runtime::Fan fan = runtime::makeFan(s);
+  const double centre = 0.5 * (fan.n - 1);
+  const double rayIndex = std::round(1.5 * kDeg / s.thetaStep + centre);
+  const double alpha = (rayIndex - centre) * s.thetaStep - 1e-3;
+  const double depth0 = 1e-3, depth1 = 0.3;
   LocalMesh wall;
   const int segments = 32;
   for (int k = 0; k <= segments; ++k) {
@@ -245,11 +252,14 @@ NumericsCase grazingWallCase(NumericsSize size, runtime::PhaseField field) {
     wall.triangle(2 * k, 2 * k + 3, 2 * k + 1);
   }
   GeometryBuilder b;
-  b.add(wall, {0.3e-3, 0, 0});
+  b.add(wall, {0.1e-3, 0, 0});
   b.add(plate(0.02, 0.02, 2, glm::dmat3(1.0)), {0, 0, -0.31});
   NumericsCase c{field == runtime::PhaseField::Zero ? "grazing-wall-zero" : "grazing-wall",
-                 "a wall at 1 deg to the rays: hits at grazing angles down to 1e-3 rad",
-                 0.05, b.finish(), s, centreAndCorner(s)};
+                 "a wall nearly parallel to the rays: hits at grazing angles from 1e-3 rad",
+                 0.04,
+                 b.finish(),
+                 s,
+                 centreAndCorner(s)};
   return c;
 }
 
@@ -263,32 +273,36 @@ NumericsCase inPlaneWallCase(NumericsSize size) {
   GeometryBuilder b;
   b.add(wall, {0, 0, -0.101});
   b.add(plate(0.02, 0.02, 2, glm::dmat3(1.0)), {0, 0, -0.2});
-  NumericsCase c{"in-plane-wall", "rays lying exactly in a wall's plane (x = 0)", 1e-3,
-                 b.finish(), s, centreAndCorner(s)};
+  NumericsCase c{
+      "in-plane-wall",   "rays lying exactly in a wall's plane (x = 0)", 1e-3, b.finish(), s,
+      centreAndCorner(s)};
   return c;
 }
 
 NumericsCase sliverCase(NumericsSize size) {
-  // A tilted strip of slivers 12 mm long and 0.3 nm to 70 µm wide (aspect up to 4e7), with
-  // zero-area triangles (collinear, and with coincident vertices) along some shared edges.
+  // A tilted strip of 1024 slivers 12 mm long, of widths spread log-uniformly from 0.3 nm to
+  // 50 µm (aspect up to 4e7; the strip is about 4 mm wide), with zero-area triangles (collinear,
+  // and with coincident vertices) along every 32nd shared edge: many rays land within
+  // nanometres of an edge.
   runtime::HologramSettings s =
       settingsWithFan(635e-9, 8e-6, kSamples.pick(size), kFanRays.pick(size));
   const double half = 6e-3;
-  const int slivers = 512;
+  const uint32_t slivers = 1024;
+  std::vector<double> edges = {0.0};
+  for (uint32_t k = 0; k < slivers; ++k)
+    edges.push_back(edges.back() + 0.3e-9 * std::pow(50e-6 / 0.3e-9, unitRandom(k, 7)));
   LocalMesh m;
-  for (int k = 0; k <= slivers; ++k) {
-    const double u = -1.0 + 2.0 * k / slivers;
-    const double x = half * u * u * u;
-    m.vertex({x, -half, 0});
-    m.vertex({x, half, 0});
+  for (double x : edges) {
+    m.vertex({x - 0.5 * edges.back(), -half, 0});
+    m.vertex({x - 0.5 * edges.back(), half, 0});
   }
-  for (uint32_t k = 0; k < uint32_t(slivers); ++k) {
+  for (uint32_t k = 0; k < slivers; ++k) {
     m.triangle(2 * k, 2 * k + 2, 2 * k + 1);
     m.triangle(2 * k + 1, 2 * k + 2, 2 * k + 3);
     if (k % 32 == 0) {
       const uint32_t mid = m.vertex(0.5 * (m.positions[2 * k] + m.positions[2 * k + 1]));
-      m.triangle(2 * k, mid, 2 * k + 1);        // collinear: zero area
-      m.triangle(2 * k, 2 * k, 2 * k + 1);      // two coincident vertices
+      m.triangle(2 * k, mid, 2 * k + 1);    // collinear: zero area
+      m.triangle(2 * k, 2 * k, 2 * k + 1);  // two coincident vertices
     }
   }
   const glm::dmat3 tilt = rotationXY(0, 20 * kDeg);
@@ -297,7 +311,8 @@ NumericsCase sliverCase(NumericsSize size) {
   b.add(m, {0, 0, -0.125});
   b.add(plate(0.01, 0.01, 2, glm::dmat3(1.0)), {0, 0, -0.13});
   NumericsCase c{"slivers", "slivers of aspect up to 4e7 and zero-area triangles at 125 mm",
-                 0.123, b.finish(), s, centreAndCorner(s)};
+                 0.124,     b.finish(),
+                 s,         centreAndCorner(s)};
   return c;
 }
 
@@ -305,7 +320,7 @@ NumericsCase needleCase(NumericsSize size) {
   // A hedgehog of 300 needles (20–60 µm long, 10 nm–5 µm wide) and three thin cones pointing
   // at the hologram (rays run at ~1e-2 rad to their sides), 2 mm away, with rays 350 nm apart.
   runtime::HologramSettings s;
-  s.width = s.height = size == NumericsSize::Quick ? 3 : 4;
+  s.width = s.height = size == NumericsSize::Quick ? 2 : 4;
   s.pitch = 20e-6;
   s.wavelength = 635e-9;
   s.thetaStep = 0.01 * kDeg;  // N = 181
@@ -331,8 +346,8 @@ NumericsCase needleCase(NumericsSize size) {
     const uint32_t centre = cone.vertex({0, 0, -100e-6});
     const int sides = 12;
     for (int l = 0; l < sides; ++l)
-      cone.vertex({1e-6 * std::cos(kTwoPi * l / sides), 1e-6 * std::sin(kTwoPi * l / sides),
-                   -100e-6});
+      cone.vertex(
+          {1e-6 * std::cos(kTwoPi * l / sides), 1e-6 * std::sin(kTwoPi * l / sides), -100e-6});
     for (uint32_t l = 0; l < uint32_t(sides); ++l) {
       const uint32_t v0 = 2 + l, v1 = 2 + (l + 1) % uint32_t(sides);
       cone.triangle(apex, v0, v1);
@@ -341,15 +356,17 @@ NumericsCase needleCase(NumericsSize size) {
     b.add(cone, {(k - 1) * 12e-6, (k % 2) * 8e-6 - 4e-6, -1.95e-3});
   }
   b.add(plate(1e-3, 1e-3, 2, rotationXY(5 * kDeg, 0)), {0, 0, -2.2e-3});
-  NumericsCase c{"needles", "needle triangles (10 nm wide) and thin cones at 2 mm", 1.95e-3,
-                 b.finish(), s, centreAndCorner(s)};
+  NumericsCase c{"needles", "needle triangles (10 nm wide) and thin cones at 2 mm",
+                 1.95e-3,   b.finish(),
+                 s,         centreAndCorner(s)};
   return c;
 }
 
 NumericsCase groundCase(NumericsSize size, runtime::PhaseField field) {
   // A 2 km × 1 km ground plane 0.5 m below the hologram and a 1 km wall at its end: the rays
-  // that look down meet the ground at 12 m to 250 m (at angles of 2e-3 to 4e-2 rad), those that
-  // look up meet the wall at 1 km; a sphere sits on the ground at 10 m.
+  // that look down meet the ground from 12 m to hundreds of metres away, at angles down to half
+  // the fan's step (2e-3 rad quick, 8e-4 default); those that look up meet the wall at 1 km; a
+  // sphere sits on the ground at 10 m.
   runtime::HologramSettings s =
       settingsWithFan(635e-9, 8e-6, kSamples.pick(size), kFanRays.pick(size));
   s.phaseField = field;
@@ -358,8 +375,11 @@ NumericsCase groundCase(NumericsSize size, runtime::PhaseField field) {
   b.add(plate(1000, 500, 8, glm::dmat3(1.0)), {0, 499.5, -1000.1});
   b.add(sphere(0.1, 12, 24), {0.02, -0.4, -10});
   NumericsCase c{field == runtime::PhaseField::Zero ? "ground-1km-zero" : "ground-1km",
-                 "a kilometre ground plane and wall: hits from 10 m to 1 km, grazing", 9.9,
-                 b.finish(), s, centreAndCorner(s)};
+                 "a kilometre ground plane and wall: hits from 10 m to 1 km, grazing",
+                 9.9,
+                 b.finish(),
+                 s,
+                 centreAndCorner(s)};
   return c;
 }
 
@@ -390,8 +410,12 @@ NumericsCase tinyTriangleCase(NumericsSize size) {
   GeometryBuilder b;
   b.add(m, {0, 0, -1e-3});
   b.add(plate(60e-6, 60e-6, 2, rotationXY(0, 8 * kDeg)), {0, 0, -1.05e-3});
-  NumericsCase c{"tiny-triangles", "sub-wavelength triangles (200 nm) at 1 mm, full 0.01 deg fan",
-                 1e-3, b.finish(), s, centreAndCorner(s)};
+  NumericsCase c{"tiny-triangles",
+                 "sub-wavelength triangles (200 nm) at 1 mm, full 0.01 deg fan",
+                 1e-3,
+                 b.finish(),
+                 s,
+                 centreAndCorner(s)};
   return c;
 }
 
@@ -401,22 +425,28 @@ NumericsCase nearCase(NumericsSize size) {
   GeometryBuilder b;
   b.add(sphere(30e-6, 12, 24), {3e-6, -2e-6, -40e-6});
   b.add(plate(200e-6, 200e-6, 4, rotationXY(10 * kDeg, 0)), {0, 0, -100e-6});
-  NumericsCase c{"near-10um", "a sphere 10 um from the hologram plane", 10e-6, b.finish(), s,
+  NumericsCase c{"near-10um",       "a sphere 10 um from the hologram plane", 10e-6, b.finish(), s,
                  centreAndCorner(s)};
   return c;
 }
 
 NumericsCase crossingCase(NumericsSize size) {
-  // A sphere centred on the hologram plane (every sample inside it) and a plate at 30° through
-  // the line y = 0 of the plane: the samples of row y = 0 lie on the plate (hits at t ≈ 0, below
-  // one wavelength, are dropped), those above it see the plate microns away.
+  // A sphere centred on the hologram plane (every sample inside it; its half at z ≥ 0 is removed
+  // as the render job removes it) and a plate at 30° that crosses the plane 0.2 µm below the
+  // line y = 0: the samples of row y = 0 see it 0.2 µm away, nearer than one wavelength (those
+  // hits are dropped and counted), the rows y < 0 see it microns away, the rows y > 0 only the
+  // sphere's inside.
   const int samples = kSamples.pick(size) | 1;
   runtime::HologramSettings s = settingsWithFan(635e-9, 8e-6, samples, kFanRays.pick(size));
   GeometryBuilder b;
   b.add(sphere(60e-6 + samples * 8e-6, 12, 24), {5e-6, 3e-6, 0});
-  b.add(plate(100e-6, 100e-6, 4, rotationXY(30 * kDeg, 0)), {0, 0, 0});
-  NumericsCase c{"crossing-plane", "a sphere and a plate that cross the hologram plane", 0,
-                 b.finish(), s, {{samples / 2, samples / 2}, {0, 0}, {samples / 2, samples - 1}}};
+  b.add(plate(100e-6, 100e-6, 4, rotationXY(30 * kDeg, 0)), {0, 0, -0.2e-6});
+  NumericsCase c{"crossing-plane",
+                 "a sphere and a plate that cross the hologram plane",
+                 0,
+                 b.finish(),
+                 s,
+                 {{samples / 2, samples / 2}, {0, 0}, {samples / 2, samples - 1}}};
   return c;
 }
 
@@ -477,13 +507,15 @@ void compareRays(const std::vector<gpu::RayRecord>& reference,
 
 std::vector<std::string> numericsCaseNames() {
   // Kept in step with numericsCases (a test checks that the two agree).
-  return {"distance-1mm",     "distance-125mm",        "distance-1m",       "distance-10m",
-          "distance-10m-zero", "lambda-405nm",         "lambda-532nm",      "lambda-1064nm",
-          "lambda-1550nm",    "pitch-1um",             "pitch-3.74um",      "pitch-20um",
-          "pitch-1um-1550nm", "band-edge-1550nm-0.8um", "full-fan-heo1080p", "grazing-wall",
-          "grazing-wall-zero", "in-plane-wall",        "slivers",           "needles",
-          "ground-1km",       "ground-1km-zero",       "tiny-triangles",    "near-10um",
-          "crossing-plane"};
+  return {"distance-1mm",      "distance-1mm-zero", "distance-125mm",
+          "distance-1m",       "distance-10m",      "distance-10m-zero",
+          "lambda-405nm",      "lambda-532nm",      "lambda-1064nm",
+          "lambda-1550nm",     "pitch-1um",         "pitch-3.74um",
+          "pitch-20um",        "pitch-1um-1550nm",  "band-edge-1550nm-0.8um",
+          "full-fan-heo1080p", "grazing-wall",      "grazing-wall-zero",
+          "in-plane-wall",     "slivers",           "needles",
+          "ground-1km",        "ground-1km-zero",   "tiny-triangles",
+          "near-10um",         "crossing-plane"};
 }
 
 std::vector<NumericsCase> numericsCases(NumericsSize size) {
@@ -499,19 +531,22 @@ std::vector<NumericsCase> numericsCases(NumericsSize size) {
     cases.push_back(standardCase(name, what, d, s));
   };
   distance("distance-1mm", 1e-3, runtime::PhaseField::Lattice, "object 1 mm from the plane");
+  distance("distance-1mm-zero", 1e-3, runtime::PhaseField::Zero,
+           "1 mm, phase field zero: k*t alone");
   distance("distance-125mm", 0.125, runtime::PhaseField::Lattice,
            "the paper's distance: float32 k*t spacing 0.125 rad");
   distance("distance-1m", 1.0, runtime::PhaseField::Lattice, "1 m: k*t = 1e7 rad");
   distance("distance-10m", 10.0, runtime::PhaseField::Lattice, "10 m: k*t = 1e8 rad");
   distance("distance-10m-zero", 10.0, runtime::PhaseField::Zero, "10 m, phase field zero");
-  for (auto [name, wavelength] : {std::pair{"lambda-405nm", 405e-9}, {"lambda-532nm", 532e-9},
-                                  {"lambda-1064nm", 1064e-9}, {"lambda-1550nm", 1550e-9}})
+  for (auto [name, wavelength] : {std::pair{"lambda-405nm", 405e-9},
+                                  {"lambda-532nm", 532e-9},
+                                  {"lambda-1064nm", 1064e-9},
+                                  {"lambda-1550nm", 1550e-9}})
     cases.push_back(standardCase(name, "wavelength at 125 mm (635 nm: distance-125mm)", 0.125,
                                  typical(wavelength, 8e-6)));
-  for (auto [name, pitch, what] :
-       {std::tuple{"pitch-1um", 1e-6, "wide fan: theta_max 18.5 deg"},
-        {"pitch-3.74um", 3.74e-6, "theta_max 4.9 deg"},
-        {"pitch-20um", 20e-6, "narrow fan: theta_max 0.91 deg"}})
+  for (auto [name, pitch, what] : {std::tuple{"pitch-1um", 1e-6, "wide fan: theta_max 18.5 deg"},
+                                   {"pitch-3.74um", 3.74e-6, "theta_max 4.9 deg"},
+                                   {"pitch-20um", 20e-6, "narrow fan: theta_max 0.91 deg"}})
     cases.push_back(standardCase(name, what, 0.125, typical(635e-9, pitch)));
   cases.push_back(standardCase("pitch-1um-1550nm",
                                "theta_max 50.8 deg: evanescent fan corners, at 125 mm", 0.125,
@@ -548,7 +583,8 @@ NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase
   f.referenceCast = cpu.raysCast;
   f.referenceHit = cpu.raysHit;
   f.referenceNear = cpu.raysNear;
-  for (auto [i, j] : c.traced) f.referenceRays.push_back(runtime::traceSampleCpu(g, bvh, s, fan, i, j));
+  for (auto [i, j] : c.traced)
+    f.referenceRays.push_back(runtime::traceSampleCpu(g, bvh, s, fan, i, j));
   f.referenceSeconds = since(t0);
 
   const size_t messagesBefore = ctx.validationMessages().size();
@@ -559,6 +595,7 @@ NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase
     f.vulkan = std::move(h.field);
     f.vulkanCast = h.raysCast;
     f.vulkanHit = h.raysHit;
+    f.vulkanNear = h.raysNear;
     for (auto [i, j] : c.traced) f.vulkanRays.push_back(pass.traceSample(s, fan, i, j));
   }
   f.vulkanSeconds = since(t0);
@@ -572,6 +609,7 @@ NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase
   f.float32 = std::move(contrast.field);
   f.float32Cast = contrast.raysCast;
   f.float32Hit = contrast.raysHit;
+  f.float32Near = contrast.raysNear;
   for (auto [i, j] : c.traced)
     f.float32Rays.push_back(runtime::traceSampleFloat32(g, scene, s, fan, i, j));
   f.float32Seconds = since(t0);
@@ -596,8 +634,10 @@ NumericsResult evaluateNumericsCase(const NumericsCase& c, const NumericsFields&
   r.fanN = fan.n;
   r.raysPerSample = uint64_t((fan.n - 1 - s.offsetA) / s.stride + 1) *
                     uint64_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  r.referenceCast = f.referenceCast;
   r.referenceHit = f.referenceHit;
   r.referenceNear = f.referenceNear;
+  r.referenceSeconds = f.referenceSeconds;
 
   double norm = 0;
   for (const auto& v : f.reference) {
@@ -627,10 +667,12 @@ NumericsResult evaluateNumericsCase(const NumericsCase& c, const NumericsFields&
   compare(f.vulkan, f.vulkanRays, r.vulkan);
   r.vulkan.raysCast = f.vulkanCast;
   r.vulkan.raysHit = f.vulkanHit;
+  r.vulkan.raysNear = f.vulkanNear;
   r.vulkan.seconds = f.vulkanSeconds;
   compare(f.float32, f.float32Rays, r.float32);
   r.float32.raysCast = f.float32Cast;
   r.float32.raysHit = f.float32Hit;
+  r.float32.raysNear = f.float32Near;
   r.float32.seconds = f.float32Seconds;
 
   char buf[160];
@@ -689,10 +731,15 @@ CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& o) {
 namespace {
 
 nlohmann::json pathJson(const PathComparison& p) {
-  return {{"field_error", p.fieldError},         {"worst_phase_error_rad", p.worstPhase},
-          {"disagree_share", p.disagreeShare},    {"traced_rays", p.tracedRays},
-          {"disagree_rays", p.disagreeRays},      {"rays_cast", p.raysCast},
-          {"rays_hit", p.raysHit},                {"seconds", p.seconds},
+  return {{"field_error", p.fieldError},
+          {"worst_phase_error_rad", p.worstPhase},
+          {"disagree_share", p.disagreeShare},
+          {"traced_rays", p.tracedRays},
+          {"disagree_rays", p.disagreeRays},
+          {"rays_cast", p.raysCast},
+          {"rays_hit", p.raysHit},
+          {"rays_near", p.raysNear},
+          {"seconds", p.seconds},
           {"finite", p.finite}};
 }
 
@@ -712,14 +759,15 @@ std::string general(double v) {
 }
 
 void printTable(const std::vector<NumericsResult>& results, const std::string& device, bool quick) {
-  std::printf("holocast check-numerics%s on %s: Vulkan and a naive float32 k*t kernel against "
-              "the double CPU reference (tolerance |dH|/|H| <= %.0e, SPEC 9)\n",
-              quick ? " --quick" : "", device.c_str(), kNumericsTolerance);
-  std::printf("dH/H: |H - H_ref|_2 / |H_ref|_2 over all samples; dphi: worst per-ray phase error, "
-              "wrapped to (-pi, pi]; disagree: share of traced rays decided differently "
-              "(hit/miss or triangle)\n\n");
-  const char* rowFormat =
-      "%-23s %-7s %8s %9s %8s %8s %6s %8s | %8s %8s %8s | %8s %8s %8s | %s\n";
+  std::printf(
+      "holocast check-numerics%s on %s: Vulkan and a naive float32 k*t kernel against "
+      "the double CPU reference (tolerance |dH|/|H| <= %.0e, SPEC 9)\n",
+      quick ? " --quick" : "", device.c_str(), kNumericsTolerance);
+  std::printf(
+      "dH/H: |H - H_ref|_2 / |H_ref|_2 over all samples; dphi: worst per-ray phase error, "
+      "wrapped to (-pi, pi]; disagree: share of traced rays decided differently "
+      "(hit/miss or triangle)\n\n");
+  const char* rowFormat = "%-23s %-7s %8s %9s %8s %8s %6s %8s | %8s %8s %8s | %8s %8s %8s | %s\n";
   std::printf(rowFormat, "case", "phase", "d [m]", "lambda[m]", "p [m]", "rays/smp", "smp",
               "t_max[m]", "vk dH/H", "dphi[rad]", "disagree", "f32 dH/H", "dphi[rad]", "disagree",
               "result");
@@ -749,6 +797,14 @@ int runCheckNumericsCommand(const CheckNumericsOptions& o) {
       std::printf("%-23s %s\n", c.name.c_str(), c.stresses.c_str());
     return 0;
   }
+  if (!o.caseName.empty()) {
+    const auto names = numericsCaseNames();
+    if (std::find(names.begin(), names.end(), o.caseName) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      throwUsage("--case: no case named '" + o.caseName + "' (cases: " + list + ")");
+    }
+  }
   gpu::VulkanContext ctx(o.device, validationRequested());
   const std::vector<NumericsResult> results = runNumericsSuite(ctx, size, o.caseName);
   bool passed = true;
@@ -773,8 +829,10 @@ int runCheckNumericsCommand(const CheckNumericsOptions& o) {
                        {"float32_phase_quantum_rad", r.float32PhaseQuantum},
                        {"reference",
                         {{"norm", r.referenceNorm},
+                         {"rays_cast", r.referenceCast},
                          {"rays_hit", r.referenceHit},
                          {"rays_near", r.referenceNear},
+                         {"seconds", r.referenceSeconds},
                          {"finite", r.referenceFinite}}},
                        {"vulkan", pathJson(r.vulkan)},
                        {"float32", pathJson(r.float32)},

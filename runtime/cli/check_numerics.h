@@ -17,13 +17,12 @@
 // (the CPU paths use their own worker threads); one VulkanContext, not shared.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <array>
 #include <complex>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "gpu/shared_types.h"
 #include "gpu/vulkan_context.h"
@@ -50,9 +49,9 @@ enum class NumericsSize { Quick, Default };
 
 // One case: a scene in the hologram frame, the settings, and the samples traced ray by ray.
 struct NumericsCase {
-  std::string name;         // e.g. "distance-1m"
-  std::string stresses;     // one line: what the case stresses
-  double distance = 0;      // nominal distance of the object's nearest surface, metres
+  std::string name;      // e.g. "distance-1m"
+  std::string stresses;  // one line: what the case stresses
+  double distance = 0;   // nominal distance of the object's nearest surface, metres
   runtime::SceneGeometry geometry;
   runtime::HologramSettings settings;
   std::vector<std::array<int, 2>> traced;  // samples (i, j) compared ray by ray
@@ -65,14 +64,14 @@ std::vector<std::string> numericsCaseNames();
 
 // What one path gave, compared with the reference.
 struct PathComparison {
-  double fieldError = 0;       // ‖H − H_ref‖₂ / ‖H_ref‖₂ over all samples
-  double worstPhase = 0;       // radians in [0, π]: over traced rays hitting the same triangle
-  double disagreeShare = 0;    // traced rays whose hit/miss, cast or triangle differ, over rays
-  uint64_t tracedRays = 0;     // traced rays cast by either path
+  double fieldError = 0;     // ‖H − H_ref‖₂ / ‖H_ref‖₂ over all samples
+  double worstPhase = 0;     // radians in [0, π]: over traced rays hitting the same triangle
+  double disagreeShare = 0;  // traced rays whose hit/miss, cast or triangle differ, over rays
+  uint64_t tracedRays = 0;   // traced rays cast by either path
   uint64_t disagreeRays = 0;
-  uint64_t raysCast = 0, raysHit = 0;  // of the whole field
-  double seconds = 0;          // field and traces
-  bool finite = true;          // field and traced t, cycles all finite
+  uint64_t raysCast = 0, raysHit = 0, raysNear = 0;  // of the whole field (near: dropped)
+  double seconds = 0;                                // field and traces
+  bool finite = true;                                // field and traced t, cycles all finite
 };
 
 // The raw outputs of one case, before comparison (tests perturb them).
@@ -81,7 +80,8 @@ struct NumericsFields {
   std::vector<std::complex<float>> vulkan, float32;
   std::vector<std::vector<gpu::RayRecord>> referenceRays, vulkanRays, float32Rays;  // per traced
   uint64_t referenceCast = 0, referenceHit = 0, referenceNear = 0;
-  uint64_t vulkanCast = 0, vulkanHit = 0, float32Cast = 0, float32Hit = 0;
+  uint64_t vulkanCast = 0, vulkanHit = 0, vulkanNear = 0;
+  uint64_t float32Cast = 0, float32Hit = 0, float32Near = 0;
   double referenceSeconds = 0, vulkanSeconds = 0, float32Seconds = 0;
   std::vector<std::string> validationMessages;  // of the Vulkan context, during this case
 };
@@ -93,10 +93,11 @@ struct NumericsResult {
   uint64_t raysPerSample = 0;  // of the strided fan, evanescent ones included
   runtime::PhaseField phaseField = runtime::PhaseField::Lattice;
   uint64_t triangles = 0;
-  double referenceNorm = 0;    // ‖H_ref‖₂
-  double maxDistance = 0;      // largest reference hit distance t over the traced rays, metres
+  double referenceNorm = 0;        // ‖H_ref‖₂
+  double maxDistance = 0;          // largest reference hit distance t over the traced rays, metres
   double float32PhaseQuantum = 0;  // k·t_max·2⁻²⁴: float32's rounding scale of k·t there, rad
-  uint64_t referenceHit = 0, referenceNear = 0;
+  uint64_t referenceCast = 0, referenceHit = 0, referenceNear = 0;
+  double referenceSeconds = 0;
   bool referenceFinite = true;
   PathComparison vulkan, float32;
   std::vector<std::string> failures;  // empty: the case passes
