@@ -279,6 +279,11 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   Buffer output(ctx_, rowBytes * capRows, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
   const size_t mCount = size_t((fan.n - 1 - s.offsetA) / s.stride + 1);
   const size_t nCount = size_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  // The shader indexes a sample's rays with 32-bit integers.
+  if (double(mCount) * double(nCount) > 2147483647.0)
+    throw Error(ErrorKind::Usage, "--theta-step/--stride: " + std::to_string(mCount) + "x" +
+                                      std::to_string(nCount) +
+                                      " rays per sample exceed the 2^31 the GPU pass indexes");
   Buffer dumpBuffer(ctx_, dump ? mCount * nCount * sizeof(RayRecord) : 16,
                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
 
