@@ -745,6 +745,29 @@ const AccessorRequirement kIndexRequirement{TINYGLTF_TYPE_SCALAR,
                                              {TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, true}},
                                             "SCALAR unsigned byte, unsigned short or unsigned int"};
 
+// Animation samplers (spec §3.11): input times are float; outputs float, and rotations and
+// morph weights also normalized integers.
+const AccessorRequirement kAnimationInputRequirement{
+    TINYGLTF_TYPE_SCALAR, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "SCALAR float"};
+const AccessorRequirement kAnimationVec3Requirement{
+    TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
+const AccessorRequirement kAnimationRotationRequirement{
+    TINYGLTF_TYPE_VEC4,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "VEC4 float or normalized byte, unsigned byte, short or unsigned short"};
+const AccessorRequirement kAnimationWeightsRequirement{
+    TINYGLTF_TYPE_SCALAR,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "SCALAR float or normalized byte, unsigned byte, short or unsigned short"};
+
 uint32_t readUnsigned(const unsigned char* p, int componentType) {
   switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
@@ -769,6 +792,11 @@ float readFloatComponent(const unsigned char* p, int componentType) {
       return float(double(p[0]) / 255.0);
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
       return float(double(readUnsigned(p, componentType)) / 65535.0);
+    case TINYGLTF_COMPONENT_TYPE_BYTE:  // max(c / 127, -1)
+      return float(std::max(double(static_cast<int8_t>(p[0])) / 127.0, -1.0));
+    case TINYGLTF_COMPONENT_TYPE_SHORT:  // max(c / 32767, -1)
+      return float(std::max(
+          double(static_cast<int16_t>(uint16_t(readUnsigned(p, componentType)))) / 32767.0, -1.0));
     default:
       return 0.0f;  // excluded by AccessorRequirement
   }
@@ -839,6 +867,9 @@ class Importer {
   void importMaterials();
   bool importTexture(size_t textureIndex);  // false: unusable, with a warning
   void importMesh(size_t meshIndex);
+  void importAnimations();
+  void importSampler(size_t animationIndex, size_t samplerIndex, AnimationPath path, int components,
+                     const std::string& at);
   std::optional<Primitive> importPrimitive(size_t meshIndex, size_t primitiveIndex);
   ViewBytes viewBytes(int viewIndex, const std::string& where) const;
   template <typename T>
@@ -867,6 +898,7 @@ Scene Importer::run() {
   scene_.meshes.resize(model_.meshes.size());
   for (size_t i = 0; i < model_.meshes.size(); ++i) importMesh(i);
   importNodes();
+  importAnimations();
   return std::move(scene_);
 }
 
@@ -926,6 +958,18 @@ void Importer::importNodes() {
     node.parent = item.parent;
     node.gltfIndex = int(fileIndex);
     node.local = localTransform(source, at);
+    node.hasMatrix = !source.matrix.empty();
+    if (!node.hasMatrix) {
+      // localTransform has checked the sizes and the finiteness.
+      if (!source.translation.empty())
+        node.translation = {source.translation[0], source.translation[1], source.translation[2]};
+      if (!source.scale.empty()) node.scale = {source.scale[0], source.scale[1], source.scale[2]};
+      if (!source.rotation.empty()) {
+        glm::dvec4 q{source.rotation[0], source.rotation[1], source.rotation[2],
+                     source.rotation[3]};
+        node.rotation = q / std::sqrt(glm::dot(q, q));
+      }
+    }
     node.world =
         item.parent >= 0 ? scene_.nodes[size_t(item.parent)].world * node.local : node.local;
     for (int c = 0; c < 4; ++c)
@@ -936,6 +980,8 @@ void Importer::importNodes() {
     if (source.camera != -1)
       node.camera = int(checkIndex(source.camera, model_.cameras, "cameras", at + ".camera"));
     node.light = nodeLight(source, at);
+    if (source.skin != -1)
+      node.skin = int(checkIndex(source.skin, model_.skins, "skins", at + ".skin"));
     int self = int(scene_.nodes.size());
     sceneIndexOf[fileIndex] = self;
     scene_.nodes.push_back(std::move(node));
@@ -978,16 +1024,131 @@ glm::dmat4 Importer::localTransform(const tinygltf::Node& node, const std::strin
       fail(at + ".rotation", "is not a rotation quaternion");
     x /= length, y /= length, z /= length, w /= length;
   }
-  // The rotation matrix of the unit quaternion (x, y, z, w), written out so that glm's
-  // quaternion constructor order cannot be confused with glTF's [x, y, z, w].
-  glm::dmat3 r;
-  r[0] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};
-  r[1] = {2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)};
-  r[2] = {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
-  glm::dmat4 m(1.0);
-  for (int c = 0; c < 3; ++c) m[c] = glm::dvec4(r[c] * s[c], 0.0);
-  m[3] = glm::dvec4(t, 1.0);
-  return m;
+  return composeTrs(t, {x, y, z, w}, s);
+}
+
+// Spec §3.11. Every channel that targets a node is read and checked, whether the node is in
+// the scene or not; samplers are read through the channels that use them, so that a message
+// names both ("animations[0] ('Walk').channels[2] (nodes[4] rotation): samplers[1].output: ...").
+void Importer::importAnimations() {
+  std::vector<int> sceneIndexOf(model_.nodes.size(), -1);
+  for (size_t i = 0; i < scene_.nodes.size(); ++i)
+    sceneIndexOf[size_t(scene_.nodes[i].gltfIndex)] = int(i);
+  scene_.animations.resize(model_.animations.size());
+  for (size_t a = 0; a < model_.animations.size(); ++a) {
+    const tinygltf::Animation& source = model_.animations[a];
+    Animation& animation = scene_.animations[a];
+    animation.name = source.name;
+    animation.samplers.resize(source.samplers.size());
+    const std::string animationAt = pointer("animations", a, source.name);
+    for (size_t c = 0; c < source.channels.size(); ++c) {
+      const tinygltf::AnimationChannel& channel = source.channels[c];
+      std::string at = animationAt + ".channels[" + std::to_string(c) + "]";
+      // Spec §3.11: without a target node the channel is an extension's (KHR_animation_pointer)
+      // and is ignored here.
+      if (channel.target_node == -1) {
+        warn(described("animation", a, source.name) + " channel " + std::to_string(c) +
+             ": no target node (path " + quoted(channel.target_path) + "); ignored");
+        continue;
+      }
+      const size_t nodeIndex =
+          checkIndex(channel.target_node, model_.nodes, "nodes", at + ".target.node");
+      AnimationPath path;
+      int components = 0;
+      if (channel.target_path == "translation") {
+        path = AnimationPath::Translation, components = 3;
+      } else if (channel.target_path == "rotation") {
+        path = AnimationPath::Rotation, components = 4;
+      } else if (channel.target_path == "scale") {
+        path = AnimationPath::Scale, components = 3;
+      } else if (channel.target_path == "weights") {
+        path = AnimationPath::Weights;
+        const tinygltf::Node& target = model_.nodes[nodeIndex];
+        if (target.mesh >= 0 && size_t(target.mesh) < scene_.meshes.size())
+          components = scene_.meshes[size_t(target.mesh)].morphTargets;
+        if (components == 0)
+          fail(at + ".target", "animates the morph weights of " + pointer("nodes", nodeIndex) +
+                                   ", whose mesh has no morph targets");
+      } else {
+        warn(described("animation", a, source.name) + " channel " + std::to_string(c) + ": path " +
+             quoted(channel.target_path) + " not supported; ignored");
+        continue;
+      }
+      at += " (" + pointer("nodes", nodeIndex, model_.nodes[nodeIndex].name) + " " +
+            channel.target_path + ")";
+      // Spec §3.11: an animated node has TRS properties, never a matrix.
+      if (!model_.nodes[nodeIndex].matrix.empty() && path != AnimationPath::Weights)
+        fail(at, "targets a node with a matrix (glTF allows only TRS on animated nodes)");
+      const size_t samplerIndex =
+          checkIndex(channel.sampler, source.samplers, "samplers", at + ".sampler");
+      importSampler(a, samplerIndex, path, components, at);
+      AnimationChannel out;
+      out.sampler = int(samplerIndex);
+      out.node = sceneIndexOf[nodeIndex];
+      out.gltfNode = int(nodeIndex);
+      out.path = path;
+      animation.channels.push_back(out);
+      animation.duration =
+          std::max(animation.duration, double(animation.samplers[samplerIndex].times.back()));
+    }
+  }
+}
+
+void Importer::importSampler(size_t animationIndex, size_t samplerIndex, AnimationPath path,
+                             int components, const std::string& channelAt) {
+  const tinygltf::AnimationSampler& source =
+      model_.animations[animationIndex].samplers[samplerIndex];
+  AnimationSampler& sampler = scene_.animations[animationIndex].samplers[samplerIndex];
+  const std::string at = channelAt + ": samplers[" + std::to_string(samplerIndex) + "]";
+  if (!sampler.times.empty()) {  // read for an earlier channel
+    if (sampler.components != components)
+      fail(at, "is shared by channels whose values have " + std::to_string(sampler.components) +
+                   " and " + std::to_string(components) + " components");
+    return;
+  }
+  if (source.interpolation == "STEP") {
+    sampler.interpolation = Interpolation::Step;
+  } else if (source.interpolation == "LINEAR") {
+    sampler.interpolation = Interpolation::Linear;
+  } else if (source.interpolation == "CUBICSPLINE") {
+    sampler.interpolation = Interpolation::CubicSpline;
+  } else {
+    fail(at + ".interpolation",
+         quoted(source.interpolation) + " is not STEP, LINEAR or CUBICSPLINE");
+  }
+  // readAccessor refuses non-finite values.
+  std::vector<float> times =
+      readAccessor<float>(source.input, at + ".input", kAnimationInputRequirement);
+  // Spec §3.11: times strictly increase. A decrease is refused; an equal pair (which an
+  // accessor without a bufferView, all zeros, cannot avoid) makes a jump: the later key wins.
+  bool repeated = false;
+  for (size_t k = 1; k < times.size(); ++k) {
+    if (times[k] < times[k - 1])
+      fail(at + ".input", "keyframe times decrease at key " + std::to_string(k) + " (" +
+                              formatNumber(times[k - 1]) + " s, then " + formatNumber(times[k]) +
+                              " s)");
+    repeated |= times[k] == times[k - 1];
+  }
+  if (repeated)
+    warn(described("animation", animationIndex, model_.animations[animationIndex].name) +
+         " sampler " + std::to_string(samplerIndex) +
+         ": keyframe times repeat; the later key of each pair wins");
+  const AccessorRequirement& requirement =
+      path == AnimationPath::Rotation  ? kAnimationRotationRequirement
+      : path == AnimationPath::Weights ? kAnimationWeightsRequirement
+                                       : kAnimationVec3Requirement;
+  std::vector<float> values = readAccessor<float>(source.output, at + ".output", requirement);
+  const size_t perKey =
+      size_t(components) * (sampler.interpolation == Interpolation::CubicSpline ? 3 : 1);
+  if (values.size() != times.size() * perKey) {
+    const size_t typeComponents = path == AnimationPath::Weights ? 1 : size_t(components);
+    fail(at + ".output", "has " + std::to_string(values.size() / typeComponents) + " elements; " +
+                             std::to_string(times.size()) + " keys need " +
+                             std::to_string(times.size() * perKey / typeComponents));
+  }
+  sampler.components = components;
+  sampler.times = std::move(times);
+  sampler.values = std::move(values);
 }
 
 // KHR_lights_punctual lights (directional and point; others are skipped with a warning).
@@ -1196,6 +1357,8 @@ void Importer::importMesh(size_t meshIndex) {
   const tinygltf::Mesh& source = model_.meshes[meshIndex];
   Mesh& mesh = scene_.meshes[meshIndex];
   mesh.name = source.name;
+  for (const tinygltf::Primitive& primitive : source.primitives)
+    mesh.morphTargets = std::max(mesh.morphTargets, int(primitive.targets.size()));
   for (size_t p = 0; p < source.primitives.size(); ++p)
     if (std::optional<Primitive> primitive = importPrimitive(meshIndex, p))
       mesh.primitives.push_back(std::move(*primitive));

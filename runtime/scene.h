@@ -49,6 +49,8 @@ struct Primitive {
 struct Mesh {
   std::string name;
   std::vector<Primitive> primitives;
+  int morphTargets =
+      0;  // morph targets of the file's primitives (the most of any); not applied yet
 };
 
 enum class LightType : uint32_t { Directional = 0, Point = 1 };
@@ -68,15 +70,67 @@ struct Camera {
   bool perspective = true;
 };
 
+// The local transform of a node from translation, rotation (a unit quaternion in glTF's order
+// x, y, z, w; the caller normalizes it) and scale: T * R * S (glTF 2.0 §3.5.2).
+inline glm::dmat4 composeTrs(const glm::dvec3& translation, const glm::dvec4& rotationXyzw,
+                             const glm::dvec3& scale) {
+  const double x = rotationXyzw.x, y = rotationXyzw.y, z = rotationXyzw.z, w = rotationXyzw.w;
+  // The rotation matrix written out, so that glm's quaternion constructor order (w first)
+  // cannot be confused with glTF's [x, y, z, w].
+  glm::dmat3 r;
+  r[0] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};
+  r[1] = {2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)};
+  r[2] = {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+  glm::dmat4 m(1.0);
+  for (int c = 0; c < 3; ++c) m[c] = glm::dvec4(r[c] * scale[c], 0.0);
+  m[3] = glm::dvec4(translation, 1.0);
+  return m;
+}
+
 struct Node {
   std::string name;
   int parent = -1;  // always < this node's index (parents first)
   int mesh = -1;
   int camera = -1;
   int light = -1;
+  int skin = -1;                        // the file's skin index; skins are not applied yet
   int gltfIndex = -1;                   // the node's index in the file
-  glm::dmat4 local{1.0};                // from TRS or matrix
+  // The rest pose as the file gives it. With hasMatrix the file gave a matrix (which glTF
+  // forbids on animated nodes) and the TRS below are identity and unused.
+  bool hasMatrix = false;
+  glm::dvec3 translation{0.0};
+  glm::dvec4 rotation{0.0, 0.0, 0.0, 1.0};  // unit quaternion x, y, z, w (glTF order)
+  glm::dvec3 scale{1.0};
+  glm::dmat4 local{1.0};                // from TRS or matrix (anim:: poses overwrite it)
   glm::dmat4 world{1.0};                // parent.world * local
+};
+
+// glTF 2.0 §3.11 animations. Times are seconds, as the file stores them (float).
+enum class AnimationPath : uint32_t { Translation = 0, Rotation = 1, Scale = 2, Weights = 3 };
+enum class Interpolation : uint32_t { Step = 0, Linear = 1, CubicSpline = 2 };
+
+struct AnimationSampler {
+  Interpolation interpolation = Interpolation::Linear;
+  int components = 0;        // per value: 3 (translation, scale), 4 (rotation), targets (weights)
+  std::vector<float> times;  // keyframe times: finite, non-decreasing (importer-checked)
+  // times.size() * components values; CUBICSPLINE stores three per key, in order in-tangent,
+  // value, out-tangent. Normalized integer outputs are decoded (glTF 2.0 §3.11).
+  std::vector<float> values;
+};
+
+struct AnimationChannel {
+  int sampler = -1;   // index into Animation::samplers
+  int node = -1;      // index into Scene::nodes; -1: the target is not in the scene (no effect)
+  int gltfNode = -1;  // the target's index in the file
+  AnimationPath path = AnimationPath::Translation;
+};
+
+struct Animation {
+  std::string name;
+  // By the file's index; a sampler that no channel uses is left empty (not read).
+  std::vector<AnimationSampler> samplers;
+  std::vector<AnimationChannel> channels;
+  double duration = 0.0;  // seconds: the last keyframe time of any channel (0 without channels)
 };
 
 struct Scene {
@@ -87,6 +141,8 @@ struct Scene {
   std::vector<Texture> textures;    // the file's, by index; only baseColor ones decoded (others 0x0)
   std::vector<Light> lights;        // the file's directional and point lights (others skipped)
   std::vector<Camera> cameras;      // the file's, by index
+  std::vector<Animation> animations;  // the file's, by index; channels that holocast cannot apply
+                                      // (KHR_animation_pointer, no target node) left out
   std::vector<std::string> warnings;  // what was not supported, by name ("mesh 'x' primitive 1: mode POINTS skipped")
 };
 

@@ -24,6 +24,9 @@ struct RenderOptions {
   std::string tMin;  // hidden
   int maxTileRows = 0;
   bool force = false;
+  std::string time = "0s";
+  std::string animation;
+  bool loop = false;
 };
 
 struct InfoOptions {

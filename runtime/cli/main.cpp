@@ -9,6 +9,7 @@
 
 #include "runtime/cli/check_numerics.h"
 #include "runtime/cli/commands.h"
+#include "runtime/cli/scene_command.h"
 #include "runtime/error.h"
 
 int main(int argc, char** argv) {
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
   CLI::App* benchCmd = cli::addBenchCommand(app, bench);
   cli::CheckNumericsOptions numerics;
   CLI::App* numericsCmd = cli::addCheckNumericsCommand(app, numerics);
+  cli::SceneOptions sceneOptions;
+  CLI::App* sceneCmd = cli::addSceneCommand(app, sceneOptions);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
     if (*infoCmd) return cli::runInfoCommand(info);
     if (*benchCmd) return cli::runBenchCommand(bench);
     if (*numericsCmd) return cli::runCheckNumericsCommand(numerics);
+    if (*sceneCmd) return cli::runSceneCommand(sceneOptions);
   } catch (const Error& e) {
     std::string what = e.what();
     for (auto& c : what)

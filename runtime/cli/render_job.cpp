@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "anim/pose.h"
 #include "gpu/hologram_pass.h"
 #include "gpu/vulkan_context.h"
 #include "runtime/bvh.h"
@@ -82,6 +83,7 @@ RenderResult runRender(const RenderRequest& request) {
   RenderResult result;
   result.fan = runtime::makeFan(request.settings);
   runtime::Scene scene = runtime::importGltf(request.scenePath);
+  anim::poseScene(scene, request.timeSeconds, request.animation);
   result.warnings = scene.warnings;
   runtime::PlacementOptions placement = request.placement;
   placement.fitHalfAngle = result.fan.thetaMax;
@@ -172,7 +174,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
   j["scene"] = q.scenePath;
   j["triangles"] = r.triangles;
-  j["time_s"] = 0.0;
+  j["time_s"] = q.timeSeconds;
   j["seed"] = s.seed;
   j["phase_field"] = s.phaseField == runtime::PhaseField::Zero ? "zero" : "lattice";
   j["phase_cell_m"] = r.fan.phaseCell;

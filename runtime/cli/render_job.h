@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anim/animation_selection.h"
 #include "runtime/hologram_settings.h"
 #include "runtime/scene_geometry.h"
 
@@ -26,6 +27,8 @@ struct RenderRequest {
   int maxTileRows = 0;       // 0 = automatic
   std::string quality = "interactive";  // for the metadata only
   bool force = false;        // start even when the estimate says it would take hours
+  double timeSeconds = 0.0;  // --time: the scene is posed at this time (glTF animation)
+  anim::AnimationSelection animation;
   double refuseAboveSeconds = 3600;
 };
 

@@ -1,0 +1,65 @@
+#include "anim/animation_selection.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "runtime/error.h"
+
+namespace holocast::anim {
+
+AnimationSelection AnimationSelection::parse(const std::string& text) {
+  AnimationSelection selection;
+  if (text.empty()) return selection;
+  if (text == "all") {
+    selection.kind = Kind::All;
+    return selection;
+  }
+  const bool digits = text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) {
+                        return std::isdigit(static_cast<unsigned char>(c)) != 0;
+                      });
+  if (digits) {
+    selection.kind = Kind::Index;
+    selection.index = std::stoi(text);
+  } else {
+    selection.kind = Kind::Name;
+    selection.name = text;
+  }
+  return selection;
+}
+
+std::vector<int> selectAnimations(const runtime::Scene& scene,
+                                  const AnimationSelection& selection) {
+  const int count = int(scene.animations.size());
+  std::vector<int> chosen;
+  switch (selection.kind) {
+    case AnimationSelection::Kind::Default:
+      if (count > 0) chosen.push_back(0);
+      break;
+    case AnimationSelection::Kind::All:
+      for (int i = 0; i < count; ++i) chosen.push_back(i);
+      break;
+    case AnimationSelection::Kind::Index:
+      if (selection.index < 0 || selection.index >= count)
+        throwUsage("--animation: " + std::to_string(selection.index) +
+                   " is not an animation index (the scene has " + std::to_string(count) +
+                   " animations)");
+      chosen.push_back(selection.index);
+      break;
+    case AnimationSelection::Kind::Name: {
+      for (int i = 0; i < count && chosen.empty(); ++i)
+        if (scene.animations[size_t(i)].name == selection.name) chosen.push_back(i);
+      if (chosen.empty()) {
+        std::string names;
+        for (const runtime::Animation& a : scene.animations)
+          if (!a.name.empty()) names += (names.empty() ? "" : ", ") + a.name;
+        throwUsage("--animation: no animation is named '" + selection.name + "'" +
+                   (names.empty() ? std::string(" (the scene's animations have no names)")
+                                  : " (the scene has: " + names + ")"));
+      }
+      break;
+    }
+  }
+  return chosen;
+}
+
+}  // namespace holocast::anim

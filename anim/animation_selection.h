@@ -1,0 +1,30 @@
+// Which animations of a scene play: all, one by name or index, or (by default) animation 0,
+// as glTF viewers do.
+//
+// Contract: parse() reads the text of `--animation`: "" -> the default, "all", a decimal index,
+// otherwise a name. select() resolves it against a scene: the indices into Scene::animations to
+// apply, in that order (empty for a scene without animations, by default or with "all"); an
+// unknown name or an index out of range throws holocast::Error(Usage) naming the option.
+// Thread safety: plain data; select() only reads the scene.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "runtime/scene.h"
+
+namespace holocast::anim {
+
+struct AnimationSelection {
+  enum class Kind { Default, All, Index, Name };
+  Kind kind = Kind::Default;
+  int index = -1;     // Kind::Index
+  std::string name;   // Kind::Name
+  bool loop = false;  // wrap t into each animation's duration (see animation_sampler.h)
+
+  static AnimationSelection parse(const std::string& text);
+};
+
+std::vector<int> selectAnimations(const runtime::Scene& scene, const AnimationSelection& selection);
+
+}  // namespace holocast::anim

@@ -1,0 +1,88 @@
+#include "anim/pose.h"
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "anim/animation_sampler.h"
+#include "runtime/error.h"
+
+namespace holocast::anim {
+
+bool PoseJob::Validate() const {
+  if (!scene) return false;
+  const size_t nodes = scene->nodes.size();
+  if (trs.size() != nodes || local.size() != nodes || world.size() != nodes) return false;
+  for (int a : animations)
+    if (a < 0 || size_t(a) >= scene->animations.size()) return false;
+  return true;
+}
+
+bool PoseJob::Run() const {
+  if (!Validate()) return false;
+  const std::vector<runtime::Node>& nodes = scene->nodes;
+  for (size_t i = 0; i < nodes.size(); ++i)
+    trs[i] = {nodes[i].translation, nodes[i].rotation, nodes[i].scale};
+  for (int a : animations) {
+    const runtime::Animation& animation = scene->animations[size_t(a)];
+    const double t = animationTime(time, animation.duration, loop);
+    for (const runtime::AnimationChannel& channel : animation.channels) {
+      if (channel.node < 0 || channel.path == runtime::AnimationPath::Weights) continue;
+      const runtime::AnimationSampler& sampler = animation.samplers[size_t(channel.sampler)];
+      std::array<double, 4> value{};
+      const bool rotation = channel.path == runtime::AnimationPath::Rotation;
+      sampleAnimation(sampler, rotation, t, std::span<double>(value.data(), rotation ? 4 : 3));
+      LocalTrs& target = trs[size_t(channel.node)];
+      switch (channel.path) {
+        case runtime::AnimationPath::Translation:
+          target.translation = {value[0], value[1], value[2]};
+          break;
+        case runtime::AnimationPath::Rotation:
+          target.rotation = {value[0], value[1], value[2], value[3]};
+          break;
+        case runtime::AnimationPath::Scale:
+          target.scale = {value[0], value[1], value[2]};
+          break;
+        case runtime::AnimationPath::Weights:
+          break;
+      }
+    }
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    local[i] = nodes[i].hasMatrix
+                   ? nodes[i].local
+                   : runtime::composeTrs(trs[i].translation, trs[i].rotation, trs[i].scale);
+    world[i] = nodes[i].parent >= 0 ? world[size_t(nodes[i].parent)] * local[i] : local[i];
+  }
+  return true;
+}
+
+void poseScene(runtime::Scene& scene, double t, const AnimationSelection& selection) {
+  const std::vector<int> animations = selectAnimations(scene, selection);
+  const size_t count = scene.nodes.size();
+  std::vector<LocalTrs> trs(count);
+  std::vector<glm::dmat4> local(count), world(count);
+  PoseJob job;
+  job.scene = &scene;
+  job.animations = animations;
+  job.time = t;
+  job.loop = selection.loop;
+  job.trs = trs;
+  job.local = local;
+  job.world = world;
+  if (!job.Run()) throw Error(ErrorKind::Internal, "poseScene: invalid pose job");
+  for (size_t i = 0; i < count; ++i) {
+    runtime::Node& node = scene.nodes[i];
+    // A matrix node keeps its matrix as local; see PoseJob.
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        if (!std::isfinite(world[i][c][r]))
+          throwInput(scene.sourcePath + ": nodes[" + std::to_string(node.gltfIndex) + "]" +
+                     (node.name.empty() ? std::string() : " ('" + node.name + "')") +
+                     ": its world transform at " + std::to_string(t) + " s is not finite");
+    node.local = local[i];
+    node.world = world[i];
+  }
+}
+
+}  // namespace holocast::anim

@@ -1,0 +1,248 @@
+#include "runtime/cli/scene_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "anim/animation_selection.h"
+#include "anim/pose.h"
+#include "runtime/error.h"
+#include "runtime/gltf_import.h"
+#include "runtime/units.h"
+
+namespace holocast::cli {
+
+namespace {
+
+using json = nlohmann::json;
+
+const char* pathName(runtime::AnimationPath path) {
+  switch (path) {
+    case runtime::AnimationPath::Translation:
+      return "translation";
+    case runtime::AnimationPath::Rotation:
+      return "rotation";
+    case runtime::AnimationPath::Scale:
+      return "scale";
+    case runtime::AnimationPath::Weights:
+      return "weights";
+  }
+  return "?";
+}
+
+const char* interpolationName(runtime::Interpolation interpolation) {
+  switch (interpolation) {
+    case runtime::Interpolation::Step:
+      return "STEP";
+    case runtime::Interpolation::Linear:
+      return "LINEAR";
+    case runtime::Interpolation::CubicSpline:
+      return "CUBICSPLINE";
+  }
+  return "?";
+}
+
+// Column-major, as glTF writes node.matrix.
+json matrixJson(const glm::dmat4& m) {
+  json a = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) a.push_back(m[c][r]);
+  return a;
+}
+
+json vecJson(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
+
+struct Stages {
+  bool animation = false, skinning = false, morphing = false, textures = false, pointLights = false;
+};
+
+Stages stagesOf(const runtime::Scene& scene) {
+  Stages s;
+  for (const runtime::Animation& a : scene.animations) s.animation |= !a.channels.empty();
+  for (const runtime::Node& node : scene.nodes) {
+    s.skinning |= node.skin >= 0 && node.mesh >= 0;
+    if (node.light >= 0)
+      s.pointLights |= scene.lights[size_t(node.light)].type == runtime::LightType::Point;
+    if (node.mesh < 0) continue;
+    const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
+    s.morphing |= mesh.morphTargets > 0;
+    for (const runtime::Primitive& p : mesh.primitives)
+      s.textures |= p.material >= 0 && scene.materials[size_t(p.material)].baseColorTexture >= 0 &&
+                    !p.texcoords.empty();
+  }
+  return s;
+}
+
+json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>& playing,
+               bool loop) {
+  json nodes = json::array();
+  for (const runtime::Node& node : scene.nodes) {
+    json n = {{"index", node.gltfIndex}, {"name", node.name}, {"world", matrixJson(node.world)}};
+    n["parent"] = node.parent >= 0 ? json(scene.nodes[size_t(node.parent)].gltfIndex) : json();
+    if (node.mesh >= 0) n["mesh"] = node.mesh;
+    if (node.camera >= 0) n["camera"] = node.camera;
+    if (node.skin >= 0) n["skin"] = node.skin;
+    nodes.push_back(std::move(n));
+  }
+
+  json animations = json::array();
+  for (size_t a = 0; a < scene.animations.size(); ++a) {
+    const runtime::Animation& animation = scene.animations[a];
+    json channels = json::array();
+    for (const runtime::AnimationChannel& c : animation.channels) {
+      const runtime::AnimationSampler& s = animation.samplers[size_t(c.sampler)];
+      channels.push_back({{"node", c.gltfNode},
+                          {"in_scene", c.node >= 0},
+                          {"path", pathName(c.path)},
+                          {"interpolation", interpolationName(s.interpolation)},
+                          {"keys", s.times.size()},
+                          {"start_s", double(s.times.front())},
+                          {"end_s", double(s.times.back())}});
+    }
+    const bool plays = std::find(playing.begin(), playing.end(), int(a)) != playing.end();
+    animations.push_back({{"index", a},
+                          {"name", animation.name},
+                          {"duration_s", animation.duration},
+                          {"playing", plays},
+                          {"channels", std::move(channels)}});
+  }
+
+  json meshes = json::array();
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const runtime::Mesh& mesh = scene.meshes[m];
+    size_t triangles = 0;
+    for (const runtime::Primitive& p : mesh.primitives) triangles += p.indices.size() / 3;
+    json instances = json::array();
+    for (const runtime::Node& node : scene.nodes) {
+      if (node.mesh != int(m)) continue;
+      const double inf = std::numeric_limits<double>::infinity();
+      glm::dvec3 lo(inf), hi(-inf);
+      for (const runtime::Primitive& p : mesh.primitives)
+        for (uint32_t index : p.indices) {  // the vertices that triangles use
+          const glm::dvec3 w =
+              glm::dvec3(node.world * glm::dvec4(glm::dvec3(p.positions[index]), 1.0));
+          lo = glm::min(lo, w);
+          hi = glm::max(hi, w);
+        }
+      json instance = {{"node", node.gltfIndex}};
+      if (triangles > 0)
+        instance["bounds"] = {{"min", vecJson(lo)}, {"max", vecJson(hi)}};
+      else
+        instance["bounds"] = json();
+      instances.push_back(std::move(instance));
+    }
+    meshes.push_back({{"index", m},
+                      {"name", mesh.name},
+                      {"triangles", triangles},
+                      {"morph_targets", mesh.morphTargets},
+                      {"instances", std::move(instances)}});
+  }
+
+  json lights = json::array();
+  for (size_t l = 0; l < scene.lights.size(); ++l) {
+    const runtime::Light& light = scene.lights[l];
+    json placed = json::array();
+    for (const runtime::Node& node : scene.nodes) {
+      if (node.light != int(l)) continue;
+      placed.push_back({{"node", node.gltfIndex},
+                        {"position", vecJson(glm::dvec3(node.world[3]))},
+                        {"direction", vecJson(glm::normalize(-glm::dvec3(node.world[2])))}});
+    }
+    lights.push_back({{"name", light.name},
+                      {"type", light.type == runtime::LightType::Point ? "point" : "directional"},
+                      {"color", vecJson(light.color)},
+                      {"intensity", light.intensity},
+                      {"range_m", light.range},
+                      {"nodes", std::move(placed)}});
+  }
+
+  json cameras = json::array();
+  for (size_t c = 0; c < scene.cameras.size(); ++c) {
+    json placed = json::array();
+    for (const runtime::Node& node : scene.nodes)
+      if (node.camera == int(c)) placed.push_back(node.gltfIndex);
+    cameras.push_back({{"name", scene.cameras[c].name},
+                       {"type", scene.cameras[c].perspective ? "perspective" : "orthographic"},
+                       {"nodes", std::move(placed)}});
+  }
+
+  const Stages s = stagesOf(scene);
+  return {{"scene", scene.sourcePath},
+          {"time_s", time},
+          {"loop", loop},
+          {"nodes", std::move(nodes)},
+          {"animations", std::move(animations)},
+          {"meshes", std::move(meshes)},
+          {"lights", std::move(lights)},
+          {"cameras", std::move(cameras)},
+          {"stages",
+           {{"animation", s.animation},
+            {"skinning", s.skinning},
+            {"morphing", s.morphing},
+            {"textures", s.textures},
+            {"point_lights", s.pointLights}}},
+          {"warnings", scene.warnings}};
+}
+
+void printSummary(const json& j) {
+  std::printf("scene: %s at %g s%s\n", j["scene"].get<std::string>().c_str(),
+              j["time_s"].get<double>(), j["loop"].get<bool>() ? " (looping)" : "");
+  size_t instances = 0, triangles = 0;
+  for (const json& m : j["meshes"]) {
+    instances += m["instances"].size();
+    triangles += m["triangles"].get<size_t>() * m["instances"].size();
+  }
+  std::printf("  %zu nodes, %zu meshes (%zu instances, %zu triangles), %zu lights, %zu cameras\n",
+              j["nodes"].size(), j["meshes"].size(), instances, triangles, j["lights"].size(),
+              j["cameras"].size());
+  for (const json& a : j["animations"]) {
+    const std::string name = a["name"].get<std::string>();
+    std::printf("  animation %d%s%s: %zu channels, %.4g s%s\n", a["index"].get<int>(),
+                name.empty() ? "" : " ", name.c_str(), a["channels"].size(),
+                a["duration_s"].get<double>(), a["playing"].get<bool>() ? " (playing)" : "");
+  }
+  std::string used;
+  for (const auto& [stage, on] : j["stages"].items())
+    if (on.get<bool>()) used += (used.empty() ? "" : ", ") + stage;
+  std::printf("  stages: %s\n", used.empty() ? "none beyond the static render" : used.c_str());
+}
+
+}  // namespace
+
+CLI::App* addSceneCommand(CLI::App& app, SceneOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "scene",
+      "Describe a glTF scene posed at a time: nodes, meshes, animations, lights, cameras "
+      "and the stages it uses");
+  cmd->add_option("scene", o.scene, "Scene file (.gltf or .glb)")->required();
+  cmd->add_option("--time", o.time, "Time to pose the scene at, a duration (default 0s)");
+  cmd->add_option("--animation", o.animation,
+                  "Animation to play: a name, an index or all (default: animation 0)");
+  cmd->add_flag("--loop", o.loop, "Wrap the time into each animation's duration");
+  cmd->add_flag("--json", o.json, "Print JSON");
+  return cmd;
+}
+
+int runSceneCommand(const SceneOptions& o) {
+  const double time = runtime::parseDuration(o.time, "--time");
+  anim::AnimationSelection selection = anim::AnimationSelection::parse(o.animation);
+  selection.loop = o.loop;
+  runtime::Scene scene = runtime::importGltf(o.scene);
+  const std::vector<int> playing = anim::selectAnimations(scene, selection);
+  anim::poseScene(scene, time, selection);
+  const json j = sceneJson(scene, time, playing, o.loop);
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    for (const std::string& w : scene.warnings)
+      std::fprintf(stderr, "holocast: warning: %s: %s\n", o.scene.c_str(), w.c_str());
+    printSummary(j);
+  }
+  return 0;
+}
+
+}  // namespace holocast::cli
