@@ -6,8 +6,10 @@
 //
 // What is read, and checked: every mesh (triangle primitives; strips and fans become lists),
 // every material, the baseColor texture of every material, every KHR_lights_punctual light,
-// every camera, and the nodes of the scene. Other objects (animations, skins, morph targets,
-// unused images, nodes outside the scene) are left to tinygltf's parse and not read. Buffers are
+// every camera, the nodes of the scene (with their rest TRS), and every animation (channels and
+// samplers, keyframes bounds- and type-checked). Skins and morph targets are not applied yet:
+// meshes are imported in bind pose; unused images and nodes outside the scene are left to
+// tinygltf's parse and not read. Buffers are
 // loaded by holocast: one that cannot be had (a .gltf buffer without uri, a URL, a missing file) is
 // an error only when something that is read lies in it. External files are resolved relative to
 // the glTF file; URIs with a scheme (http:, file:) are refused.
