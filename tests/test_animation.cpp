@@ -21,6 +21,7 @@
 #include "runtime/error.h"
 #include "runtime/gltf_import.h"
 #include "tests/test_support.h"
+#include "tests/gltf_bytes.h"
 
 namespace holocast::test {
 namespace {
@@ -513,28 +514,6 @@ TEST(AnimationSelection, UnknownNameOrIndexIsAUsageError) {
 // --- synthetic files: normalized keys and malformed data
 // ------------------------------------------
 
-template <class T>
-void append(std::vector<uint8_t>& bytes, T value) {
-  uint8_t raw[sizeof(T)];
-  std::memcpy(raw, &value, sizeof(T));
-  bytes.insert(bytes.end(), raw, raw + sizeof(T));
-}
-
-std::string encodeBase64(const std::vector<uint8_t>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
-    if (i + 2 < bytes.size()) v |= bytes[i + 2];
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[v & 63] : '=';
-  }
-  return out;
-}
-
 // One node animated by one channel: `times` (floats) then the output bytes, as accessors 0 and 1.
 std::string animatedNodeGltf(const std::vector<float>& times, const std::vector<uint8_t>& output,
                              const std::string& outputAccessor, const std::string& path,
@@ -556,7 +535,7 @@ std::string animatedNodeGltf(const std::vector<float>& times, const std::vector<
     << R"(},{"buffer":0,"byteOffset":)" << outputOffset << R"(,"byteLength":)" << output.size()
     << "}],"
     << R"("buffers":[{"byteLength":)" << bytes.size()
-    << R"(,"uri":"data:application/octet-stream;base64,)" << encodeBase64(bytes) << R"("}]})";
+    << R"(,"uri":"data:application/octet-stream;base64,)" << base64(bytes) << R"("}]})";
   return j.str();
 }
 

@@ -17,9 +17,12 @@
 #include "runtime/error.h"
 #include "runtime/gltf_import.h"
 #include "runtime/scene_geometry.h"
+#include "tests/gltf_bytes.h"
 
 namespace holocast::runtime {
 namespace {
+
+using holocast::test::base64;
 
 using nlohmann::json;
 
@@ -56,21 +59,6 @@ std::string writeFile(const std::string& suffix, const std::string& bytes) {
   std::string path = (TempFolder::path() / name).string();
   std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
   return path;
-}
-
-std::string base64(const std::vector<uint8_t>& bytes) {
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
-    if (i + 2 < bytes.size()) v |= bytes[i + 2];
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kAlphabet[v & 63] : '=';
-  }
-  return out;
 }
 
 template <typename T>
