@@ -236,8 +236,9 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
 
   for (const glm::dvec3& p : g.position) g.bounds.grow(p);
 
-  if (fit && !g.bounds.empty()) {
-    const glm::dvec3 half = 0.5 * g.bounds.extent();
+  const Aabb& reference = placement.fitReference ? *placement.fitReference : g.bounds;
+  if (fit && !reference.empty()) {
+    const glm::dvec3 half = 0.5 * reference.extent();
     const double lateral = std::max(half.x, half.y);
     const double distance = placement.fitDistance;
     const double infinity = std::numeric_limits<double>::infinity();
@@ -246,7 +247,7 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     const double depthScale = half.z > 0 ? 0.5 * distance / half.z : infinity;
     double scale = std::min(lateralScale, depthScale);
     if (scale == infinity) scale = 1;  // a single point: only moved
-    const glm::dvec3 centre = g.bounds.centre();
+    const glm::dvec3 centre = reference.centre();
     const glm::dvec3 target(0, 0, -distance);
     for (glm::dvec3& p : g.position) p = scale * (p - centre) + target;
     for (FrameLight& light : g.lights) {

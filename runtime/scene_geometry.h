@@ -72,6 +72,9 @@ struct PlacementOptions {
   std::string cameraName;  // --camera: empty = the scene's only camera, or identity
   double fitDistance = 0;  // --fit D in metres; 0 = no fit
   double fitHalfAngle = 0; // θmax of the fan, used by --fit (radians)
+  // The bounds (hologram frame, before --fit) that --fit is computed from; null = the geometry's
+  // own. An animated scene passes its first frame's, so it is fitted once and then moves.
+  const Aabb* fitReference = nullptr;
 };
 
 // Flattens the scene's mesh instances into the hologram frame (SPEC §1), applies --fit, and

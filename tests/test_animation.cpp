@@ -19,7 +19,10 @@
 #include "anim/animation_sampler.h"
 #include "anim/pose.h"
 #include "runtime/error.h"
+#include "runtime/cli/render_job.h"
 #include "runtime/gltf_import.h"
+#include "runtime/hologram_cpu.h"
+#include "runtime/scene_geometry.h"
 #include "tests/test_support.h"
 #include "tests/gltf_bytes.h"
 
@@ -286,6 +289,61 @@ TEST(AnimationPose, AnimatedTriangleRotationLinearAlongTheShortestPath) {
     expectMatrixNear(scene.nodes[0].world, rotationZ(360.0 * t), 1e-6,
                      "analytic, t = " + std::to_string(t));
   }
+}
+
+TEST(AnimationFit, FitFromTheFirstFrameKeepsTheMotion) {
+  // --fit on an animated scene is computed once from t = 0: the first frame is centred at
+  // (0, 0, -D); a later frame keeps the same scale and offset, so its bounds move with the
+  // animation instead of being re-centred.
+  runtime::Scene rest = runtime::importGltf(kBox);
+  ASSERT_FALSE(rest.animations.empty());
+  const double D = 0.08;
+  runtime::PlacementOptions placement;
+  placement.fitDistance = D;
+  placement.fitHalfAngle = 0.0397;
+  runtime::Scene first = rest;
+  anim::poseScene(first, 0.0, {});
+  runtime::Aabb reference = runtime::buildSceneGeometry(first, {}).bounds;
+  placement.fitReference = &reference;
+  runtime::SceneGeometry atStart = runtime::buildSceneGeometry(first, placement);
+  EXPECT_NEAR(atStart.bounds.centre().x, 0.0, 1e-12);
+  EXPECT_NEAR(atStart.bounds.centre().z, -D, 1e-12);
+  runtime::Scene later = rest;
+  anim::poseScene(later, 1.2, {});
+  runtime::SceneGeometry moved = runtime::buildSceneGeometry(later, placement);
+  runtime::SceneGeometry recentred = runtime::buildSceneGeometry(later, [&] {
+    runtime::PlacementOptions own = placement;
+    own.fitReference = nullptr;
+    return own;
+  }());
+  EXPECT_NEAR(recentred.bounds.centre().z, -D, 1e-12);
+  const double shift = glm::length(moved.bounds.centre() - recentred.bounds.centre());
+  EXPECT_GT(shift, 1e-4) << "the posed frame must not be re-centred";
+  // The render job does the same: its field at t = 1.2 s is the one of the frame fitted from
+  // t = 0, not of the re-centred frame.
+  cli::RenderRequest q;
+  q.scenePath = kBox;
+  q.settings.width = 8;
+  q.settings.height = 6;
+  q.settings.thetaStep = 0.5 * 3.14159265358979 / 180;
+  q.settings.stride = 1;
+  q.placement.fitDistance = D;
+  q.backend = cli::Backend::Cpu;
+  q.timeSeconds = 1.2;
+  cli::RenderResult r = cli::runRender(q);
+  auto fieldOf = [&](const runtime::Aabb* fitReference) {
+    runtime::PlacementOptions p = placement;
+    p.fitHalfAngle = r.fan.thetaMax;
+    p.fitReference = fitReference;
+    runtime::SceneGeometry g = runtime::buildSceneGeometry(later, p);
+    runtime::Bvh bvh = runtime::buildBvh(g.position);
+    auto h = runtime::computeHologramCpu(g, bvh, q.settings, r.fan);
+    std::vector<std::complex<float>> f;
+    for (auto& v : h.field) f.emplace_back(float(v.real()), float(v.imag()));
+    return f;
+  };
+  EXPECT_EQ(r.field, fieldOf(&reference));
+  EXPECT_NE(r.field, fieldOf(nullptr));
 }
 
 TEST(AnimationPose, BoxAnimatedHierarchyAndChannelsOfUnequalLength) {

@@ -83,10 +83,21 @@ RenderResult runRender(const RenderRequest& request) {
   RenderResult result;
   result.fan = runtime::makeFan(request.settings);
   runtime::Scene scene = runtime::importGltf(request.scenePath);
-  anim::poseScene(scene, request.timeSeconds, request.animation);
-  result.warnings = scene.warnings;
   runtime::PlacementOptions placement = request.placement;
   placement.fitHalfAngle = result.fan.thetaMax;
+  // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
+  // at other times show the motion instead of being re-centred.
+  runtime::Aabb fitReference;
+  if (placement.fitDistance > 0 && !scene.animations.empty()) {
+    runtime::Scene first = scene;
+    anim::poseScene(first, 0.0, request.animation);
+    runtime::PlacementOptions unfitted = placement;
+    unfitted.fitDistance = 0;
+    fitReference = runtime::buildSceneGeometry(first, unfitted).bounds;
+    placement.fitReference = &fitReference;
+  }
+  anim::poseScene(scene, request.timeSeconds, request.animation);
+  result.warnings = scene.warnings;
   runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
   result.trianglesBehindPlane = runtime::removeTrianglesBehindPlane(geometry);
   // The phase t/λ is formed in double: beyond ~100 km its last digits are worth 1e-4 rad at
