@@ -1,4 +1,4 @@
-// Binned SAH BVH build and CPU traversal.
+// Binned SAH BVH build, refit and CPU traversal.
 // Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies", IEEE RT 2007 (binning);
 // Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013 (widening the float slab interval).
 // runtime/bvh.h states the layout, the padding argument and the depth guarantee.
@@ -6,9 +6,17 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "runtime/error.h"
+
+#if defined(__SSE2__) && !defined(HOLOCAST_BVH_SCALAR)
+#include <emmintrin.h>
+#endif
 
 namespace holocast::runtime {
 namespace {
@@ -50,38 +58,95 @@ struct Box {
   }
 };
 
-// The largest float <= x (x finite).
-float roundDown(double x) {
-  if (x > double(FLT_MAX)) return FLT_MAX;
-  if (x < -double(FLT_MAX)) return -kInfinityF;
-  float f = float(x);
-  if (double(f) > x) f = std::nextafter(f, -kInfinityF);
-  return f;
+// Outward rounding of the padded box to float: the largest float <= x (roundDown) and the
+// smallest float >= x (roundUp = -roundDown(-x), the float grid being symmetric). This is
+// std::nextafter(float(x), -inf) when float(x), the nearest float, lies above x, done on the bits
+// and without branches on the data: the refit rounds six coordinates per node, and whether
+// float(x) rounded up or down is a coin toss that a branch predictor loses. The step subtracts
+// one from the bits of a positive f and adds one to those of a negative f; f = -0 (a tiny
+// negative x) steps to -denorm_min (0x80000001), and f = +0 never steps (x >= 0 then). x above
+// float range gives FLT_MAX; x below it is clamped to one double ulp below -FLT_MAX, whose nearest
+// float -FLT_MAX steps to -inf. NaN passes through (it fails every comparison).
+constexpr double kBelowFloatRange = -0x1.fffffe0000001p+127;
+
+[[maybe_unused]] inline float roundDown(double x) {
+  x = double(FLT_MAX) < x ? double(FLT_MAX) : x;
+  x = kBelowFloatRange > x ? kBelowFloatRange : x;
+  const float f = float(x);
+  const uint32_t bits = std::bit_cast<uint32_t>(f);
+  const uint32_t sign = uint32_t(int32_t(bits) >> 31);  // all ones if f is negative (or -0)
+  const uint32_t step = 0u - (sign | 1u);               // -1 (mod 2^32) if not, else +1
+  const uint32_t take = 0u - uint32_t(double(f) > x);   // all ones if f is above x
+  return std::bit_cast<float>(bits + (step & take));
 }
 
-// The smallest float >= x (x finite).
-float roundUp(double x) {
-  if (x < -double(FLT_MAX)) return -FLT_MAX;
-  if (x > double(FLT_MAX)) return kInfinityF;
-  float f = float(x);
-  if (double(f) < x) f = std::nextafter(f, kInfinityF);
-  return f;
-}
+[[maybe_unused]] inline float roundUp(double x) { return -roundDown(-x); }
 
-void setNodeBounds(gpu::BvhNode& node, const Box& box) {
+#if defined(__SSE2__) && !defined(HOLOCAST_BVH_SCALAR)
+// roundDown on two lanes with SSE2 (every x86-64): the same operations (minpd/maxpd keep a NaN of
+// x as the scalar comparisons do), so the same bits; about half the instructions of the scalar
+// code for a node's six coordinates. Returns the two floats in the low lanes.
+inline __m128 roundDown2(__m128d x) {
+  x = _mm_min_pd(_mm_set1_pd(double(FLT_MAX)), x);  // FLT_MAX < x ? FLT_MAX : x
+  x = _mm_max_pd(_mm_set1_pd(kBelowFloatRange), x);
+  const __m128 f = _mm_cvtpd_ps(x);
+  const __m128d above = _mm_cmpgt_pd(_mm_cvtps_pd(f), x);
+  const __m128i take = _mm_castps_si128(
+      _mm_shuffle_ps(_mm_castpd_ps(above), _mm_castpd_ps(above), _MM_SHUFFLE(2, 0, 2, 0)));
+  const __m128i bits = _mm_castps_si128(f);
+  const __m128i sign = _mm_srai_epi32(bits, 31);
+  const __m128i step = _mm_sub_epi32(_mm_setzero_si128(), _mm_or_si128(sign, _mm_set1_epi32(1)));
+  return _mm_castsi128_ps(_mm_add_epi32(bits, _mm_and_si128(step, take)));
+}
+#endif
+
+inline void setNodeBounds(gpu::BvhNode& node, const Box& box) {
   if (box.empty()) {  // only the empty tree's root
     node.minX = node.minY = node.minZ = kInfinityF;
     node.maxX = node.maxY = node.maxZ = -kInfinityF;
     return;
   }
-  const glm::dvec3 m = glm::max(glm::abs(box.lo), glm::abs(box.hi));
-  const double pad = kPadRelative * std::max({m.x, m.y, m.z}) + kPadAbsolute;
+  const glm::dvec3 m{std::max(std::abs(box.lo.x), std::abs(box.hi.x)),
+                     std::max(std::abs(box.lo.y), std::abs(box.hi.y)),
+                     std::max(std::abs(box.lo.z), std::abs(box.hi.z))};
+  const double pad = kPadRelative * std::max(std::max(m.x, m.y), m.z) + kPadAbsolute;
+#if defined(__SSE2__) && !defined(HOLOCAST_BVH_SCALAR)
+  // roundUp(hi + pad) = -roundDown(-hi - pad): six roundDowns, two per register.
+  const __m128d padding = _mm_set1_pd(pad);
+  alignas(16) float r[12];
+  _mm_store_ps(r, roundDown2(_mm_sub_pd(_mm_set_pd(box.lo.y, box.lo.x), padding)));
+  _mm_store_ps(r + 4, roundDown2(_mm_sub_pd(_mm_set_pd(-box.hi.x, box.lo.z), padding)));
+  _mm_store_ps(r + 8, roundDown2(_mm_sub_pd(_mm_set_pd(-box.hi.z, -box.hi.y), padding)));
+  node.minX = r[0];
+  node.minY = r[1];
+  node.minZ = r[4];
+  node.maxX = -r[5];
+  node.maxY = -r[8];
+  node.maxZ = -r[9];
+#else
   node.minX = roundDown(box.lo.x - pad);
   node.minY = roundDown(box.lo.y - pad);
   node.minZ = roundDown(box.lo.z - pad);
   node.maxX = roundUp(box.hi.x + pad);
   node.maxY = roundUp(box.hi.y + pad);
   node.maxZ = roundUp(box.hi.z + pad);
+#endif
+}
+
+// The SAH cost of bvh.h (traversal 1, triangle 1), from each node's unpadded double box:
+//   sum over nodes of (half area / the root's half area) x (1 for an inner node, else its count),
+// with every ratio 1 if the root has no area (then no node has any). The build and the refit
+// compute it with the same operations in the same order, so that a refit to unchanged positions
+// gives the build's cost exactly: the sum of halfArea * sahWeight for node nodes.size() - 1 down
+// to 0, then sahCostFromSum.
+inline double sahWeight(const gpu::BvhNode& node) {
+  return node.count == 0 ? 1.0 : double(node.count);
+}
+inline double sahCostFromSum(double weightedAreaSum, double rootArea, size_t nodeCount,
+                             size_t triangleCount) {
+  if (triangleCount == 0) return 0.0;
+  if (rootArea == 0.0) return double((nodeCount - 1) / 2 + triangleCount);  // inner + triangles
+  return weightedAreaSum / rootArea;  // NaN if a vertex is infinite (rootArea inf or NaN)
 }
 
 // Smallest k with count <= leafSize * 2^k: the levels a median split needs to reach leaves.
@@ -129,6 +194,7 @@ class Builder {
       buildNode(0, 0, count, 0);
     }
     bvh.sahCost = sahCost();
+    bvh.refitSahCost = bvh.sahCost;
     bvh.depth = depth_;
     bvh.nodes = std::move(nodes_);
     bvh.primIndex = std::move(index_);
@@ -264,14 +330,9 @@ class Builder {
   }
 
   double sahCost() const {
-    if (index_.empty()) return 0.0;
-    const double rootArea = nodeBox_[0].halfArea();
-    double cost = 0;
-    for (size_t i = 0; i < nodes_.size(); ++i) {
-      const double relative = rootArea > 0.0 ? nodeBox_[i].halfArea() / rootArea : 1.0;
-      cost += relative * (nodes_[i].count == 0 ? 1.0 : double(nodes_[i].count));
-    }
-    return cost;
+    double sum = 0;
+    for (size_t i = nodes_.size(); i-- > 0;) sum += nodeBox_[i].halfArea() * sahWeight(nodes_[i]);
+    return sahCostFromSum(sum, nodeBox_[0].halfArea(), nodes_.size(), index_.size());
   }
 
   int bins_;
@@ -353,6 +414,66 @@ bool better(double t, uint32_t triangle, const BvhHit& best) {
 
 Bvh buildBvh(std::span<const glm::dvec3> positions, const BvhBuildOptions& options) {
   return Builder(positions, options).run();
+}
+
+BvhQuality BvhRefitter::refit(Bvh& bvh, std::span<const glm::dvec3> positions) {
+  const size_t triangleCount = positions.size() / 3;
+  if (triangleCount != bvh.primIndex.size()) {
+    throw Error(ErrorKind::Internal, "refitBvh: " + std::to_string(triangleCount) +
+                                         " triangles for a tree built over " +
+                                         std::to_string(bvh.primIndex.size()));
+  }
+  if (bvh.empty()) {  // the empty tree's root has no children to read: nothing to refit
+    bvh.refitSahCost = 0.0;
+    return bvhQuality(bvh);
+  }
+  std::vector<gpu::BvhNode>& nodes = bvh.nodes;
+  if (box_.size() < 2 * nodes.size()) box_.resize(2 * nodes.size());
+  glm::dvec3* const box = box_.data();
+  double weightedAreaSum = 0;  // the SAH cost's, in the build's order (sahCostFromSum)
+  const uint32_t* const primIndex = bvh.primIndex.data();
+  const glm::dvec3* const p = positions.data();
+  // Children have higher indices than their parent: one reverse pass sees them first. The leaves
+  // gather positions through primIndex, which misses the cache when the original triangle order
+  // is not spatial, so the vertices of the leaf kPrefetchAhead nodes further on are prefetched.
+  constexpr size_t kPrefetchAhead = 8;
+  for (size_t i = nodes.size(); i-- > 0;) {
+#if defined(__GNUC__)
+    if (i >= kPrefetchAhead) {
+      const gpu::BvhNode& ahead = nodes[i - kPrefetchAhead];
+      for (uint32_t k = ahead.first, end = ahead.first + ahead.count; k < end; ++k) {
+        const char* v = reinterpret_cast<const char*>(p + 3 * size_t(primIndex[k]));
+        __builtin_prefetch(v);
+        __builtin_prefetch(v + 3 * sizeof(glm::dvec3) - 1);
+      }
+    }
+#endif
+    gpu::BvhNode& node = nodes[i];
+    Box b;
+    if (node.count > 0) {
+      // Each triangle's own box, then their union, as the build does (for any coordinates but
+      // NaN, min(min(v0, v1), v2) is the build's min(min(min(+inf, v0), v1), v2)).
+      for (uint32_t k = node.first, end = node.first + node.count; k < end; ++k) {
+        const glm::dvec3* v = p + 3 * size_t(primIndex[k]);
+        b.grow(Box{glm::min(glm::min(v[0], v[1]), v[2]), glm::max(glm::max(v[0], v[1]), v[2])});
+      }
+    } else {
+      const size_t a = 2 * size_t(node.first);
+      b.lo = glm::min(box[a], box[a + 2]);
+      b.hi = glm::max(box[a + 1], box[a + 3]);
+    }
+    box[2 * i] = b.lo;
+    box[2 * i + 1] = b.hi;
+    weightedAreaSum += b.halfArea() * sahWeight(node);
+    setNodeBounds(node, b);
+  }
+  bvh.refitSahCost = sahCostFromSum(weightedAreaSum, Box{box[0], box[1]}.halfArea(), nodes.size(),
+                                    bvh.primIndex.size());
+  return bvhQuality(bvh);
+}
+
+BvhQuality refitBvh(Bvh& bvh, std::span<const glm::dvec3> positions) {
+  return BvhRefitter().refit(bvh, positions);
 }
 
 BvhHit traverseBvh(const Bvh& bvh, std::span<const glm::dvec3> positions, const glm::dvec3& origin,

@@ -1,6 +1,7 @@
 // Bounding volume hierarchy over triangles: binned SAH build (Wald 2007, "On fast Construction
 // of SAH-based Bounding Volume Hierarchies"), plain-data layout read directly by the GPU,
-// and a CPU traversal.
+// a CPU traversal, and a per-frame refit for animated scenes with a quality watch that says when
+// the refitted tree has degraded enough to be rebuilt.
 //
 // Layout: nodes[0] is the root; an inner node (count == 0) has the children nodes[first] and
 // nodes[first+1], always allocated as a consecutive pair at indices greater than the parent's.
@@ -55,9 +56,19 @@
 // U, V, W are rounding noise and t lands anywhere in the kz interval, possibly before the line
 // enters the box; the kz slab is the thinnest in t, so (2) culls almost as much.
 //
+// Refit (refitBvh, BvhRefitter): the same topology (nodes' first/count, primIndex, depth) with
+// every node's bounds recomputed from new vertex positions, exactly as the build computes them
+// (double box, the pad above, outward rounding to float), so everything above holds for a
+// refitted tree as for a built one: traversal still equals brute force bit for bit, whatever
+// the motion. Only the speed suffers: boxes of triangles that have moved apart grow and overlap.
+// The SAH cost of the current boxes (Bvh::refitSahCost) against the one at build (Bvh::sahCost)
+// measures that; bvhNeedsRebuild compares their ratio with a threshold. The hologram does not
+// depend on whether a tree was refitted or rebuilt, only the time it takes.
+//
 // Preconditions: finite coordinates with |coord| < 3e38 (float range); ray directions non-zero
 // (unit in the engine). Thread safety: buildBvh and the queries are pure; a built Bvh can be
-// queried from many threads at once.
+// queried from many threads at once. refitBvh writes the Bvh in place: no query of that Bvh may
+// run during a refit (one frame's refit before that frame's queries).
 #pragma once
 
 #include <cstdint>
@@ -74,8 +85,11 @@ struct Bvh {
   std::vector<gpu::BvhNode> nodes;
   std::vector<uint32_t> primIndex;  // leaf order -> original triangle index
   double sahCost = 0;               // SAH cost of the tree at build (traversal 1, triangle 1),
-                                    // areas relative to the root (all 1 if the root has none)
+                                    // areas relative to the root (all 1 if the root has none);
+                                    // 0 for the empty tree. A refit leaves it unchanged.
   int depth = 0;                    // edges from the root to the deepest leaf
+  double refitSahCost = 0;          // the same cost of the current boxes: equal to sahCost after
+                                    // buildBvh, recomputed by every refit
 
   bool empty() const { return primIndex.empty(); }
 };
@@ -106,5 +120,76 @@ BvhHit traverseBvh(const Bvh& bvh, std::span<const glm::dvec3> positions, const 
 // Brute force over all triangles with the same tie rule: the oracle for traverseBvh.
 BvhHit intersectBruteForce(std::span<const glm::dvec3> positions, const glm::dvec3& origin,
                            const glm::dvec3& direction, double tMin, double tMax);
+
+// --- refit and quality watch ------------------------------------------------------------------
+
+// Default for bvhNeedsRebuild: rebuild when the refitted tree's SAH cost exceeds 1.3x its cost at
+// build. The SAH cost estimates the node visits and triangle tests of a ray through the root, so
+// the ratio is roughly the factor by which traversal has slowed, and a rebuild pays once
+// (ratio - 1) x (the frame's traversal time) exceeds the build time. A hologram frame casts far
+// more rays than the scene has triangles (every sample of the plane casts a fan of rays), so its
+// traversal time dwarfs a build, O(n log n) in the triangles, and a degraded tree soon costs more
+// than a rebuild: hence a low threshold, where a real-time ray tracer, with about one ray per
+// pixel, can afford to let its trees degrade much further. Not 1.0: the SAH is only a proxy for
+// traversal time (Aila, Karras, Laine 2013, "On Quality Metrics of Bounding Volume Hierarchies"),
+// so a small rise says little, and almost any motion raises it a little, so 1.0 would rebuild
+// nearly every frame. 1.3 is a judgement, not a measurement on this engine; a caller that knows
+// its frame and build times can pass its own threshold.
+inline constexpr double kBvhRebuildThreshold = 1.3;
+
+struct BvhQuality {
+  double buildCost = 0;    // Bvh::sahCost
+  double currentCost = 0;  // Bvh::refitSahCost
+  // currentCost / buildCost: 1 for a tree just built and for the empty tree (buildCost 0);
+  // possibly NaN or inf after a refit with non-finite positions. May drop below 1 (motion can
+  // also tighten boxes).
+  double ratio() const { return buildCost > 0.0 ? currentCost / buildCost : 1.0; }
+  // ratio() > threshold, or the ratio is NaN.
+  bool needsRebuild(double threshold = kBvhRebuildThreshold) const {
+    return !(ratio() <= threshold);
+  }
+};
+
+inline BvhQuality bvhQuality(const Bvh& bvh) { return {bvh.sahCost, bvh.refitSahCost}; }
+inline bool bvhNeedsRebuild(const Bvh& bvh, double threshold = kBvhRebuildThreshold) {
+  return bvhQuality(bvh).needsRebuild(threshold);
+}
+
+// Refits a tree to new vertex positions in one bottom-up pass (a reverse loop over nodes[]):
+// a leaf gets the double box of its triangles, an inner node the union of its children's double
+// (unpadded) boxes, and each node is then padded and rounded outward to float exactly as
+// buildBvh does. So refitting with the positions the tree was built from gives nodes bit-identical
+// to the build's and refitSahCost == sahCost. Updates nodes[] bounds and refitSahCost; nodes'
+// first/count, primIndex, depth and sahCost are unchanged. Returns bvhQuality(bvh) afterwards: a
+// caller counting refits and rebuilds does
+//   if (refitter.refit(bvh, positions).needsRebuild()) { bvh = buildBvh(positions); ++rebuilds; }
+//   else { ++refits; }
+//
+// positions: 3 per triangle in ORIGINAL triangle order, metres (the array layout buildBvh takes;
+// SceneGeometry::position), with the same triangle count as at build (positions.size() / 3 ==
+// primIndex.size(); otherwise throws holocast::Error, Internal, and leaves bvh unchanged). The
+// same triangles, moved: nothing else ties a tree to its geometry. The empty tree stays the empty
+// tree (a no-op, refitSahCost 0).
+//
+// Precondition: finite coordinates (|coord| < 3e38), as for buildBvh; the caller checks them.
+// Non-finite positions do not crash or read out of bounds (every index read comes from the
+// tree), but the boxes they touch are then meaningless (an infinite vertex makes refitSahCost
+// NaN, so needsRebuild() is true; a NaN vertex is silently left out of the boxes), and traversal
+// is no longer guaranteed to equal brute force.
+//
+// Cost: O(nodes), no allocation once the scratch (one double box per node, 48 bytes) has grown to
+// the tree's size. Thread safety: a BvhRefitter holds scratch: one refit at a time per refitter;
+// refits of different trees with different refitters may run at once.
+class BvhRefitter {
+ public:
+  BvhQuality refit(Bvh& bvh, std::span<const glm::dvec3> positions);
+
+ private:
+  std::vector<glm::dvec3> box_;  // 2 per node: lo, hi of its unpadded double box
+};
+
+// The simple entry: refits with a temporary BvhRefitter, so it allocates the scratch (48 bytes
+// per node) on every call; a per-frame loop should keep a BvhRefitter instead.
+BvhQuality refitBvh(Bvh& bvh, std::span<const glm::dvec3> positions);
 
 }  // namespace holocast::runtime
