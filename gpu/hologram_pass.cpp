@@ -18,7 +18,76 @@ namespace {
 
 double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
-constexpr uint32_t kBindings = 10;
+// 0 params, 1 nodes, 2 positions, 3 shading, 4 materials, 5 texels, 6 lights, 7 sines,
+// 8 accumulators, 9 ray dump, 10 normals (hologram.comp).
+constexpr uint32_t kBindings = 11;
+
+constexpr size_t kPositionBytes = 9 * sizeof(double);  // per triangle
+
+uint32_t slotTriangle(const runtime::Bvh& bvh, uint32_t k) {
+  return bvh.primIndex.empty() ? k : bvh.primIndex[k];
+}
+
+// The per-triangle records of slot k (original triangle slotTriangle(bvh, k)).
+void slotPositions(const SceneGeometry& g, uint32_t t, double out[9]) {
+  for (int v = 0; v < 3; ++v) {
+    const glm::dvec3& p = g.position[3 * t + v];
+    out[3 * v + 0] = p.x;
+    out[3 * v + 1] = p.y;
+    out[3 * v + 2] = p.z;
+  }
+}
+
+TriangleNormals slotNormals(const SceneGeometry& g, uint32_t t) {
+  TriangleNormals n{};
+  float* normals = &n.n0x;
+  for (int v = 0; v < 3; ++v)
+    for (int c = 0; c < 3; ++c) normals[3 * v + c] = g.normal[3 * t + v][c];
+  n.flags = g.flags[t];
+  return n;
+}
+
+TriangleShading slotShading(const SceneGeometry& g, uint32_t t) {
+  TriangleShading s{};
+  float* uvs = &s.u0;
+  float* rest = &s.r0x;
+  for (int v = 0; v < 3; ++v) {
+    for (int c = 0; c < 2; ++c) uvs[2 * v + c] = g.texcoord[3 * t + v][c];
+    for (int c = 0; c < 3; ++c) rest[3 * v + c] = g.restPosition[3 * t + v][c];
+  }
+  s.material = g.material[t];
+  s.phaseId = g.phaseId[t];
+  s.originalIndex = t;
+  return s;
+}
+
+std::vector<LightGpu> gpuLights(const SceneGeometry& g) {
+  std::vector<LightGpu> lights;
+  for (const auto& l : g.lights) {
+    LightGpu L{};
+    L.type = l.type == runtime::LightType::Point ? 1u : 0u;
+    L.intensity = float(l.intensity);
+    L.range = float(l.range);
+    glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
+    L.x = float(v.x);
+    L.y = float(v.y);
+    L.z = float(v.z);
+    lights.push_back(L);
+  }
+  return lights;
+}
+
+void checkDepth(const runtime::Bvh& bvh) {
+  int depth = bvhDepth(bvh);
+  if (depth >= HC_BVH_STACK)
+    throw Error(ErrorKind::Device, "BVH depth " + std::to_string(depth) +
+                                       " exceeds the shader's traversal stack (" +
+                                       std::to_string(HC_BVH_STACK - 1) + ")");
+}
+
+[[noreturn]] void internal(const std::string& message) {
+  throw Error(ErrorKind::Internal, "HologramPass::update: " + message);
+}
 
 }  // namespace
 
@@ -56,36 +125,18 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
     : ctx_(ctx), features_(sceneFeatures(g)), bounds_(g.bounds) {
   triangleCount_ = uint32_t(g.triangleCount());
   nodeCount_ = uint32_t(bvh.nodes.size());
-  int depth = bvhDepth(bvh);
-  if (depth >= HC_BVH_STACK)
-    throw Error(ErrorKind::Device, "BVH depth " + std::to_string(depth) +
-                                       " exceeds the shader's traversal stack (" +
-                                       std::to_string(HC_BVH_STACK - 1) + ")");
+  checkDepth(bvh);
+  primIndex_ = bvh.primIndex;
 
   // Triangles in leaf order, so a leaf is a contiguous range.
   std::vector<double> positions(size_t(triangleCount_) * 9);
+  std::vector<TriangleNormals> normals(triangleCount_);
   std::vector<TriangleShading> shading(triangleCount_);
   for (uint32_t k = 0; k < triangleCount_; ++k) {
-    uint32_t t = bvh.primIndex.empty() ? k : bvh.primIndex[k];
-    for (int v = 0; v < 3; ++v) {
-      const glm::dvec3& p = g.position[3 * t + v];
-      positions[9 * k + 3 * v + 0] = p.x;
-      positions[9 * k + 3 * v + 1] = p.y;
-      positions[9 * k + 3 * v + 2] = p.z;
-    }
-    TriangleShading& s = shading[k];
-    float* normals = &s.n0x;
-    float* uvs = &s.u0;
-    float* rest = &s.r0x;
-    for (int v = 0; v < 3; ++v) {
-      for (int c = 0; c < 3; ++c) normals[3 * v + c] = g.normal[3 * t + v][c];
-      for (int c = 0; c < 2; ++c) uvs[2 * v + c] = g.texcoord[3 * t + v][c];
-      for (int c = 0; c < 3; ++c) rest[3 * v + c] = g.restPosition[3 * t + v][c];
-    }
-    s.material = g.material[t];
-    s.phaseId = g.phaseId[t];
-    s.flags = g.flags[t];
-    s.originalIndex = t;
+    uint32_t t = slotTriangle(bvh, k);
+    slotPositions(g, t, &positions[9 * size_t(k)]);
+    normals[k] = slotNormals(g, t);
+    shading[k] = slotShading(g, t);
   }
 
   // Materials, with textures baked to luminance of factor x texel (linear RGB).
@@ -112,26 +163,20 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
       }
     }
   }
-  std::vector<LightGpu> lights;
-  for (const auto& l : g.lights) {
-    LightGpu L{};
-    L.type = l.type == runtime::LightType::Point ? 1u : 0u;
-    L.intensity = float(l.intensity);
-    L.range = float(l.range);
-    glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
-    L.x = float(v.x);
-    L.y = float(v.y);
-    L.z = float(v.z);
-    lights.push_back(L);
-  }
+  std::vector<LightGpu> lights = gpuLights(g);
   lightCount_ = uint32_t(lights.size());
 
-  nodes_ = uploadStorageBuffer(ctx, bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode));
-  positions_ = uploadStorageBuffer(ctx, positions.data(), positions.size() * sizeof(double));
-  shading_ = uploadStorageBuffer(ctx, shading.data(), shading.size() * sizeof(TriangleShading));
-  materials_ = uploadStorageBuffer(ctx, materials.data(), materials.size() * sizeof(MaterialGpu));
-  texels_ = uploadStorageBuffer(ctx, texels.data(), texels.size() * sizeof(float));
-  lights_ = uploadStorageBuffer(ctx, lights.data(), lights.size() * sizeof(LightGpu));
+  auto upload = [&](Buffer& dst, const void* data, size_t bytes) {
+    dst = uploadStorageBuffer(ctx, data, bytes);
+    bytesUploaded_ += bytes;
+  };
+  upload(nodes_, bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode));
+  upload(positions_, positions.data(), positions.size() * sizeof(double));
+  upload(normals_, normals.data(), normals.size() * sizeof(TriangleNormals));
+  upload(shading_, shading.data(), shading.size() * sizeof(TriangleShading));
+  upload(materials_, materials.data(), materials.size() * sizeof(MaterialGpu));
+  upload(texels_, texels.data(), texels.size() * sizeof(float));
+  upload(lights_, lights.data(), lights.size() * sizeof(LightGpu));
 
   VkDevice dev = ctx.device();
   VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -175,11 +220,162 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
 HologramPass::~HologramPass() {
   VkDevice dev = ctx_.device();
   vkDeviceWaitIdle(dev);
-  for (auto& [key, p] : pipelines_) vkDestroyPipeline(dev, p, nullptr);
+  destroyPipelines();
   if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
   if (pipelineLayout_) vkDestroyPipelineLayout(dev, pipelineLayout_, nullptr);
   if (setLayout_) vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
   if (module_) vkDestroyShaderModule(dev, module_, nullptr);
+}
+
+void HologramPass::destroyPipelines() {
+  for (auto& [key, p] : pipelines_) vkDestroyPipeline(ctx_.device(), p, nullptr);
+  pipelines_.clear();
+}
+
+UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh,
+                                 const GeometryChange& change) {
+  const size_t n = g.triangleCount();
+  if (n != triangleCount_)
+    internal("the geometry has " + std::to_string(n) + " triangles, the pass was built for " +
+             std::to_string(triangleCount_));
+  if (!change.any()) return {};
+
+  const bool topology = change.topology;
+  const bool positions = change.positions || topology;
+  const bool normals = change.normals || topology;
+  const bool nodes = change.nodes || topology;
+
+  // Preconditions first: a refused update leaves the pass as it was.
+  if (positions && g.position.size() != 3 * n) internal("position array size");
+  if (normals && (g.normal.size() != 3 * n || g.flags.size() != n))
+    internal("normal/flags array size");
+  if (topology &&
+      (g.texcoord.size() != 3 * n || g.restPosition.size() != 3 * n || g.phaseId.size() != n))
+    internal("texcoord/restPosition/phaseId array size");
+  if (positions || normals || nodes) {
+    if (!bvh.primIndex.empty() && bvh.primIndex.size() != n)
+      internal("bvh.primIndex has " + std::to_string(bvh.primIndex.size()) + " entries for " +
+               std::to_string(n) + " triangles");
+    if (topology) {
+      if (bvh.nodes.empty()) internal("the BVH has no nodes");
+      for (uint32_t t : bvh.primIndex)
+        if (t >= n) internal("bvh.primIndex entry " + std::to_string(t) + " out of range");
+      checkDepth(bvh);
+    } else {
+      if (bvh.primIndex != primIndex_)
+        internal("bvh.primIndex differs from the uploaded slot order (a rebuilt BVH needs "
+                 "GeometryChange::topology)");
+      if (nodes && bvh.nodes.size() != nodeCount_)
+        internal("the BVH has " + std::to_string(bvh.nodes.size()) + " nodes, the pass " +
+                 std::to_string(nodeCount_) + " (a rebuilt BVH needs GeometryChange::topology)");
+    }
+  }
+  // Features only widen (see the header): normals bring the flags, lights the light types.
+  SceneFeatures features = features_;
+  if (normals) {
+    const SceneFeatures need = sceneFeatures(g);
+    features.vertexNormals |= need.vertexNormals;
+    features.textures |= need.textures;
+  }
+  if (change.lights)
+    for (const auto& l : g.lights) features.pointLights |= l.type == runtime::LightType::Point;
+
+  // The staging layout: each changed buffer's data at a 16-byte aligned offset.
+  struct Part {
+    Buffer* target;
+    size_t bytes;
+    VkDeviceSize offset = 0;
+  };
+  std::vector<Part> parts;
+  if (positions) parts.push_back({&positions_, n * kPositionBytes});
+  if (normals) parts.push_back({&normals_, n * sizeof(TriangleNormals)});
+  if (topology) parts.push_back({&shading_, n * sizeof(TriangleShading)});
+  if (nodes) parts.push_back({&nodes_, bvh.nodes.size() * sizeof(BvhNode)});
+  std::vector<LightGpu> lights;
+  if (change.lights) {
+    lights = gpuLights(g);
+    parts.push_back({&lights_, lights.size() * sizeof(LightGpu)});
+  }
+  VkDeviceSize total = 0;
+  for (Part& p : parts) {
+    p.offset = total;
+    total += (VkDeviceSize(p.bytes) + 15) & ~VkDeviceSize(15);
+  }
+
+  UploadStats stats;
+  if (total > 0) {
+    if (staging_.size() < total) {
+      VkDeviceSize size = std::max<VkDeviceSize>(total, staging_.size() + staging_.size() / 2);
+      staging_ = Buffer();  // free the old one first
+      staging_ = Buffer(ctx_, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+    }
+    auto* base = static_cast<unsigned char*>(staging_.mapped());
+    for (const Part& p : parts) {
+      unsigned char* dst = base + p.offset;
+      if (p.target == &positions_) {
+        for (uint32_t k = 0; k < n; ++k) {
+          double record[9];
+          slotPositions(g, slotTriangle(bvh, k), record);
+          std::memcpy(dst + k * kPositionBytes, record, kPositionBytes);
+        }
+      } else if (p.target == &normals_) {
+        for (uint32_t k = 0; k < n; ++k) {
+          TriangleNormals record = slotNormals(g, slotTriangle(bvh, k));
+          std::memcpy(dst + k * sizeof(record), &record, sizeof(record));
+        }
+      } else if (p.target == &shading_) {
+        for (uint32_t k = 0; k < n; ++k) {
+          TriangleShading record = slotShading(g, slotTriangle(bvh, k));
+          std::memcpy(dst + k * sizeof(record), &record, sizeof(record));
+        }
+      } else if (p.target == &nodes_) {
+        if (p.bytes) std::memcpy(dst, bvh.nodes.data(), p.bytes);
+      } else if (p.bytes) {
+        std::memcpy(dst, lights.data(), p.bytes);
+      }
+      // A device buffer is reallocated only when the data outgrew it (16-byte padded, never
+      // empty, as uploadStorageBuffer makes them); its old contents are all replaced anyway, and
+      // run() writes the descriptor set on every call, so it binds the new handle.
+      const VkDeviceSize padded = std::max<VkDeviceSize>(16, (p.bytes + 15) & ~VkDeviceSize(15));
+      if (p.target->size() < padded) {
+        *p.target = Buffer();
+        *p.target = Buffer(ctx_, padded,
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           false);
+      }
+      if (p.bytes) {
+        stats.bytes += p.bytes;
+        ++stats.buffers;
+      }
+    }
+    if (stats.bytes > 0)
+      ctx_.submitAndWait([&](VkCommandBuffer cmd) {
+        for (const Part& p : parts) {
+          if (!p.bytes) continue;
+          VkBufferCopy region{p.offset, 0, p.bytes};
+          vkCmdCopyBuffer(cmd, staging_.handle(), p.target->handle(), 1, &region);
+        }
+        // The copies before any later dispatch's reads (a later submission on this queue).
+        VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                             VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                             nullptr);
+      });
+  }
+
+  if (positions) bounds_ = g.bounds;
+  if (topology) primIndex_ = bvh.primIndex;
+  if (nodes) nodeCount_ = uint32_t(bvh.nodes.size());
+  if (change.lights) lightCount_ = uint32_t(lights.size());
+  if (features.textures != features_.textures || features.pointLights != features_.pointLights ||
+      features.vertexNormals != features_.vertexNormals) {
+    features_ = features;
+    destroyPipelines();  // nothing is in flight: every submission was waited for
+  }
+  bytesUploaded_ += stats.bytes;
+  return stats;
 }
 
 VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump) {
@@ -292,7 +488,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
       {positions_.handle(), 0, VK_WHOLE_SIZE}, {shading_.handle(), 0, VK_WHOLE_SIZE},
       {materials_.handle(), 0, VK_WHOLE_SIZE}, {texels_.handle(), 0, VK_WHOLE_SIZE},
       {lights_.handle(), 0, VK_WHOLE_SIZE},    {sines.handle(), 0, VK_WHOLE_SIZE},
-      {output.handle(), 0, VK_WHOLE_SIZE},    {dumpBuffer.handle(), 0, VK_WHOLE_SIZE}};
+      {output.handle(), 0, VK_WHOLE_SIZE},    {dumpBuffer.handle(), 0, VK_WHOLE_SIZE},
+      {normals_.handle(), 0, VK_WHOLE_SIZE}};
   VkWriteDescriptorSet writes[kBindings];
   for (uint32_t b = 0; b < kBindings; ++b) {
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};

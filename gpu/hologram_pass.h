@@ -1,5 +1,6 @@
-// The Vulkan hologram pass: uploads a SceneGeometry and its BVH once, then computes holograms
-// (SPEC §2–§6) with gpu/shaders/hologram.comp.
+// The Vulkan hologram pass: uploads a SceneGeometry and its BVH, then computes holograms
+// (SPEC §2–§6) with gpu/shaders/hologram.comp. An animated scene keeps one pass and calls
+// update() per frame, which uploads only the buffers that changed (see update()).
 //
 // Tiles: the hologram is computed in bands of rows, each one dispatch, so that (a) the output of
 // a band stays within the device's maxStorageBufferRange (lavapipe: 128 MiB) and (b) a dispatch
@@ -7,7 +8,9 @@
 // measured speed; results do not depend on them (each sample is summed by one invocation).
 // Variants: specialization constants drop texture, point-light, vertex-normal and phase-lattice
 // code for scenes and settings that do not need them.
-// Ownership: borrows the VulkanContext (must outlive the pass). Not thread-safe.
+// Ownership: borrows the VulkanContext (must outlive the pass). Not thread-safe: construction,
+// update(), compute() and traceSample() must not overlap (one thread, or the caller's lock);
+// each returns only when the device work it submitted has finished.
 #pragma once
 
 #include <array>
@@ -42,9 +45,31 @@ struct SceneFeatures {
 };
 SceneFeatures sceneFeatures(const runtime::SceneGeometry& geometry);
 
+// What changed in a frame's geometry since the last upload (HologramPass::update).
+struct GeometryChange {
+  bool positions = false;  // vertex positions (SceneGeometry::position) and bounds
+  bool normals = false;    // vertex normals and per-triangle flags (SceneGeometry::normal, flags)
+  bool nodes = false;      // BVH node boxes, same topology (a refit): same node count and primIndex
+  bool lights = false;     // SceneGeometry::lights (their count may change)
+  // The BVH was rebuilt: primIndex (the slot order) and the node count may have changed. Implies
+  // positions, normals and nodes, and re-sorts and re-uploads the static per-triangle data
+  // (texcoords, rest positions, material, phase id, original index) too.
+  bool topology = false;
+
+  bool any() const { return positions || normals || nodes || lights || topology; }
+};
+
+// What one update() (or the construction) sent to the device: data bytes (not padding) and the
+// number of buffers written.
+struct UploadStats {
+  uint64_t bytes = 0;
+  uint32_t buffers = 0;
+};
+
 class HologramPass {
  public:
   // Throws Error(Device) when the BVH is deeper than the shader's stack (HC_BVH_STACK).
+  // `bvh` must be built over `geometry.position` (slot order = bvh.primIndex order).
   HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh);
   ~HologramPass();
   HologramPass(const HologramPass&) = delete;
@@ -60,7 +85,45 @@ class HologramPass {
   std::vector<RayRecord> traceSample(const runtime::HologramSettings& settings,
                                      const runtime::Fan& fan, int i, int j);
 
+  // Per-frame geometry update: uploads the buffers `change` names, read from `geometry` and
+  // `bvh` (which must be the frame's geometry and a tree over its positions), and nothing else.
+  //   positions -> the double position buffer, in slot order: triangles x 72 bytes;
+  //                also takes geometry.bounds for the culling window (no upload).
+  //   normals   -> vertex normals + flags (TriangleNormals): triangles x 40 bytes.
+  //   nodes     -> bvh.nodes: nodes x 32 bytes.
+  //   lights    -> geometry.lights: lights x 32 bytes.
+  //   topology  -> positions, normals and nodes as above, plus the static TriangleShading
+  //                re-sorted to the new bvh.primIndex: triangles x 72 bytes more.
+  // Materials and textures are never re-uploaded: they must be the construction's (a frame
+  // moves, deforms or re-lights the same scene). Without topology, texcoords, rest positions,
+  // materials and phase ids are not read either.
+  // Preconditions, checked (Error(Internal), the pass unchanged): the triangle count equals the
+  // construction's (whatever `change` says); the per-vertex arrays have 3 entries per triangle;
+  // bvh.primIndex has one entry per triangle, each below the count (or none: identity, as at
+  // construction); without topology, bvh.primIndex equals the one last uploaded and (with nodes)
+  // the node count is unchanged. With topology the depth is checked as at construction
+  // (Error(Device)). Not checked: that the flags set cover what really changed (a moved vertex
+  // without `positions` keeps its old position on the device) and that bvh's boxes contain the
+  // triangles (runtime::refitBvh / buildBvh over geometry.position make them so).
+  // Features: a pass's shader variant (features()) is chosen at construction; an update whose
+  // geometry needs a feature the variant lacks (vertex normals or texcoords appear, a point light
+  // is added) widens features() and rebuilds the pipelines, so results stay right; a feature
+  // no longer used stays on (the variant handles every triangle per its own flags). So after any
+  // sequence of updates the field equals, bit for bit, that of a fresh pass built from the same
+  // geometry and bvh whenever both have the same features().
+  // A change with nothing set uploads nothing (0 bytes, no submission). Host staging memory is one
+  // persistent buffer, grown when a frame needs more; a device buffer is reallocated only when
+  // its data outgrows it. Returns what this call uploaded; waits for the copies to finish, so
+  // `geometry` and `bvh` may be changed as soon as it returns.
+  UploadStats update(const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
+                     const GeometryChange& change);
+
+  // Bytes uploaded so far: the construction's (every buffer) plus every update's.
+  uint64_t bytesUploaded() const { return bytesUploaded_; }
+
   const SceneFeatures& features() const { return features_; }
+  uint32_t triangleCount() const { return triangleCount_; }
+  uint32_t nodeCount() const { return nodeCount_; }
 
  private:
   struct Dump {
@@ -70,12 +133,16 @@ class HologramPass {
   GpuHologram run(const runtime::HologramSettings& settings, const runtime::Fan& fan,
                   const std::function<void(double)>& progress, int maxTileRows, const Dump* dump);
   VkPipeline pipeline(bool phaseLattice, bool rayDump);
+  void destroyPipelines();
 
   VulkanContext& ctx_;
   SceneFeatures features_;
   runtime::Aabb bounds_;
   uint32_t triangleCount_ = 0, nodeCount_ = 0, lightCount_ = 0;
-  Buffer nodes_, positions_, shading_, materials_, texels_, lights_;
+  std::vector<uint32_t> primIndex_;  // the slot order last uploaded (empty: identity)
+  Buffer nodes_, positions_, normals_, shading_, materials_, texels_, lights_;
+  Buffer staging_;  // host-visible, persistent, for update(); grown on demand
+  uint64_t bytesUploaded_ = 0;
   VkShaderModule module_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
   VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;

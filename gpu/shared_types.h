@@ -25,14 +25,22 @@ struct BvhNode {
   uint count;
 };
 
-// Per-triangle shading data (hologram frame); positions live in a separate double buffer.
-struct TriangleShading {
+// Per-triangle data, in slot order (bvh.primIndex: slot k holds original triangle primIndex[k]).
+// It is split by how often it changes in an animated scene (HologramPass::update):
+//  - positions: a separate double buffer, 9 per slot (moving vertices);
+//  - TriangleNormals: what moves with the vertices besides the positions;
+//  - TriangleShading: what does not (texcoords, rest pose, material, phase id, original index),
+//    re-uploaded only when the BVH is rebuilt and the slot order changes.
+struct TriangleNormals {
   float n0x, n0y, n0z, n1x, n1y, n1z, n2x, n2y, n2z;  // vertex normals (unit) if flags & 1
-  float u0, v0, u1, v1, u2, v2;                      // texcoords if flags & 2
+  uint flags;  // runtime::TriangleFlags: 1 vertex normals, 2 texcoords
+};
+
+struct TriangleShading {
+  float u0, v0, u1, v1, u2, v2;                      // texcoords if (TriangleNormals) flags & 2
   float r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z;  // rest-pose object-space positions
   uint material;
   uint phaseId;
-  uint flags;
   uint originalIndex;  // tie-break for equal t: the lower original index wins
 };
 
@@ -118,7 +126,9 @@ struct SampleAccum {
 
 #ifdef __cplusplus
 static_assert(sizeof(BvhNode) == 32);
-static_assert(sizeof(TriangleShading) == 112);
+static_assert(sizeof(TriangleNormals) == 40);
+static_assert(sizeof(TriangleShading) == 72);
+static_assert(offsetof(TriangleShading, material) == 60);
 static_assert(sizeof(MaterialGpu) == 32);
 static_assert(sizeof(LightGpu) == 32);
 static_assert(offsetof(HologramParams, width) == 96);

@@ -448,6 +448,12 @@ Buffer uploadStorageBuffer(VulkanContext& ctx, const void* bytes, size_t size) {
   ctx.submitAndWait([&](VkCommandBuffer cmd) {
     VkBufferCopy region{0, 0, padded};
     vkCmdCopyBuffer(cmd, staging.handle(), device.handle(), 1, &region);
+    // The copy before the reads of any later submission's shaders.
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                         0, 1, &barrier, 0, nullptr, 0, nullptr);
   });
   return device;
 }

@@ -33,6 +33,9 @@ layout(std430, set = 0, binding = 7) readonly buffer SinesBlock { double sines[]
 layout(std430, set = 0, binding = 8) buffer AccumBlock { SampleAccum samples[]; };
 
 layout(std430, set = 0, binding = 9) writeonly buffer DumpBlock { RayRecord dump[]; };
+layout(std430, set = 0, binding = 10) readonly buffer NormalsBlock {
+  TriangleNormals triNormals[];
+};
 
 layout(push_constant) uniform TileBlock { TilePush tile; };
 
@@ -198,11 +201,12 @@ float materialLuminance(uint material, vec2 uv) {
 // The contribution of one ray that hit triangle `tri` at distance t with barycentrics b.
 dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out double cyclesOut) {
   TriangleShading s = shading[tri];
+  TriangleNormals tn = triNormals[tri];
   vec3 fb = vec3(b);
   vec3 normal = vec3(0.0);
-  if (kVertexNormals && (s.flags & 1u) != 0u)
-    normal = fb.x * vec3(s.n0x, s.n0y, s.n0z) + fb.y * vec3(s.n1x, s.n1y, s.n1z) +
-             fb.z * vec3(s.n2x, s.n2y, s.n2z);
+  if (kVertexNormals && (tn.flags & 1u) != 0u)
+    normal = fb.x * vec3(tn.n0x, tn.n0y, tn.n0z) + fb.y * vec3(tn.n1x, tn.n1y, tn.n1z) +
+             fb.z * vec3(tn.n2x, tn.n2y, tn.n2z);
   if (dot(normal, normal) == 0.0) {
     dvec3 p0 = vertex(tri, 0);
     normal = vec3(cross(vertex(tri, 1) - p0, vertex(tri, 2) - p0));
@@ -213,7 +217,7 @@ dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out doubl
   if (dot(normal, fd) > 0.0) normal = -normal;
 
   vec2 uv = vec2(0.0);
-  if (kTextures && (s.flags & 2u) != 0u)
+  if (kTextures && (tn.flags & 2u) != 0u)
     uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
   float rho = materialLuminance(s.material, uv);
 
