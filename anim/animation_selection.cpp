@@ -14,6 +14,20 @@ AnimationSelection AnimationSelection::parse(const std::string& text) {
     selection.kind = Kind::All;
     return selection;
   }
+  if (text.find(',') != std::string::npos) {
+    selection.kind = Kind::List;
+    size_t start = 0;
+    while (true) {
+      const size_t comma = text.find(',', start);
+      const std::string item = text.substr(start, comma == std::string::npos ? comma : comma - start);
+      if (item.empty() || item == "all")
+        throwUsage("--animation: '" + text + "' is not a list of animation names or indices");
+      selection.items.push_back(parse(item));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    return selection;
+  }
   const bool digits = text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) {
                         return std::isdigit(static_cast<unsigned char>(c)) != 0;
                       });
@@ -44,6 +58,11 @@ std::vector<int> selectAnimations(const runtime::Scene& scene,
                    " is not an animation index (the scene has " + std::to_string(count) +
                    " animations)");
       chosen.push_back(selection.index);
+      break;
+    case AnimationSelection::Kind::List:
+      for (const AnimationSelection& item : selection.items)
+        for (int i : selectAnimations(scene, item))
+          if (std::find(chosen.begin(), chosen.end(), i) == chosen.end()) chosen.push_back(i);
       break;
     case AnimationSelection::Kind::Name: {
       for (int i = 0; i < count && chosen.empty(); ++i)

@@ -2,7 +2,8 @@
 // as glTF viewers do.
 //
 // Contract: parse() reads the text of `--animation`: "" -> the default, "all", a decimal index,
-// otherwise a name. select() resolves it against a scene: the indices into Scene::animations to
+// a comma-separated list of indices and names (several at once, applied in that order; a
+// later animation wins where two drive the same target), otherwise a name. select() resolves it against a scene: the indices into Scene::animations to
 // apply, in that order (empty for a scene without animations, by default or with "all"); an
 // unknown name or an index out of range throws holocast::Error(Usage) naming the option.
 // Thread safety: plain data; select() only reads the scene.
@@ -16,10 +17,11 @@
 namespace holocast::anim {
 
 struct AnimationSelection {
-  enum class Kind { Default, All, Index, Name };
+  enum class Kind { Default, All, Index, Name, List };
   Kind kind = Kind::Default;
   int index = -1;     // Kind::Index
   std::string name;   // Kind::Name
+  std::vector<AnimationSelection> items;  // Kind::List: each an Index or a Name
   bool loop = false;  // wrap t into each animation's duration (see animation_sampler.h)
 
   static AnimationSelection parse(const std::string& text);

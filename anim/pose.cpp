@@ -9,10 +9,17 @@
 
 namespace holocast::anim {
 
+size_t morphWeightCount(const runtime::Scene& scene) {
+  size_t count = 0;
+  for (const runtime::Node& node : scene.nodes) count += node.restWeights.size();
+  return count;
+}
+
 bool PoseJob::Validate() const {
   if (!scene) return false;
   const size_t nodes = scene->nodes.size();
   if (trs.size() != nodes || local.size() != nodes || world.size() != nodes) return false;
+  if (weights.size() != morphWeightCount(*scene)) return false;
   for (int a : animations)
     if (a < 0 || size_t(a) >= scene->animations.size()) return false;
   return true;
@@ -23,12 +30,25 @@ bool PoseJob::Run() const {
   const std::vector<runtime::Node>& nodes = scene->nodes;
   for (size_t i = 0; i < nodes.size(); ++i)
     trs[i] = {nodes[i].translation, nodes[i].rotation, nodes[i].scale};
+  size_t offset = 0;
+  for (const runtime::Node& node : nodes) {
+    std::copy(node.restWeights.begin(), node.restWeights.end(), weights.begin() + std::ptrdiff_t(offset));
+    offset += node.restWeights.size();
+  }
   for (int a : animations) {
     const runtime::Animation& animation = scene->animations[size_t(a)];
     const double t = animationTime(time, animation.duration, loop);
     for (const runtime::AnimationChannel& channel : animation.channels) {
-      if (channel.node < 0 || channel.path == runtime::AnimationPath::Weights) continue;
+      if (channel.node < 0) continue;
       const runtime::AnimationSampler& sampler = animation.samplers[size_t(channel.sampler)];
+      if (channel.path == runtime::AnimationPath::Weights) {
+        const runtime::Node& target = nodes[size_t(channel.node)];
+        if (target.restWeights.size() != size_t(sampler.components)) continue;  // importer-checked
+        size_t start = 0;
+        for (size_t i = 0; i < size_t(channel.node); ++i) start += nodes[i].restWeights.size();
+        sampleAnimation(sampler, false, t, weights.subspan(start, target.restWeights.size()));
+        continue;
+      }
       std::array<double, 4> value{};
       const bool rotation = channel.path == runtime::AnimationPath::Rotation;
       sampleAnimation(sampler, rotation, t, std::span<double>(value.data(), rotation ? 4 : 3));
@@ -62,6 +82,7 @@ void poseScene(runtime::Scene& scene, double t, const AnimationSelection& select
   const size_t count = scene.nodes.size();
   std::vector<LocalTrs> trs(count);
   std::vector<glm::dmat4> local(count), world(count);
+  std::vector<double> weights(morphWeightCount(scene));
   PoseJob job;
   job.scene = &scene;
   job.animations = animations;
@@ -70,6 +91,7 @@ void poseScene(runtime::Scene& scene, double t, const AnimationSelection& select
   job.trs = trs;
   job.local = local;
   job.world = world;
+  job.weights = weights;
   if (!job.Run()) throw Error(ErrorKind::Internal, "poseScene: invalid pose job");
   for (size_t i = 0; i < count; ++i) {
     runtime::Node& node = scene.nodes[i];
@@ -82,6 +104,12 @@ void poseScene(runtime::Scene& scene, double t, const AnimationSelection& select
                      ": its world transform at " + std::to_string(t) + " s is not finite");
     node.local = local[i];
     node.world = world[i];
+  }
+  size_t offset = 0;
+  for (runtime::Node& node : scene.nodes) {
+    const auto first = weights.begin() + std::ptrdiff_t(offset);
+    node.weights.assign(first, first + std::ptrdiff_t(node.restWeights.size()));
+    offset += node.restWeights.size();
   }
 }
 

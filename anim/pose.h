@@ -6,8 +6,9 @@
 // (animationTime: t, or t wrapped into its duration with loop); its channels overwrite the
 // rest pose's translation, rotation or scale of their target node, in order (a later channel on
 // the same target wins). Nodes with a matrix keep it (glTF forbids animating them; the importer
-// refuses such channels). Channels on morph weights are not applied yet (morphing is a later
-// stage) and channels whose target is not in the scene have no effect.
+// refuses such channels). Morph weights start from each node's rest weights (node.weights, else
+// its mesh's) and a weights channel overwrites all of its node's weights. Channels whose target
+// is not in the scene have no effect.
 // Thread safety: Run() reads the scene and writes only the caller's spans.
 #pragma once
 
@@ -36,6 +37,9 @@ struct PoseJob {
   std::span<LocalTrs> trs;
   std::span<glm::dmat4> local;
   std::span<glm::dmat4> world;
+  // Morph weights of every node, node after node, Node::restWeights.size() each
+  // (morphWeightCount(scene) in all).
+  std::span<double> weights;
 
   // The spans have the scene's node count and the animation indices are in range.
   bool Validate() const;
@@ -43,7 +47,11 @@ struct PoseJob {
   bool Run() const;
 };
 
-// Poses `scene` in place at time t: overwrites every Node::local and Node::world (the rest
+// The length of PoseJob::weights for a scene.
+size_t morphWeightCount(const runtime::Scene& scene);
+
+// Poses `scene` in place at time t: overwrites every Node::local, Node::world and Node::weights
+// (the rest
 // TRS stay, so it may be posed again at another time). Throws holocast::Error(Usage) for a
 // selection the scene does not have, and Error(Input) naming the node when a posed world
 // transform is not finite.

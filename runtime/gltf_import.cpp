@@ -735,6 +735,24 @@ const AccessorRequirement kTexcoordRequirement{
      {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
      {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
     "VEC2 float, normalized unsigned byte or normalized unsigned short"};
+// Morph target displacements (spec §3.7.2.2; normalized integers only with
+// KHR_mesh_quantization, which holocast does not support).
+const AccessorRequirement kMorphDeltaRequirement{
+    TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
+// Skinning (spec §3.7.3.1): joint numbers are unsigned byte or short, weights float or
+// normalized unsigned byte or short; inverse bind matrices MAT4 float.
+const AccessorRequirement kJointsRequirement{TINYGLTF_TYPE_VEC4,
+                                             {{TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
+                                              {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false}},
+                                             "VEC4 unsigned byte or unsigned short"};
+const AccessorRequirement kWeightsRequirement{
+    TINYGLTF_TYPE_VEC4,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "VEC4 float, normalized unsigned byte or normalized unsigned short"};
+const AccessorRequirement kInverseBindRequirement{
+    TINYGLTF_TYPE_MAT4, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "MAT4 float"};
 // Index accessors are never normalized; the flag is ignored rather than refused.
 const AccessorRequirement kIndexRequirement{TINYGLTF_TYPE_SCALAR,
                                             {{TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
@@ -860,13 +878,14 @@ class Importer {
   }
 
   std::vector<int> sceneRoots();
-  void importNodes();
+  std::vector<int> importNodes();  // returns file node -> Scene::nodes index (-1: not in scene)
   glm::dmat4 localTransform(const tinygltf::Node& node, const std::string& at) const;
   void importLights();
   int nodeLight(const tinygltf::Node& node, const std::string& at) const;
   void importMaterials();
   bool importTexture(size_t textureIndex);  // false: unusable, with a warning
   void importMesh(size_t meshIndex);
+  void importSkins(const std::vector<int>& sceneIndexOf);
   void importAnimations();
   void importSampler(size_t animationIndex, size_t samplerIndex, AnimationPath path, int components,
                      const std::string& at);
@@ -897,7 +916,7 @@ Scene Importer::run() {
   importLights();
   scene_.meshes.resize(model_.meshes.size());
   for (size_t i = 0; i < model_.meshes.size(); ++i) importMesh(i);
-  importNodes();
+  importSkins(importNodes());
   importAnimations();
   return std::move(scene_);
 }
@@ -923,7 +942,7 @@ std::vector<int> Importer::sceneRoots() {
 
 // Depth-first and iterative (a hostile file may nest nodes deeper than the stack), so the
 // nodes come out parents first and world transforms are one forward pass.
-void Importer::importNodes() {
+std::vector<int> Importer::importNodes() {
   std::vector<int> roots = sceneRoots();
   const std::string sceneWhere =
       model_.scenes.empty()
@@ -980,13 +999,115 @@ void Importer::importNodes() {
     if (source.camera != -1)
       node.camera = int(checkIndex(source.camera, model_.cameras, "cameras", at + ".camera"));
     node.light = nodeLight(source, at);
-    if (source.skin != -1)
+    if (source.skin != -1)  // the file's index; importSkins maps it to Scene::skins
       node.skin = int(checkIndex(source.skin, model_.skins, "skins", at + ".skin"));
+    if (node.mesh >= 0) {
+      // Spec §3.7.2.2: node.weights overrides mesh.weights, with one weight per target.
+      const Mesh& mesh = scene_.meshes[size_t(node.mesh)];
+      node.restWeights = mesh.weights;
+      if (!source.weights.empty()) {
+        if (source.weights.size() != size_t(mesh.morphTargets))
+          fail(named + ".weights", "has " + std::to_string(source.weights.size()) +
+                                       " weights; its mesh has " +
+                                       std::to_string(mesh.morphTargets) + " morph targets");
+        checkFinite(source.weights, at + ".weights");
+        node.restWeights = source.weights;
+      }
+      node.weights = node.restWeights;
+    }
     int self = int(scene_.nodes.size());
     sceneIndexOf[fileIndex] = self;
     scene_.nodes.push_back(std::move(node));
     for (size_t i = source.children.size(); i-- > 0;)
       stack.push_back({source.children[i], self, at + ".children[" + std::to_string(i) + "]"});
+  }
+  return sceneIndexOf;
+}
+
+// Spec §3.7.3: the skins the scene's nodes use. A skin is applied where it can be: its joints
+// are nodes of the scene and its mesh has JOINTS_0/WEIGHTS_0; otherwise the mesh is drawn
+// unskinned, with a warning. Joint numbers beyond the skin's joints are refused.
+void Importer::importSkins(const std::vector<int>& sceneIndexOf) {
+  std::vector<int> slot(model_.skins.size(), -2);  // -2: not read yet; -1: unusable
+  for (Node& node : scene_.nodes) {
+    if (node.skin < 0) {
+      if (node.mesh >= 0) {
+        const Mesh& mesh = scene_.meshes[size_t(node.mesh)];
+        for (const Primitive& p : mesh.primitives)
+          if (p.influenceSets > 0) {
+            warn(described("node", size_t(node.gltfIndex), node.name) + ": " +
+                 described("mesh", size_t(node.mesh), mesh.name) +
+                 " has JOINTS/WEIGHTS but the node has no skin; drawn unskinned");
+            break;
+          }
+      }
+      continue;
+    }
+    const size_t fileSkin = size_t(node.skin);
+    const tinygltf::Skin& source = model_.skins[fileSkin];
+    const std::string at = pointer("skins", fileSkin, source.name);
+    if (slot[fileSkin] == -2) {
+      slot[fileSkin] = -1;
+      Skin skin;
+      skin.name = source.name;
+      if (source.joints.empty()) fail(at + ".joints", "is empty");
+      bool usable = true;
+      for (size_t j = 0; j < source.joints.size(); ++j) {
+        size_t joint =
+            checkIndex(source.joints[j], model_.nodes, "nodes", at + ".joints[" + std::to_string(j) + "]");
+        if (sceneIndexOf[joint] < 0) usable = false;
+        skin.joints.push_back(sceneIndexOf[joint]);
+      }
+      if (source.inverseBindMatrices != -1) {
+        std::vector<float> m = readAccessor<float>(source.inverseBindMatrices,
+                                                   at + ".inverseBindMatrices", kInverseBindRequirement);
+        if (m.size() != 16 * source.joints.size())
+          fail(at + ".inverseBindMatrices",
+               "has " + std::to_string(m.size() / 16) + " matrices for " +
+                   std::to_string(source.joints.size()) + " joints");
+        for (size_t j = 0; j < source.joints.size(); ++j) {
+          glm::dmat4 inverse(1.0);
+          for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) inverse[c][r] = m[16 * j + size_t(4 * c + r)];
+          skin.inverseBind.push_back(inverse);
+        }
+      } else {
+        skin.inverseBind.assign(source.joints.size(), glm::dmat4(1.0));  // spec: identity
+      }
+      if (!usable) {
+        warn(described("skin", fileSkin, source.name) +
+             ": a joint is not in the scene; its meshes are drawn unskinned");
+      } else {
+        slot[fileSkin] = int(scene_.skins.size());
+        scene_.skins.push_back(std::move(skin));
+      }
+    }
+    const std::string named = pointer("nodes", size_t(node.gltfIndex), node.name);
+    node.skin = slot[fileSkin];
+    if (node.skin < 0) continue;
+    bool influenced = false;
+    if (node.mesh >= 0) {
+      const Mesh& mesh = scene_.meshes[size_t(node.mesh)];
+      const size_t jointCount = scene_.skins[size_t(node.skin)].joints.size();
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        const Primitive& primitive = mesh.primitives[p];
+        influenced |= primitive.influenceSets > 0;
+        for (size_t k = 0; k < primitive.joints.size(); ++k)
+          if (primitive.joints[k] >= jointCount) {
+            const size_t perVertex = size_t(primitive.influenceSets) * 4;
+            fail(pointer("meshes", size_t(node.mesh), mesh.name) + " primitive " +
+                     std::to_string(p) + ": JOINTS_" + std::to_string(k % perVertex / 4),
+                 "joint " + std::to_string(primitive.joints[k]) + " at vertex " +
+                     std::to_string(k / perVertex) + " is out of range for " + at + " (" +
+                     std::to_string(jointCount) + " joints), used by " + named);
+          }
+      }
+    }
+    if (!influenced) {
+      warn(described("node", size_t(node.gltfIndex), node.name) +
+           ": has a skin but its mesh has no JOINTS_0/WEIGHTS_0; the skin is not applied");
+      node.skin = -1;
+    }
   }
 }
 
@@ -1357,8 +1478,25 @@ void Importer::importMesh(size_t meshIndex) {
   const tinygltf::Mesh& source = model_.meshes[meshIndex];
   Mesh& mesh = scene_.meshes[meshIndex];
   mesh.name = source.name;
-  for (const tinygltf::Primitive& primitive : source.primitives)
-    mesh.morphTargets = std::max(mesh.morphTargets, int(primitive.targets.size()));
+  const std::string at = pointer("meshes", meshIndex, source.name);
+  for (size_t p = 0; p < source.primitives.size(); ++p) {
+    const int targets = int(source.primitives[p].targets.size());
+    // Spec §3.7.2.2: every primitive of a mesh has the same number of morph targets.
+    if (p > 0 && targets != mesh.morphTargets)
+      fail(at + ".primitives[" + std::to_string(p) + "].targets",
+           "has " + std::to_string(targets) + " morph targets; primitive 0 has " +
+               std::to_string(mesh.morphTargets));
+    mesh.morphTargets = targets;
+  }
+  mesh.weights.assign(size_t(mesh.morphTargets), 0.0);
+  if (!source.weights.empty()) {
+    if (source.weights.size() != size_t(mesh.morphTargets))
+      fail(at + ".weights", "has " + std::to_string(source.weights.size()) +
+                                " weights for " + std::to_string(mesh.morphTargets) +
+                                " morph targets");
+    checkFinite(source.weights, at + ".weights");
+    mesh.weights = source.weights;
+  }
   for (size_t p = 0; p < source.primitives.size(); ++p)
     if (std::optional<Primitive> primitive = importPrimitive(meshIndex, p))
       mesh.primitives.push_back(std::move(*primitive));
@@ -1414,6 +1552,74 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
     primitive.normals.resize(vertexCount);
     for (size_t v = 0; v < vertexCount; ++v)
       primitive.normals[v] = {normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]};
+  }
+
+  // holocast's own attribute (glTF allows application-specific ones named "_..."): the rest pose
+  // of a baked frame, so that its phase field stays where the animated scene had it (SPEC §5).
+  if (int restAccessor = attribute("_REST_POSITION"); restAccessor != -1) {
+    const std::string restAt = at + ".attributes._REST_POSITION";
+    std::vector<float> rest = readAccessor<float>(restAccessor, restAt, kPositionRequirement);
+    sameCount(rest.size() / 3, restAt);
+    primitive.restPositions.resize(vertexCount);
+    for (size_t v = 0; v < vertexCount; ++v)
+      primitive.restPositions[v] = {rest[3 * v], rest[3 * v + 1], rest[3 * v + 2]};
+  }
+
+  // Spec §3.7.2.2: morph targets displace POSITION and NORMAL (others are not used here).
+  for (size_t t = 0; t < source.targets.size(); ++t) {
+    MorphTarget target;
+    for (const auto& [semantic, accessor] : source.targets[t]) {
+      const std::string targetAt =
+          at + ".targets[" + std::to_string(t) + "]." + semantic;
+      if (semantic != "POSITION" && semantic != "NORMAL") continue;
+      std::vector<float> deltas = readAccessor<float>(accessor, targetAt, kMorphDeltaRequirement);
+      sameCount(deltas.size() / 3, targetAt);
+      std::vector<glm::vec3>& out = semantic == "POSITION" ? target.positions : target.normals;
+      out.resize(vertexCount);
+      for (size_t v = 0; v < vertexCount; ++v)
+        out[v] = {deltas[3 * v], deltas[3 * v + 1], deltas[3 * v + 2]};
+    }
+    if (!target.normals.empty() && primitive.normals.empty()) target.normals.clear();
+    primitive.targets.push_back(std::move(target));
+  }
+
+  // Spec §3.7.3.1: JOINTS_n / WEIGHTS_n, sets 0, 1, ... without gaps, in pairs.
+  int sets = 0;
+  while (attribute("JOINTS_" + std::to_string(sets)) != -1 ||
+         attribute("WEIGHTS_" + std::to_string(sets)) != -1)
+    ++sets;
+  for (int set = 0; set < sets; ++set) {
+    const std::string n = std::to_string(set);
+    const int jointsAccessor = attribute("JOINTS_" + n), weightsAccessor = attribute("WEIGHTS_" + n);
+    if (jointsAccessor == -1 || weightsAccessor == -1)
+      fail(at + ".attributes", "has " + std::string(jointsAccessor == -1 ? "WEIGHTS_" : "JOINTS_") +
+                                   n + " without " + (jointsAccessor == -1 ? "JOINTS_" : "WEIGHTS_") + n);
+  }
+  if (sets > 0) {
+    primitive.influenceSets = sets;
+    spend(uint64_t(vertexCount) * uint64_t(sets) * 4 * (sizeof(uint16_t) + sizeof(float)), at);
+    primitive.joints.resize(vertexCount * size_t(sets) * 4);
+    primitive.weights.resize(vertexCount * size_t(sets) * 4);
+    for (int set = 0; set < sets; ++set) {
+      const std::string n = std::to_string(set);
+      const std::string jointsAt = at + ".attributes.JOINTS_" + n;
+      const std::string weightsAt = at + ".attributes.WEIGHTS_" + n;
+      std::vector<uint32_t> joints =
+          readAccessor<uint32_t>(attribute("JOINTS_" + n), jointsAt, kJointsRequirement);
+      sameCount(joints.size() / 4, jointsAt);
+      std::vector<float> weights =
+          readAccessor<float>(attribute("WEIGHTS_" + n), weightsAt, kWeightsRequirement);
+      sameCount(weights.size() / 4, weightsAt);
+      for (size_t v = 0; v < vertexCount; ++v)
+        for (size_t k = 0; k < 4; ++k) {
+          const size_t slot = (v * size_t(sets) + size_t(set)) * 4 + k;
+          primitive.joints[slot] = uint16_t(joints[4 * v + k]);  // unsigned short at most
+          if (weights[4 * v + k] < 0)
+            fail(weightsAt, "weight " + formatNumber(weights[4 * v + k]) + " at vertex " +
+                                std::to_string(v) + " is negative");
+          primitive.weights[slot] = weights[4 * v + k];
+        }
+    }
   }
 
   if (source.material != -1) {

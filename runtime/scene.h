@@ -36,21 +36,48 @@ struct Material {
   int texCoord = 0;                                // TEXCOORD_n set the texture uses
 };
 
+// glTF 2.0 §3.7.2.2 morph target: per-vertex displacements (deltas) of the primitive's
+// attributes; an empty array = the target does not displace that attribute.
+struct MorphTarget {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+};
+
 // One triangle list. Non-indexed primitives get indices 0..n-1; strips and fans are
 // converted to lists by the importer.
 struct Primitive {
   std::vector<glm::vec3> positions;  // object space, as in the file
   std::vector<glm::vec3> normals;    // empty when the primitive has no NORMAL
+  // The rest pose the phase field follows (SPEC §5) where it is not `positions`: the
+  // application-specific attribute _REST_POSITION, which baked poses carry. Empty = positions.
+  std::vector<glm::vec3> restPositions;
   std::vector<glm::vec2> texcoords;  // of the material's texCoord set; empty when unused
   std::vector<uint32_t> indices;     // 3 per triangle, all < positions.size()
   int material = -1;                 // -1: the glTF default material (white)
+  std::vector<MorphTarget> targets;  // glTF §3.7.2.2; Mesh::morphTargets of them, or none
+  // Skinning (glTF §3.7.3): `influenceSets` sets of JOINTS_n / WEIGHTS_n, 4 influences each.
+  // Influence k of set s of vertex v is at (v * influenceSets + s) * 4 + k. Joint numbers index
+  // Skin::joints of the node's skin (the importer checks them against every skin that uses the
+  // mesh); weights are decoded floats (normalized integers per §3.7.2.1).
+  int influenceSets = 0;
+  std::vector<uint16_t> joints;
+  std::vector<float> weights;
 };
 
 struct Mesh {
   std::string name;
   std::vector<Primitive> primitives;
-  int morphTargets =
-      0;  // morph targets of the file's primitives (the most of any); not applied yet
+  int morphTargets = 0;         // morph targets of every primitive (glTF: all have the same count)
+  std::vector<double> weights;  // default morph weights: mesh.weights, else zeros (morphTargets)
+};
+
+// glTF 2.0 §3.7.3: a skin. The joint matrix of joint j is world(joints[j]) * inverseBind[j];
+// a skinned vertex is sum over its influences of weight * jointMatrix * position, in world space
+// (the skinned mesh node's own transform does not apply).
+struct Skin {
+  std::string name;
+  std::vector<int> joints;               // Scene::nodes indices
+  std::vector<glm::dmat4> inverseBind;   // one per joint (identity when the file gives none)
 };
 
 enum class LightType : uint32_t { Directional = 0, Point = 1 };
@@ -93,7 +120,7 @@ struct Node {
   int mesh = -1;
   int camera = -1;
   int light = -1;
-  int skin = -1;                        // the file's skin index; skins are not applied yet
+  int skin = -1;                        // index into Scene::skins; -1 = not skinned
   int gltfIndex = -1;                   // the node's index in the file
   // The rest pose as the file gives it. With hasMatrix the file gave a matrix (which glTF
   // forbids on animated nodes) and the TRS below are identity and unused.
@@ -103,6 +130,11 @@ struct Node {
   glm::dvec3 scale{1.0};
   glm::dmat4 local{1.0};                // from TRS or matrix (anim:: poses overwrite it)
   glm::dmat4 world{1.0};                // parent.world * local
+  // Morph weights of the node's mesh (Mesh::morphTargets of them; empty without targets): the
+  // rest values (node.weights, else the mesh's defaults) and the posed ones (anim:: poses
+  // overwrite `weights`).
+  std::vector<double> restWeights;
+  std::vector<double> weights;
 };
 
 // glTF 2.0 §3.11 animations. Times are seconds, as the file stores them (float).
@@ -141,6 +173,7 @@ struct Scene {
   std::vector<Texture> textures;    // the file's, by index; only baseColor ones decoded (others 0x0)
   std::vector<Light> lights;        // the file's directional and point lights (others skipped)
   std::vector<Camera> cameras;      // the file's, by index
+  std::vector<Skin> skins;          // the skins the scene's nodes use (Node::skin indexes these)
   std::vector<Animation> animations;  // the file's, by index; channels that holocast cannot apply
                                       // (KHR_animation_pointer, no target node) left out
   std::vector<std::string> warnings;  // what was not supported, by name ("mesh 'x' primitive 1: mode POINTS skipped")

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "runtime/deform.h"
 #include "runtime/error.h"
 
 namespace holocast::runtime {
@@ -113,13 +114,39 @@ void checkSceneIndices(const Scene& scene) {
     if (node.mesh >= int(scene.meshes.size())) fail("a node's mesh is out of range");
     if (node.light >= int(scene.lights.size())) fail("a node's light is out of range");
     if (node.camera >= int(scene.cameras.size())) fail("a node's camera is out of range");
+    if (node.skin >= int(scene.skins.size())) fail("a node's skin is out of range");
+    if (node.mesh >= 0) {
+      const Mesh& mesh = scene.meshes[size_t(node.mesh)];
+      if (node.weights.size() != size_t(mesh.morphTargets) && mesh.morphTargets > 0)
+        fail("a node's morph weights do not match its mesh's targets");
+      if (node.skin >= 0) {
+        const size_t joints = scene.skins[size_t(node.skin)].joints.size();
+        for (const Primitive& p : mesh.primitives)
+          for (uint16_t j : p.joints)
+            if (j >= joints) fail("mesh '" + mesh.name + "': a joint number is out of range");
+      }
+    }
+  }
+  for (const Skin& skin : scene.skins) {
+    if (skin.inverseBind.size() != skin.joints.size()) fail("a skin's inverse bind matrices do not match its joints");
+    for (int j : skin.joints)
+      if (j < 0 || j >= int(scene.nodes.size())) fail("a skin's joint is out of range");
   }
   for (const Mesh& mesh : scene.meshes)
     for (const Primitive& p : mesh.primitives) {
       const size_t n = p.positions.size();
       if ((!p.normals.empty() && p.normals.size() != n) ||
-          (!p.texcoords.empty() && p.texcoords.size() != n))
+          (!p.texcoords.empty() && p.texcoords.size() != n) ||
+          (!p.restPositions.empty() && p.restPositions.size() != n) ||
+          p.joints.size() != n * size_t(p.influenceSets) * 4 ||
+          p.weights.size() != p.joints.size())
         fail("mesh '" + mesh.name + "': attribute counts differ");
+      if (p.targets.size() != size_t(mesh.morphTargets) && !p.targets.empty())
+        fail("mesh '" + mesh.name + "': morph target counts differ");
+      for (const MorphTarget& target : p.targets)
+        if ((!target.positions.empty() && target.positions.size() != n) ||
+            (!target.normals.empty() && target.normals.size() != n))
+          fail("mesh '" + mesh.name + "': morph target sizes differ");
       if (p.material >= int(scene.materials.size()))
         fail("mesh '" + mesh.name + "': material out of range");
       for (uint32_t k : p.indices)
@@ -129,87 +156,36 @@ void checkSceneIndices(const Scene& scene) {
 
 }  // namespace
 
-SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement) {
-  const bool fit = placement.fitDistance != 0;
-  if (fit) {
-    if (!(placement.fitDistance > 0) || !std::isfinite(placement.fitDistance))
-      throwUsage("--fit: the distance must be a positive length");
-    if (!(placement.fitHalfAngle > 0 && placement.fitHalfAngle < 1.5707963267948966))
-      throwUsage("--fit: the fan's half angle must be in (0, 90°)");
+namespace {
+
+// Bounds of every position, and the frame's checks, in one pass.
+void boundAndCheck(const Scene& scene, SceneGeometry& g) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  bool outside = false;
+  for (const glm::dvec3& p : g.position) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+    // NaN fails every comparison: !(|x| <= max) catches it with the range.
+    outside |= !(std::abs(p.x) <= kMaxCoordinate && std::abs(p.y) <= kMaxCoordinate &&
+                 std::abs(p.z) <= kMaxCoordinate);
   }
-  checkSceneIndices(scene);
-  const glm::dmat4 toHologram =
-      worldToHologram(scene, frameCameraNode(scene, placement.cameraName));
+  if (outside)
+    failInput(scene, "the scene reaches beyond the float range (3.4e38 m) in the hologram frame");
+  g.bounds = Aabb{};
+  if (!g.position.empty()) g.bounds.min = lo, g.bounds.max = hi;
+  for (const FrameLight& light : g.lights)
+    if (!finite(light.position) || !finite(light.towardLight) || !std::isfinite(light.intensity) ||
+        !std::isfinite(light.range))
+      failInput(scene, "a light is not finite in the hologram frame");
+}
 
-  SceneGeometry g;
-  g.materials = scene.materials;
-  const uint32_t defaultMaterial = uint32_t(g.materials.size());
-  g.materials.push_back(Material{"default", glm::dvec4(1.0), -1, 0});  // glTF §3.9.6: white
-  g.textures = scene.textures;
+glm::dvec3 applyFit(const FitTransform& fit, const glm::dvec3& p) {
+  return fit.scale * (p - fit.centre) + fit.target;
+}
 
-  size_t triangles = 0;
-  for (const Node& node : scene.nodes) {
-    if (node.mesh < 0) continue;
-    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
-      triangles += p.indices.size() / 3;
-    if (triangles > kMaxTriangles)
-      failInput(scene, "the scene flattens to more than holocast's limit of " +
-                           std::to_string(kMaxTriangles) + " triangles");
-  }
-  g.position.reserve(3 * triangles);
-  g.normal.reserve(3 * triangles);
-  g.texcoord.reserve(3 * triangles);
-  g.restPosition.reserve(3 * triangles);
-  g.material.reserve(triangles);
-  g.phaseId.reserve(triangles);
-  g.flags.reserve(triangles);
-
-  uint32_t instance = 0;
-  for (const Node& node : scene.nodes) {
-    if (node.mesh < 0) continue;
-    const glm::dmat4 m = toHologram * node.world;
-    const glm::dmat3 linear(m);
-    // Normals go by the inverse transpose (SPEC §3); a singular transform has none.
-    const double det = glm::determinant(linear);
-    const bool normalsUsable = det != 0 && std::isfinite(det);
-    const glm::dmat3 normalMatrix =
-        normalsUsable ? glm::transpose(glm::inverse(linear)) : glm::dmat3(1.0);
-    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
-      const uint32_t material = p.material >= 0 ? uint32_t(p.material) : defaultMaterial;
-      const bool hasTexcoords = !p.texcoords.empty();
-      for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
-        uint32_t flags = hasTexcoords ? uint32_t(kTriangleHasTexcoords) : 0u;
-        glm::vec3 normals[3]{};
-        bool hasNormals = normalsUsable && !p.normals.empty();
-        for (int v = 0; v < 3; ++v) {
-          const uint32_t k = p.indices[t + size_t(v)];
-          const glm::dvec3 rest(p.positions[k]);
-          const glm::dvec3 position(m * glm::dvec4(rest, 1.0));
-          if (!finite(position))
-            failInput(scene, nodeLabel(node) + ": a vertex in the hologram frame is not finite");
-          g.position.push_back(position);
-          g.restPosition.push_back(p.positions[k]);
-          g.texcoord.push_back(hasTexcoords ? p.texcoords[k] : glm::vec2(0.0f));
-          if (hasNormals) {
-            glm::dvec3 n = normalMatrix * glm::dvec3(p.normals[k]);
-            double length = glm::length(n);
-            if (length > 0 && std::isfinite(length))
-              normals[v] = glm::vec3(n / length);
-            else
-              hasNormals = false;
-          }
-        }
-        // A zero-length normal anywhere in the triangle: shade it by its geometric normal.
-        if (hasNormals) flags |= kTriangleHasNormals;
-        for (int v = 0; v < 3; ++v) g.normal.push_back(hasNormals ? normals[v] : glm::vec3(0.0f));
-        g.material.push_back(material);
-        g.phaseId.push_back(instance);
-        g.flags.push_back(flags);
-      }
-    }
-    ++instance;
-  }
-
+// Lights in the hologram frame (SPEC §3), fitted.
+void computeLights(const Scene& scene, const glm::dmat4& toHologram, SceneGeometry& g) {
+  g.lights.clear();
   for (const Node& node : scene.nodes) {
     if (node.light < 0) continue;
     const Light& light = scene.lights[size_t(node.light)];
@@ -229,11 +205,171 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
       frame.position = glm::dvec3(m * glm::dvec4(0, 0, 0, 1));
       if (!finite(frame.position))
         failInput(scene, nodeLabel(node) + ": the light's position is not finite");
+      if (g.fit.active) {
+        // The scene keeps its look: a point light moves with it and its 1/d² falloff is rescaled.
+        frame.position = applyFit(g.fit, frame.position);
+        frame.intensity *= g.fit.scale * g.fit.scale;
+        frame.range *= g.fit.scale;
+      }
     }
     g.lights.push_back(frame);
   }
   if (g.lights.empty()) g.lights.push_back(FrameLight{});  // SPEC §3: along -Z, intensity 1
+}
 
+// Positions and normals of one instance's triangles, from the posed scene.
+void poseInstance(const Scene& scene, const glm::dmat4& toHologram, const GeometryInstance& instance,
+                  SceneGeometry& g, GeometryScratch& scratch) {
+  const Node& node = scene.nodes[instance.node];
+  const Mesh& mesh = scene.meshes[size_t(node.mesh)];
+  // A skinned vertex is already in world space (glTF §3.7.3: the mesh node's transform does
+  // not apply); any other is in its node's object space.
+  const glm::dmat4 m = instance.skinned ? toHologram : toHologram * node.world;
+  const glm::dmat3 linear(m);
+  const bool identity = m == glm::dmat4(1.0);
+  // Normals go by the inverse transpose (SPEC §3); a singular transform has none.
+  const double det = glm::determinant(linear);
+  const bool normalsUsable = det != 0 && std::isfinite(det);
+  const glm::dmat3 normalMatrix =
+      normalsUsable ? glm::transpose(glm::inverse(linear)) : glm::dmat3(1.0);
+  std::span<const glm::dmat4> joints;
+  if (instance.skinned) {
+    const Skin& skin = scene.skins[size_t(node.skin)];
+    scratch.jointMatrices.resize(skin.joints.size());
+    skinJointMatrices(scene, skin, scratch.jointMatrices);
+    joints = scratch.jointMatrices;
+  }
+  bool anyWeight = false;
+  for (double w : node.weights) anyWeight |= w != 0;
+  const std::span<const double> weights =
+      instance.morphed && anyWeight ? std::span<const double>(node.weights) : std::span<const double>();
+
+  size_t triangle = instance.firstTriangle;
+  for (const Primitive& p : mesh.primitives) {
+    const size_t vertices = p.positions.size();
+    const glm::vec3* positions = p.positions.data();
+    const glm::vec3* normals = p.normals.data();
+    if (!joints.empty() || !weights.empty()) {
+      scratch.deformedPositions.resize(vertices);
+      scratch.deformedNormals.resize(p.normals.empty() ? 0 : vertices);
+      deformPrimitive(p, weights, joints, scratch.deformedPositions, scratch.deformedNormals);
+      positions = scratch.deformedPositions.data();
+      normals = scratch.deformedNormals.data();
+    }
+    // Each vertex once into the frame, then gathered per triangle corner.
+    scratch.framePositions.resize(vertices);
+    scratch.frameNormals.resize(vertices);
+    scratch.normalUsable.resize(vertices);
+    const bool hasNormals = normalsUsable && !p.normals.empty();
+    for (size_t v = 0; v < vertices; ++v) {
+      // (A skinned mesh seen without a camera: its world space is the frame.)
+      glm::dvec3 position = identity ? glm::dvec3(positions[v])
+                                     : glm::dvec3(m * glm::dvec4(glm::dvec3(positions[v]), 1.0));
+      if (!finite(position))
+        failInput(scene, nodeLabel(node) + ": a vertex in the hologram frame is not finite");
+      scratch.framePositions[v] = g.fit.active ? applyFit(g.fit, position) : position;
+      scratch.normalUsable[v] = 0;
+      if (hasNormals) {
+        glm::dvec3 n = identity ? glm::dvec3(normals[v]) : normalMatrix * glm::dvec3(normals[v]);
+        double length = glm::length(n);
+        if (length > 0 && std::isfinite(length)) {
+          scratch.frameNormals[v] = glm::vec3(n / length);
+          scratch.normalUsable[v] = 1;
+        }
+      }
+    }
+    for (size_t t = 0; t + 2 < p.indices.size(); t += 3, ++triangle) {
+      const uint32_t k[3] = {p.indices[t], p.indices[t + 1], p.indices[t + 2]};
+      // A zero-length normal anywhere in the triangle: shade it by its geometric normal.
+      const bool triangleNormals =
+          hasNormals && scratch.normalUsable[k[0]] && scratch.normalUsable[k[1]] && scratch.normalUsable[k[2]];
+      for (int v = 0; v < 3; ++v) {
+        g.position[3 * triangle + size_t(v)] = scratch.framePositions[k[v]];
+        g.normal[3 * triangle + size_t(v)] =
+            triangleNormals ? scratch.frameNormals[k[v]] : glm::vec3(0.0f);
+      }
+      g.flags[triangle] = (g.flags[triangle] & ~uint32_t(kTriangleHasNormals)) |
+                          (triangleNormals ? uint32_t(kTriangleHasNormals) : 0u);
+    }
+  }
+}
+
+}  // namespace
+
+void updateSceneGeometry(const Scene& scene, SceneGeometry& g,
+                         std::span<const uint8_t> dirtyInstances, GeometryScratch& scratch) {
+  const glm::dmat4 toHologram = worldToHologram(scene, g.frameCamera);
+  for (size_t i = 0; i < g.instances.size(); ++i)
+    if (dirtyInstances.empty() || (i < dirtyInstances.size() && dirtyInstances[i]))
+      poseInstance(scene, toHologram, g.instances[i], g, scratch);
+  computeLights(scene, toHologram, g);
+  boundAndCheck(scene, g);
+}
+
+SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement) {
+  const bool fit = placement.fitDistance != 0;
+  if (fit) {
+    if (!(placement.fitDistance > 0) || !std::isfinite(placement.fitDistance))
+      throwUsage("--fit: the distance must be a positive length");
+    if (!(placement.fitHalfAngle > 0 && placement.fitHalfAngle < 1.5707963267948966))
+      throwUsage("--fit: the fan's half angle must be in (0, 90°)");
+  }
+  checkSceneIndices(scene);
+
+  SceneGeometry g;
+  g.frameCamera = frameCameraNode(scene, placement.cameraName);
+  g.materials = scene.materials;
+  const uint32_t defaultMaterial = uint32_t(g.materials.size());
+  g.materials.push_back(Material{"default", glm::dvec4(1.0), -1, 0});  // glTF §3.9.6: white
+  g.textures = scene.textures;
+
+  size_t triangles = 0;
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const Node& node = scene.nodes[i];
+    if (node.mesh < 0) continue;
+    GeometryInstance instance;
+    instance.node = uint32_t(i);
+    instance.firstTriangle = uint32_t(triangles);
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+      triangles += p.indices.size() / 3;
+    if (triangles > kMaxTriangles)
+      failInput(scene, "the scene flattens to more than holocast's limit of " +
+                           std::to_string(kMaxTriangles) + " triangles");
+    instance.triangleCount = uint32_t(triangles - instance.firstTriangle);
+    instance.skinned = node.skin >= 0;
+    instance.morphed = scene.meshes[size_t(node.mesh)].morphTargets > 0;
+    g.instances.push_back(instance);
+  }
+  g.position.resize(3 * triangles);
+  g.normal.resize(3 * triangles);
+  g.texcoord.reserve(3 * triangles);
+  g.restPosition.reserve(3 * triangles);
+  g.material.reserve(triangles);
+  g.phaseId.reserve(triangles);
+  g.flags.reserve(triangles);
+
+  // What does not move: rest positions (SPEC §5), texture coordinates, materials.
+  for (size_t instance = 0; instance < g.instances.size(); ++instance) {
+    const Node& node = scene.nodes[g.instances[instance].node];
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
+      const uint32_t material = p.material >= 0 ? uint32_t(p.material) : defaultMaterial;
+      const bool hasTexcoords = !p.texcoords.empty();
+      for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+        for (int v = 0; v < 3; ++v) {
+          const uint32_t k = p.indices[t + size_t(v)];
+          g.restPosition.push_back(p.restPositions.empty() ? p.positions[k] : p.restPositions[k]);
+          g.texcoord.push_back(hasTexcoords ? p.texcoords[k] : glm::vec2(0.0f));
+        }
+        g.material.push_back(material);
+        g.phaseId.push_back(uint32_t(instance));
+        g.flags.push_back(hasTexcoords ? uint32_t(kTriangleHasTexcoords) : 0u);
+      }
+    }
+  }
+
+  GeometryScratch scratch;
+  const glm::dmat4 toHologram = worldToHologram(scene, g.frameCamera);
+  for (const GeometryInstance& instance : g.instances) poseInstance(scene, toHologram, instance, g, scratch);
   for (const glm::dvec3& p : g.position) g.bounds.grow(p);
 
   const Aabb& reference = placement.fitReference ? *placement.fitReference : g.bounds;
@@ -247,28 +383,16 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     const double depthScale = half.z > 0 ? 0.5 * distance / half.z : infinity;
     double scale = std::min(lateralScale, depthScale);
     if (scale == infinity) scale = 1;  // a single point: only moved
-    const glm::dvec3 centre = reference.centre();
-    const glm::dvec3 target(0, 0, -distance);
-    for (glm::dvec3& p : g.position) p = scale * (p - centre) + target;
-    for (FrameLight& light : g.lights) {
-      if (light.type != LightType::Point) continue;
-      // The scene keeps its look: a point light moves with it and its 1/d² falloff is rescaled.
-      light.position = scale * (light.position - centre) + target;
-      light.intensity *= scale * scale;
-      light.range *= scale;
-    }
+    g.fit.active = true;
+    g.fit.scale = scale;
+    g.fit.centre = reference.centre();
+    g.fit.target = glm::dvec3(0, 0, -distance);
+    for (glm::dvec3& p : g.position) p = applyFit(g.fit, p);
     g.bounds = Aabb{};
     for (const glm::dvec3& p : g.position) g.bounds.grow(p);
   }
-
-  for (const glm::dvec3& p : g.position)
-    if (!finite(p) || std::abs(p.x) > kMaxCoordinate || std::abs(p.y) > kMaxCoordinate ||
-        std::abs(p.z) > kMaxCoordinate)
-      failInput(scene, "the scene reaches beyond the float range (3.4e38 m) in the hologram frame");
-  for (const FrameLight& light : g.lights)
-    if (!finite(light.position) || !finite(light.towardLight) || !std::isfinite(light.intensity) ||
-        !std::isfinite(light.range))
-      failInput(scene, "a light is not finite in the hologram frame");
+  computeLights(scene, toHologram, g);
+  boundAndCheck(scene, g);
   return g;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,23 @@ struct FrameLight {
   double range = 0.0;               // 0 = unlimited
 };
 
+// The triangles of one node instance: [firstTriangle, firstTriangle + triangleCount).
+struct GeometryInstance {
+  uint32_t node = 0;           // index into Scene::nodes
+  uint32_t firstTriangle = 0;
+  uint32_t triangleCount = 0;
+  bool skinned = false;        // the node has a skin that applies (Node::skin >= 0)
+  bool morphed = false;        // the node's mesh has morph targets
+};
+
+// --fit's transform, p' = scale (p - centre) + target, fixed when the geometry is built.
+struct FitTransform {
+  bool active = false;
+  double scale = 1.0;
+  glm::dvec3 centre{0.0};
+  glm::dvec3 target{0.0};
+};
+
 struct SceneGeometry {
   std::vector<glm::dvec3> position;  // 3 per triangle, hologram frame, metres
   std::vector<glm::vec3> normal;     // 3 per triangle, hologram frame, unit (zero when absent)
@@ -64,7 +82,20 @@ struct SceneGeometry {
   std::vector<FrameLight> lights;    // the scene's lights, or SPEC §3's default one
   Aabb bounds;                       // of all positions
 
+  std::vector<GeometryInstance> instances;  // in node order
+  FitTransform fit;
+  int frameCamera = -1;  // the Scene::nodes index of the camera node that sets the frame, or -1
+
   size_t triangleCount() const { return material.size(); }
+};
+
+// Reusable work space of updateSceneGeometry (so a frame loop does not allocate).
+struct GeometryScratch {
+  std::vector<glm::vec3> deformedPositions, deformedNormals;
+  std::vector<glm::dmat4> jointMatrices;
+  std::vector<glm::dvec3> framePositions;
+  std::vector<glm::vec3> frameNormals;
+  std::vector<uint8_t> normalUsable;
 };
 
 // Options that place the scene in front of the hologram.
@@ -105,6 +136,18 @@ struct PlacementOptions {
 // coordinates beyond the float range in the hologram frame (the BVH is float), or more than 2^26
 // triangles (instancing can multiply a small file's triangles); Error(Internal) for
 // a Scene whose indices are inconsistent (one built in code; importGltf's always are).
+// Skinned and morphed meshes (runtime/deform.h) are posed from the nodes' world transforms and
+// weights as they are in `scene`; the triangles keep their rest-pose (bind-pose, un-morphed)
+// object-space positions in restPosition (SPEC §5).
 SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement);
+
+// Recomputes what moves when `scene` is posed again: the positions, normals and normal flags of
+// the instances marked in `dirtyInstances` (by GeometryInstance index; empty = all), the lights
+// and the bounds. `geometry` must come from buildSceneGeometry of the same scene and placement;
+// its --fit transform is kept (an animated scene is fitted once and then moves). The result is
+// bit-identical to a fresh buildSceneGeometry of the posed scene with the same fit. Throws like
+// buildSceneGeometry for non-finite or out-of-range positions.
+void updateSceneGeometry(const Scene& scene, SceneGeometry& geometry,
+                         std::span<const uint8_t> dirtyInstances, GeometryScratch& scratch);
 
 }  // namespace holocast::runtime
