@@ -93,9 +93,10 @@ target_link_libraries(make_pyramids PRIVATE holocast_samples)
 file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli/*.cpp)
 list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
-target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim CLI11::CLI11)
+target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim holocast_samples CLI11::CLI11)
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
-  HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf")
+  HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
+  HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb")
 
 add_executable(holocast runtime/cli/main.cpp)
 target_link_libraries(holocast PRIVATE holocast_cli)

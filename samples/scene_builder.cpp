@@ -14,7 +14,9 @@
 
 #include "runtime/tiny_gltf_include.h"
 
+#include "runtime/deform.h"
 #include "runtime/error.h"
+#include "runtime/scene.h"
 #include "runtime/hologram_output.h"
 
 namespace holocast::samples {
@@ -151,8 +153,15 @@ int indexBytesFor(size_t vertexCount) { return vertexCount < 65535 ? 2 : 4; }
 }  // namespace
 
 int GltfBuilder::addMesh(MeshData mesh) {
-  checkMesh(mesh);
-  meshes_.push_back(std::move(mesh));
+  std::vector<MeshData> primitives;
+  primitives.push_back(std::move(mesh));
+  return addMesh(std::move(primitives));
+}
+
+int GltfBuilder::addMesh(std::vector<MeshData> primitives) {
+  if (primitives.empty()) invalid("a mesh needs at least one primitive");
+  for (const MeshData& mesh : primitives) checkMesh(mesh);
+  meshes_.push_back(std::move(primitives));
   return static_cast<int>(meshes_.size() - 1);
 }
 
@@ -195,7 +204,10 @@ void GltfBuilder::write(const std::string& path) const {
   model.asset.generator = "holocast GltfBuilder (tinygltf)";
   model.buffers.emplace_back();
 
-  for (const MeshData& mesh : meshes_) {
+  for (const std::vector<MeshData>& primitives : meshes_) {
+    tinygltf::Mesh out;
+    out.name = primitives.front().name;
+    for (const MeshData& mesh : primitives) {
     checkIndex(mesh.material, materials_.size(), "mesh '" + mesh.name + "': material");
     tinygltf::Primitive primitive;
     primitive.mode = TINYGLTF_MODE_TRIANGLES;
@@ -210,10 +222,13 @@ void GltfBuilder::write(const std::string& path) const {
       primitive.attributes["TEXCOORD_0"] =
           appendFloatAccessor(model, mesh.texcoords, TINYGLTF_TYPE_VEC2, false);
     }
+    if (!mesh.restPositions.empty()) {
+      primitive.attributes["_REST_POSITION"] =
+          appendFloatAccessor(model, mesh.restPositions, TINYGLTF_TYPE_VEC3, false);
+    }
     if (!mesh.indices.empty()) primitive.indices = appendIndexAccessor(model, mesh);
-    tinygltf::Mesh out;
-    out.name = mesh.name;
     out.primitives.push_back(std::move(primitive));
+    }
     model.meshes.push_back(std::move(out));
   }
   model.buffers[0].data.resize((model.buffers[0].data.size() + 3) / 4 * 4, 0);
@@ -302,6 +317,20 @@ void GltfBuilder::write(const std::string& path) const {
                 std::to_string(nodes_.size()) + " nodes)");
       }
       out.children.push_back(child);
+    }
+    if (node.useMatrix) {
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) {
+          if (!std::isfinite(node.matrix[c][r])) invalid(what + " matrix must be finite");
+          out.matrix.push_back(node.matrix[c][r] + 0.0);
+        }
+      if (node.light >= 0) {
+        tinygltf::Value::Object light;
+        light["light"] = tinygltf::Value(node.light);
+        out.extensions["KHR_lights_punctual"] = tinygltf::Value(std::move(light));
+      }
+      model.nodes.push_back(std::move(out));
+      continue;
     }
     if (!isFinite(node.translation) || !isFinite(node.scale)) {
       invalid(what + " translation and scale must be finite");
@@ -468,6 +497,98 @@ void buildPyramidsScene(GltfBuilder& builder) {
   cameraNode.name = "hologram";
   cameraNode.camera = camera;
   builder.addNode(std::move(cameraNode));
+}
+
+void bakePose(const runtime::Scene& posed, GltfBuilder& builder) {
+  std::vector<int> material(posed.materials.size());
+  for (size_t m = 0; m < posed.materials.size(); ++m) {
+    const runtime::Material& source = posed.materials[m];
+    if (source.baseColorTexture >= 0)
+      throwUsage("bake: material '" + source.name + "' is textured; textures are not baked");
+    material[m] = builder.addMaterial(MaterialData{source.name, source.baseColorFactor, -1});
+  }
+  std::vector<int> light(posed.lights.size());
+  for (size_t l = 0; l < posed.lights.size(); ++l) {
+    const runtime::Light& source = posed.lights[l];
+    light[l] = builder.addLight(LightData{source.name, source.type == runtime::LightType::Point,
+                                          source.color, source.intensity, source.range});
+  }
+  std::vector<int> camera(posed.cameras.size());
+  for (size_t c = 0; c < posed.cameras.size(); ++c) camera[c] = builder.addCamera(posed.cameras[c].name);
+
+  for (const runtime::Node& node : posed.nodes) {
+    NodeData out;
+    out.name = node.name;
+    out.useMatrix = true;
+    out.matrix = node.world;
+    if (node.camera >= 0) out.camera = camera[size_t(node.camera)];
+    if (node.light >= 0) out.light = light[size_t(node.light)];
+    if (node.mesh >= 0) {
+      const runtime::Mesh& mesh = posed.meshes[size_t(node.mesh)];
+      std::vector<glm::dmat4> joints;
+      if (node.skin >= 0) {
+        const runtime::Skin& skin = posed.skins[size_t(node.skin)];
+        joints.resize(skin.joints.size());
+        runtime::skinJointMatrices(posed, skin, joints);
+        out.matrix = glm::dmat4(1.0);  // skinned vertices are in world space
+      }
+      std::vector<MeshData> primitives;
+      for (const runtime::Primitive& p : mesh.primitives) {
+        if (p.indices.size() < 3) continue;
+        MeshData data;
+        data.name = mesh.name;
+        data.positions.resize(p.positions.size());
+        data.normals.resize(p.normals.size());
+        runtime::deformPrimitive(p, node.weights, joints, data.positions, data.normals);
+        data.restPositions = p.restPositions.empty() ? p.positions : p.restPositions;
+        data.indices = p.indices;
+        data.indexComponentBytes = 4;
+        data.material = p.material >= 0 ? material[size_t(p.material)] : -1;
+        primitives.push_back(std::move(data));
+      }
+      if (!primitives.empty()) out.mesh = builder.addMesh(std::move(primitives));
+    }
+    // A mesh node without triangles, or a bare node, is left out: it changes nothing.
+    if (out.mesh >= 0 || out.camera >= 0 || out.light >= 0) builder.addNode(std::move(out));
+  }
+}
+
+runtime::Scene replicateScene(const runtime::Scene& scene, int copies, double spacing) {
+  if (copies < 1) throwUsage("replicateScene: at least one copy");
+  runtime::Scene out = scene;
+  out.nodes.clear();
+  out.skins.clear();
+  for (runtime::Animation& animation : out.animations) animation.channels.clear();
+  const int columns = int(std::ceil(std::sqrt(double(copies))));
+  for (int k = 0; k < copies; ++k) {
+    runtime::Node root;
+    root.name = "copy " + std::to_string(k);
+    root.translation = spacing * glm::dvec3(k % columns, k / columns, 0);
+    root.local = runtime::composeTrs(root.translation, root.rotation, root.scale);
+    root.world = root.local;
+    const int rootIndex = int(out.nodes.size());
+    out.nodes.push_back(root);
+    const int offset = int(out.nodes.size());
+    const int skinOffset = int(out.skins.size());
+    for (runtime::Node node : scene.nodes) {
+      node.parent = node.parent >= 0 ? node.parent + offset : rootIndex;
+      if (node.skin >= 0) node.skin += skinOffset;
+      out.nodes.push_back(std::move(node));
+    }
+    for (runtime::Skin skin : scene.skins) {
+      for (int& joint : skin.joints) joint += offset;
+      out.skins.push_back(std::move(skin));
+    }
+    for (size_t a = 0; a < scene.animations.size(); ++a)
+      for (runtime::AnimationChannel channel : scene.animations[a].channels) {
+        if (channel.node >= 0) channel.node += offset;
+        out.animations[a].channels.push_back(channel);
+      }
+  }
+  // World transforms of the rest pose, parents first.
+  for (runtime::Node& node : out.nodes)
+    if (node.parent >= 0) node.world = out.nodes[size_t(node.parent)].world * node.local;
+  return out;
 }
 
 }  // namespace holocast::samples

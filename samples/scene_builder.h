@@ -29,6 +29,9 @@ struct MeshData {
   std::vector<glm::vec3> normals{};    // empty: no NORMAL attribute
   std::vector<glm::vec2> texcoords{};  // empty: no TEXCOORD_0
   std::vector<uint32_t> indices{};     // empty: non-indexed
+  // Written as the application-specific attribute _REST_POSITION (glTF §3.7.2.1 allows names
+  // starting with "_"): the rest pose the phase field follows (SPEC §5), for baked poses.
+  std::vector<glm::vec3> restPositions{};
   int material = -1;
   int indexComponentBytes = 4;     // 1, 2 or 4: the index accessor's component type
 };
@@ -62,11 +65,15 @@ struct NodeData {
   glm::dquat rotation{1, 0, 0, 0};  // w, x, y, z
   glm::dvec3 scale{1, 1, 1};
   std::vector<int> children{};
+  bool useMatrix = false;      // write `matrix` (glTF node.matrix) instead of the TRS above
+  glm::dmat4 matrix{1.0};
 };
 
 class GltfBuilder {
  public:
   int addMesh(MeshData mesh);
+  // A mesh of several primitives (each MeshData one primitive; the first one's name is the mesh's).
+  int addMesh(std::vector<MeshData> primitives);
   int addMaterial(MaterialData material);
   int addTexture(TextureData texture);
   int addLight(LightData light);
@@ -75,7 +82,7 @@ class GltfBuilder {
   void write(const std::string& path) const;     // throws holocast::Error(Input) on failure
 
  private:
-  std::vector<MeshData> meshes_;
+  std::vector<std::vector<MeshData>> meshes_;
   std::vector<MaterialData> materials_;
   std::vector<TextureData> textures_;
   std::vector<LightData> lights_;
@@ -83,6 +90,29 @@ class GltfBuilder {
   std::vector<NodeData> nodes_;
   std::vector<int> roots_;
 };
+
+}  // namespace holocast::samples
+
+namespace holocast::runtime {
+struct Scene;
+}
+
+namespace holocast::samples {
+
+// Bakes a posed scene (anim::poseScene) into a static one: every mesh instance becomes a mesh
+// of its posed vertices (skinned ones in world space under an identity node; morphed ones in
+// object space under a node with the instance's world matrix; rigid ones as they are, under that
+// matrix), keeping each triangle's rest pose in _REST_POSITION; cameras and lights become nodes
+// with their world matrices. Materials keep their base colour factors (textures are not baked:
+// Error(Usage) for a scene that uses one). No animations, skins or morph targets remain, and
+// importing the file gives the same triangles, frame, lights and phase field.
+void bakePose(const runtime::Scene& posed, GltfBuilder& builder);
+
+// `copies` copies of a scene's node trees side by side (copy k's roots under a new root node
+// translated by spacing · (k mod columns, k div columns, 0), columns = ceil(sqrt(copies))), with
+// their skins and animation channels (every animation drives all the copies), sharing meshes,
+// materials and samplers. For benchmarks of many animated objects (holocast bench --anim).
+runtime::Scene replicateScene(const runtime::Scene& scene, int copies, double spacing);
 
 // Geometry helpers (object space, metres). Triangles wind counter-clockwise seen from outside
 // (glTF front faces); indices are 16-bit where they fit.

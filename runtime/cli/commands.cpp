@@ -7,7 +7,13 @@
 #include <iostream>
 #include <sstream>
 
+#include <chrono>
+
+#include "anim/animated_scene.h"
 #include "gpu/vulkan_context.h"
+#include "runtime/bvh.h"
+#include "runtime/gltf_import.h"
+#include "samples/scene_builder.h"
 #include "runtime/cli/render_job.h"
 #include "runtime/error.h"
 #include "runtime/hologram_output.h"
@@ -140,6 +146,14 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--repeat", o.repeat, "Renders to time (the median is reported)")
       ->check(CLI::Range(1, 100));
   cmd->add_flag("--json", o.json, "Print JSON");
+  cmd->add_flag("--anim", o.anim,
+                "Time the animation runtime instead: pose + geometry update + BVH refit per frame "
+                "of many copies of an animated scene (default: CesiumMan), against a full BVH rebuild");
+  cmd->add_option("--copies", o.copies,
+                  "--anim: copies of the scene (default: enough for 100k triangles)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--frames", o.frames, "--anim: frames to time (default 120)")
+      ->check(CLI::Range(2, 1000000));
   return cmd;
 }
 
@@ -212,7 +226,102 @@ int runInfoCommand(const InfoOptions& o) {
   return 0;
 }
 
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int runAnimBench(const BenchOptions& o) {
+  const std::string path = o.scene.empty() ? std::string(HOLOCAST_ANIM_BENCH_SCENE) : o.scene;
+  runtime::Scene one = runtime::importGltf(path);
+  size_t perCopy = 0;
+  for (const runtime::Node& node : one.nodes)
+    if (node.mesh >= 0)
+      for (const runtime::Primitive& p : one.meshes[size_t(node.mesh)].primitives)
+        perCopy += p.indices.size() / 3;
+  if (perCopy == 0) throwUsage("bench --anim: " + path + " has no triangles");
+  const int copies = o.copies > 0 ? o.copies : int((100000 + perCopy - 1) / perCopy);
+  anim::AnimatedSceneOptions options;
+  options.selection = anim::AnimationSelection::parse("all");
+  options.selection.loop = true;  // every timed frame is a new pose
+  anim::AnimatedScene scene(samples::replicateScene(one, copies, 2.0), options);
+  const double dt = 1.0 / 30.0;
+  const anim::FrameStats first = scene.advance(0.0);
+  if (!scene.stages().animation)
+    throwUsage("bench --anim: " + path + " has no animation that moves its meshes");
+  std::vector<double> pose, update, refit, frame;
+  double worstRatio = 1.0;
+  runtime::ProgressBar bar("bench --anim", runtime::stderrIsTerminal());
+  for (int f = 1; f <= o.frames; ++f) {
+    auto start = std::chrono::steady_clock::now();
+    const anim::FrameStats& s = scene.advance(f * dt);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    pose.push_back(s.poseSeconds);
+    update.push_back(s.geometrySeconds);
+    if (!s.rebuilt) refit.push_back(s.bvhSeconds);
+    frame.push_back(total);
+    worstRatio = std::max(worstRatio, s.sahRatio);
+    bar.update(double(f) / o.frames);
+  }
+  bar.finish();
+  // A full rebuild of the same (last frame's) triangles.
+  std::vector<double> rebuild;
+  for (int k = 0; k < 5; ++k) {
+    auto start = std::chrono::steady_clock::now();
+    runtime::Bvh bvh = runtime::buildBvh(scene.geometry().position);
+    rebuild.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  const double poseMs = 1e3 * median(pose), updateMs = 1e3 * median(update),
+               refitMs = 1e3 * median(refit), frameMs = 1e3 * median(frame),
+               rebuildMs = 1e3 * median(rebuild);
+  const auto& totals = scene.totals();
+  nlohmann::json j = {{"scene", path},
+                      {"copies", copies},
+                      {"triangles", scene.geometry().triangleCount()},
+                      {"nodes", scene.scene().nodes.size()},
+                      {"frames", o.frames},
+                      {"threads", 1},
+                      {"pose_ms_median", poseMs},
+                      {"update_ms_median", updateMs},
+                      {"refit_ms_median", refitMs},
+                      {"frame_ms_median", frameMs},
+                      {"rebuild_ms_median", rebuildMs},
+                      {"first_frame_ms", 1e3 * (first.poseSeconds + first.geometrySeconds + first.bvhSeconds)},
+                      {"refit_speedup", refitMs > 0 ? rebuildMs / refitMs : 0.0},
+                      {"frame_speedup", frameMs > 0 ? (poseMs + updateMs + rebuildMs) / frameMs : 0.0},
+                      {"refits", totals.refits},
+                      {"rebuilds_after_first", totals.rebuilds - 1},
+                      {"sah_ratio_last", scene.last().sahRatio},
+                      {"sah_ratio_worst", worstRatio},
+                      {"target_frame_ms", 5.0},
+                      {"target_speedup", 5.0}};
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("bench --anim: %d x %s = %zu triangles, %zu nodes, %d frames at 30 fps, one thread\n",
+                copies, path.c_str(), scene.geometry().triangleCount(), scene.scene().nodes.size(),
+                o.frames);
+    std::printf("  per frame (median): pose %.2f ms + geometry %.2f ms + refit %.2f ms = %.2f ms "
+                "(target < 5 ms)\n", poseMs, updateMs, refitMs, frameMs);
+    std::printf("  full BVH rebuild %.2f ms: refit %.1fx faster; a frame with refit %.1fx faster "
+                "than one with a rebuild (target >= 5x)\n",
+                rebuildMs, refitMs > 0 ? rebuildMs / refitMs : 0.0,
+                frameMs > 0 ? (poseMs + updateMs + rebuildMs) / frameMs : 0.0);
+    std::printf("  %llu refits, %llu rebuilds past the SAH watch (SAH cost over its cost at build: "
+                "worst %.3f, threshold %.2f)\n",
+                static_cast<unsigned long long>(totals.refits),
+                static_cast<unsigned long long>(totals.rebuilds - 1), worstRatio,
+                runtime::kBvhRebuildThreshold);
+  }
+  return 0;
+}
+
+}  // namespace
+
 int runBenchCommand(const BenchOptions& o) {
+  if (o.anim) return runAnimBench(o);
   std::string scene = o.scene.empty() ? std::string(HOLOCAST_DEFAULT_SCENE) : o.scene;
   RenderRequest q = makeRequest(o.render, scene);
   q.progress = runtime::stderrIsTerminal();

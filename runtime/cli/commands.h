@@ -38,6 +38,10 @@ struct BenchOptions {
   RenderOptions render;
   int repeat = 1;
   bool json = false;
+  // --anim: the animation runtime's pose + update + refit per frame against a full rebuild.
+  bool anim = false;
+  int copies = 0;         // 0: enough copies of the scene for 100k triangles
+  int frames = 120;
 };
 
 CLI::App* addRenderCommand(CLI::App& app, RenderOptions& options);

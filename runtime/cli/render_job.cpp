@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "anim/animated_scene.h"
 #include "anim/pose.h"
 #include "gpu/hologram_pass.h"
 #include "gpu/vulkan_context.h"
@@ -88,12 +89,8 @@ RenderResult runRender(const RenderRequest& request) {
   // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
   // at other times show the motion instead of being re-centred.
   runtime::Aabb fitReference;
-  if (placement.fitDistance > 0 && !scene.animations.empty()) {
-    runtime::Scene first = scene;
-    anim::poseScene(first, 0.0, request.animation);
-    runtime::PlacementOptions unfitted = placement;
-    unfitted.fitDistance = 0;
-    fitReference = runtime::buildSceneGeometry(first, unfitted).bounds;
+  if (placement.fitDistance > 0 && !anim::selectAnimations(scene, request.animation).empty()) {
+    fitReference = anim::fitReferenceBounds(scene, request.animation, placement);
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, request.timeSeconds, request.animation);

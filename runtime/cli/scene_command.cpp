@@ -9,10 +9,14 @@
 #include <vector>
 
 #include "anim/animation_selection.h"
+#include "anim/animated_scene.h"
 #include "anim/pose.h"
+#include "runtime/deform.h"
+#include "runtime/scene_geometry.h"
 #include "runtime/error.h"
 #include "runtime/gltf_import.h"
 #include "runtime/units.h"
+#include "samples/scene_builder.h"
 
 namespace holocast::cli {
 
@@ -56,29 +60,35 @@ json matrixJson(const glm::dmat4& m) {
 
 json vecJson(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
 
-struct Stages {
-  bool animation = false, skinning = false, morphing = false, textures = false, pointLights = false;
-};
-
-Stages stagesOf(const runtime::Scene& scene) {
-  Stages s;
-  for (const runtime::Animation& a : scene.animations) s.animation |= !a.channels.empty();
-  for (const runtime::Node& node : scene.nodes) {
-    s.skinning |= node.skin >= 0 && node.mesh >= 0;
-    if (node.light >= 0)
-      s.pointLights |= scene.lights[size_t(node.light)].type == runtime::LightType::Point;
-    if (node.mesh < 0) continue;
-    const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
-    s.morphing |= mesh.morphTargets > 0;
-    for (const runtime::Primitive& p : mesh.primitives)
-      s.textures |= p.material >= 0 && scene.materials[size_t(p.material)].baseColorTexture >= 0 &&
-                    !p.texcoords.empty();
+// The world-space bounds of a mesh instance as posed (skinned and morphed).
+bool instanceBounds(const runtime::Scene& scene, const runtime::Node& node, glm::dvec3* lo,
+                    glm::dvec3* hi) {
+  const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
+  std::vector<glm::dmat4> joints;
+  if (node.skin >= 0) {
+    joints.resize(scene.skins[size_t(node.skin)].joints.size());
+    runtime::skinJointMatrices(scene, scene.skins[size_t(node.skin)], joints);
   }
-  return s;
+  const glm::dmat4 toWorld = node.skin >= 0 ? glm::dmat4(1.0) : node.world;
+  const double inf = std::numeric_limits<double>::infinity();
+  *lo = glm::dvec3(inf);
+  *hi = glm::dvec3(-inf);
+  bool any = false;
+  for (const runtime::Primitive& p : mesh.primitives) {
+    std::vector<glm::vec3> positions(p.positions.size());
+    runtime::deformPrimitive(p, node.weights, joints, positions, {});
+    for (uint32_t index : p.indices) {  // the vertices that triangles use
+      const glm::dvec3 w = glm::dvec3(toWorld * glm::dvec4(glm::dvec3(positions[index]), 1.0));
+      *lo = glm::min(*lo, w);
+      *hi = glm::max(*hi, w);
+      any = true;
+    }
+  }
+  return any;
 }
 
 json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>& playing,
-               bool loop) {
+               bool loop, const anim::SceneStages& s) {
   json nodes = json::array();
   for (const runtime::Node& node : scene.nodes) {
     json n = {{"index", node.gltfIndex}, {"name", node.name}, {"world", matrixJson(node.world)}};
@@ -86,6 +96,7 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
     if (node.mesh >= 0) n["mesh"] = node.mesh;
     if (node.camera >= 0) n["camera"] = node.camera;
     if (node.skin >= 0) n["skin"] = node.skin;
+    if (node.mesh >= 0 && scene.meshes[size_t(node.mesh)].morphTargets > 0) n["weights"] = node.weights;
     nodes.push_back(std::move(n));
   }
 
@@ -119,17 +130,9 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
     json instances = json::array();
     for (const runtime::Node& node : scene.nodes) {
       if (node.mesh != int(m)) continue;
-      const double inf = std::numeric_limits<double>::infinity();
-      glm::dvec3 lo(inf), hi(-inf);
-      for (const runtime::Primitive& p : mesh.primitives)
-        for (uint32_t index : p.indices) {  // the vertices that triangles use
-          const glm::dvec3 w =
-              glm::dvec3(node.world * glm::dvec4(glm::dvec3(p.positions[index]), 1.0));
-          lo = glm::min(lo, w);
-          hi = glm::max(hi, w);
-        }
+      glm::dvec3 lo, hi;
       json instance = {{"node", node.gltfIndex}};
-      if (triangles > 0)
+      if (instanceBounds(scene, node, &lo, &hi))
         instance["bounds"] = {{"min", vecJson(lo)}, {"max", vecJson(hi)}};
       else
         instance["bounds"] = json();
@@ -170,7 +173,12 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
                        {"nodes", std::move(placed)}});
   }
 
-  const Stages s = stagesOf(scene);
+  json skins = json::array();
+  for (const runtime::Skin& skin : scene.skins) {
+    json joints = json::array();
+    for (int j : skin.joints) joints.push_back(scene.nodes[size_t(j)].gltfIndex);
+    skins.push_back({{"name", skin.name}, {"joints", std::move(joints)}});
+  }
   return {{"scene", scene.sourcePath},
           {"time_s", time},
           {"loop", loop},
@@ -179,10 +187,15 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
           {"meshes", std::move(meshes)},
           {"lights", std::move(lights)},
           {"cameras", std::move(cameras)},
+          {"skins", std::move(skins)},
           {"stages",
            {{"animation", s.animation},
             {"skinning", s.skinning},
             {"morphing", s.morphing},
+            {"morph_animation", s.morphAnimation},
+            {"moving_frame", s.movingFrame},
+            {"moving_lights", s.movingLights},
+            {"refit", s.refit},
             {"textures", s.textures},
             {"point_lights", s.pointLights}}},
           {"warnings", scene.warnings}};
@@ -223,6 +236,11 @@ CLI::App* addSceneCommand(CLI::App& app, SceneOptions& o) {
   cmd->add_option("--animation", o.animation,
                   "Animation to play: a name, an index or all (default: animation 0)");
   cmd->add_flag("--loop", o.loop, "Wrap the time into each animation's duration");
+  cmd->add_option("--camera", o.camera,
+                  "Camera node that sets the hologram frame (for the stage flags), as render takes it");
+  cmd->add_option("--bake", o.bake,
+                  "Write the scene posed at --time as a static .gltf (posed vertices, rest pose "
+                  "kept in _REST_POSITION)");
   cmd->add_flag("--json", o.json, "Print JSON");
   return cmd;
 }
@@ -234,7 +252,16 @@ int runSceneCommand(const SceneOptions& o) {
   runtime::Scene scene = runtime::importGltf(o.scene);
   const std::vector<int> playing = anim::selectAnimations(scene, selection);
   anim::poseScene(scene, time, selection);
-  const json j = sceneJson(scene, time, playing, o.loop);
+  // The stages the engine would run for this scene; the frame camera as a render would pick it.
+  runtime::PlacementOptions placement;
+  placement.cameraName = o.camera;
+  const int frameCamera = runtime::buildSceneGeometry(scene, placement).frameCamera;
+  const json j = sceneJson(scene, time, playing, o.loop, anim::sceneStages(scene, playing, frameCamera));
+  if (!o.bake.empty()) {
+    samples::GltfBuilder builder;
+    samples::bakePose(scene, builder);
+    builder.write(o.bake);
+  }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {

@@ -14,6 +14,9 @@ struct SceneOptions {
   std::string animation;    // "" (animation 0), "all", an index or a name
   bool loop = false;
   bool json = false;
+  std::string camera;       // --camera, as render takes it
+  std::string bake;         // --bake OUT.gltf: write the posed scene as a static glTF
+
 };
 
 CLI::App* addSceneCommand(CLI::App& app, SceneOptions& options);

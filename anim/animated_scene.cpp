@@ -1,0 +1,208 @@
+#include "anim/animated_scene.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "runtime/error.h"
+
+namespace holocast::anim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+std::vector<uint8_t> movingNodes(const runtime::Scene& scene, const std::vector<int>& playing) {
+  std::vector<uint8_t> moving(scene.nodes.size(), 0);
+  for (int a : playing)
+    for (const runtime::AnimationChannel& c : scene.animations[size_t(a)].channels)
+      if (c.node >= 0 && c.path != runtime::AnimationPath::Weights) moving[size_t(c.node)] = 1;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)  // parents first
+    if (scene.nodes[i].parent >= 0 && moving[size_t(scene.nodes[i].parent)]) moving[i] = 1;
+  return moving;
+}
+
+namespace {
+
+std::vector<uint8_t> weightAnimatedNodes(const runtime::Scene& scene, const std::vector<int>& playing) {
+  std::vector<uint8_t> animated(scene.nodes.size(), 0);
+  for (int a : playing)
+    for (const runtime::AnimationChannel& c : scene.animations[size_t(a)].channels)
+      if (c.node >= 0 && c.path == runtime::AnimationPath::Weights) animated[size_t(c.node)] = 1;
+  return animated;
+}
+
+// Whether a node's mesh instance can change with the playing animations.
+bool instanceMoves(const runtime::Scene& scene, const runtime::Node& node, size_t nodeIndex,
+                   const std::vector<uint8_t>& moving, const std::vector<uint8_t>& weighted) {
+  if (node.mesh < 0) return false;
+  if (scene.meshes[size_t(node.mesh)].morphTargets > 0 && weighted[nodeIndex]) return true;
+  if (node.skin >= 0) {
+    // A skinned vertex follows its joints only (glTF §3.7.3).
+    for (int joint : scene.skins[size_t(node.skin)].joints)
+      if (moving[size_t(joint)]) return true;
+    return false;
+  }
+  return moving[nodeIndex] != 0;
+}
+
+}  // namespace
+
+SceneStages sceneStages(const runtime::Scene& scene, const std::vector<int>& playing,
+                        int frameCamera) {
+  SceneStages s;
+  const std::vector<uint8_t> moving = movingNodes(scene, playing);
+  const std::vector<uint8_t> weighted = weightAnimatedNodes(scene, playing);
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    const runtime::Node& node = scene.nodes[i];
+    s.animation |= moving[i] != 0 || weighted[i] != 0;
+    if (node.light >= 0) {
+      s.pointLights |= scene.lights[size_t(node.light)].type == runtime::LightType::Point;
+      s.movingLights |= moving[i] != 0;
+    }
+    if (node.mesh < 0) continue;
+    const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
+    s.skinning |= node.skin >= 0;
+    s.morphing |= mesh.morphTargets > 0;
+    s.morphAnimation |= mesh.morphTargets > 0 && weighted[i] != 0;
+    s.refit |= instanceMoves(scene, node, i, moving, weighted);
+    for (const runtime::Primitive& p : mesh.primitives)
+      s.textures |= p.material >= 0 && scene.materials[size_t(p.material)].baseColorTexture >= 0 &&
+                    !p.texcoords.empty();
+  }
+  s.movingFrame = frameCamera >= 0 && moving[size_t(frameCamera)] != 0;
+  if (s.movingFrame) {
+    s.refit = false;
+    for (const runtime::Node& node : scene.nodes) s.refit |= node.mesh >= 0;
+    s.movingLights = s.movingLights || !scene.lights.empty();
+  }
+  return s;
+}
+
+runtime::Aabb fitReferenceBounds(const runtime::Scene& scene, const AnimationSelection& selection,
+                                 const runtime::PlacementOptions& placement) {
+  runtime::Scene first = scene;
+  poseScene(first, 0.0, selection);
+  runtime::PlacementOptions unfitted = placement;
+  unfitted.fitDistance = 0;
+  unfitted.fitReference = nullptr;
+  return runtime::buildSceneGeometry(first, unfitted).bounds;
+}
+
+AnimatedScene::AnimatedScene(runtime::Scene scene, AnimatedSceneOptions options)
+    : scene_(std::move(scene)), options_(std::move(options)) {
+  playing_ = selectAnimations(scene_, options_.selection);
+  const size_t n = scene_.nodes.size();
+  trs_.resize(n);
+  local_.resize(n);
+  world_.resize(n);
+  weights_.resize(morphWeightCount(scene_));
+}
+
+void AnimatedScene::pose(double t) {
+  PoseJob job;
+  job.scene = &scene_;
+  job.animations = playing_;
+  job.time = t;
+  job.loop = options_.selection.loop;
+  job.trs = trs_;
+  job.local = local_;
+  job.world = world_;
+  job.weights = weights_;
+  if (!job.Run()) throw Error(ErrorKind::Internal, "AnimatedScene: invalid pose job");
+  size_t offset = 0;
+  for (size_t i = 0; i < scene_.nodes.size(); ++i) {
+    runtime::Node& node = scene_.nodes[i];
+    const glm::dmat4& w = world_[i];
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        if (!std::isfinite(w[c][r]))
+          throwInput(scene_.sourcePath + ": nodes[" + std::to_string(node.gltfIndex) + "]" +
+                     (node.name.empty() ? std::string() : " ('" + node.name + "')") +
+                     ": its world transform at " + std::to_string(t) + " s is not finite");
+    node.local = local_[i];
+    node.world = w;
+    for (double& weight : node.weights) weight = weights_[offset++];
+  }
+}
+
+const FrameStats& AnimatedScene::advance(double t) {
+  FrameStats stats;
+  stats.frame = totals_.frames;
+  if (!built_) {
+    auto start = Clock::now();
+    runtime::PlacementOptions placement = options_.placement;
+    placement.fitReference = nullptr;
+    if (placement.fitDistance > 0 && !playing_.empty()) {
+      fitReference_ = fitReferenceBounds(scene_, options_.selection, placement);
+      placement.fitReference = &fitReference_;
+    }
+    pose(t);
+    stats.posed = true;
+    stats.poseSeconds = since(start);
+    start = Clock::now();
+    geometry_ = runtime::buildSceneGeometry(scene_, placement);
+    stages_ = sceneStages(scene_, playing_, geometry_.frameCamera);
+    // Which instances an advance must recompute.
+    const std::vector<uint8_t> moving = movingNodes(scene_, playing_);
+    std::vector<uint8_t> weighted(scene_.nodes.size(), 0);
+    for (int a : playing_)
+      for (const runtime::AnimationChannel& c : scene_.animations[size_t(a)].channels)
+        if (c.node >= 0 && c.path == runtime::AnimationPath::Weights) weighted[size_t(c.node)] = 1;
+    dirty_.assign(geometry_.instances.size(), 0);
+    for (size_t i = 0; i < geometry_.instances.size(); ++i) {
+      const uint32_t node = geometry_.instances[i].node;
+      dirty_[i] = stages_.movingFrame ||
+                  instanceMoves(scene_, scene_.nodes[node], node, moving, weighted);
+    }
+    stats.instancesUpdated = uint32_t(geometry_.instances.size());
+    stats.geometrySeconds = since(start);
+    start = Clock::now();
+    bvh_ = runtime::buildBvh(geometry_.position);
+    stats.bvhSeconds = since(start);
+    stats.rebuilt = true;
+    stats.change = {true, true, true, true, true};
+    built_ = true;
+    ++totals_.poses;
+    ++totals_.rebuilds;
+  } else if (stages_.animation) {
+    auto start = Clock::now();
+    pose(t);
+    stats.posed = true;
+    stats.poseSeconds = since(start);
+    start = Clock::now();
+    for (uint8_t d : dirty_) stats.instancesUpdated += d;
+    // dirty_ has one entry per instance: the instances no channel drives are left as they are.
+    if (stats.instancesUpdated > 0 || stages_.movingLights)
+      runtime::updateSceneGeometry(scene_, geometry_, dirty_, geometryScratch_);
+    stats.geometrySeconds = since(start);
+    stats.change.lights = stages_.movingLights;
+    if (stats.instancesUpdated > 0) {
+      start = Clock::now();
+      stats.change.positions = stats.change.normals = stats.change.nodes = true;
+      const runtime::BvhQuality quality = refitter_.refit(bvh_, geometry_.position);
+      stats.refitted = true;
+      ++totals_.refits;
+      if (quality.needsRebuild(options_.rebuildThreshold)) {
+        bvh_ = runtime::buildBvh(geometry_.position);
+        stats.rebuilt = true;
+        stats.change.topology = true;
+        ++totals_.rebuilds;
+      }
+      stats.bvhSeconds = since(start);
+    }
+    ++totals_.poses;
+  }
+  stats.sahRatio = bvh_.sahCost > 0 ? bvh_.refitSahCost / bvh_.sahCost : 1.0;
+  totals_.instancesUpdated += stats.instancesUpdated;
+  ++totals_.frames;
+  last_ = stats;
+  return last_;
+}
+
+}  // namespace holocast::anim

@@ -1,0 +1,125 @@
+// The animation runtime of one scene: every frame it poses the glTF scene at a time t, re-poses
+// only the mesh instances that can have moved, and refits the BVH over the same topology,
+// rebuilding it when the refitted tree has lost too much quality.
+//
+// What a scene does not need costs nothing (issue 4, point 6): the stages a scene uses are worked
+// out once (sceneStages); a scene without playing animation poses, updates and refits nothing
+// after its first frame; instances whose nodes, joints and weights no channel drives are never
+// recomputed; skinning and morphing run only for skinned and morphed instances.
+//
+// Frames: advance(t) poses the scene at t (seconds; the selection's loop wraps it), updates the
+// geometry (runtime::updateSceneGeometry) and the BVH, and returns what it did and what changed,
+// so that the GPU is sent only that (FrameChange). The triangle set and order never change: a
+// triangle behind the hologram plane stays in (it can never be hit; SPEC §1), so the BVH's
+// topology survives from frame to frame.
+// --fit on an animated scene is computed once from the pose at t = 0 (fitReferenceBounds), so
+// the motion shows instead of being re-centred every frame.
+// Ownership: owns its Scene, geometry and BVH. Not thread-safe; one frame at a time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "anim/animation_selection.h"
+#include "anim/pose.h"
+#include "runtime/bvh.h"
+#include "runtime/scene.h"
+#include "runtime/scene_geometry.h"
+
+namespace holocast::anim {
+
+// Which stages of the engine a scene uses, with the playing animations.
+struct SceneStages {
+  bool animation = false;       // a playing channel drives a node of the scene
+  bool skinning = false;        // a mesh instance is skinned (joint matrices, skinning)
+  bool morphing = false;        // a mesh instance has morph targets
+  bool morphAnimation = false;  // a playing channel drives morph weights
+  bool movingFrame = false;     // the camera node that sets the hologram frame moves
+  bool movingLights = false;    // a light's node moves
+  bool textures = false;        // a textured material is used with texture coordinates
+  bool pointLights = false;     // a point light is placed (otherwise lighting is directional)
+  bool refit = false;           // geometry moves, so the BVH is refitted per frame
+};
+
+// playing: selectAnimations(scene, selection); frameCamera: the Scene::nodes index of the node
+// that sets the hologram frame, or -1 (SceneGeometry::frameCamera).
+SceneStages sceneStages(const runtime::Scene& scene, const std::vector<int>& playing,
+                        int frameCamera);
+
+// Per node: whether a playing channel drives it or an ancestor (its world transform can change).
+std::vector<uint8_t> movingNodes(const runtime::Scene& scene, const std::vector<int>& playing);
+
+// The bounds (hologram frame, unfitted) that --fit of an animated scene is computed from: the
+// scene posed at t = 0. `scene` is not modified.
+runtime::Aabb fitReferenceBounds(const runtime::Scene& scene, const AnimationSelection& selection,
+                                 const runtime::PlacementOptions& placement);
+
+// What a frame changed, for the uploads of the hologram pass.
+struct FrameChange {
+  bool positions = false;  // triangle positions (and so the bounds)
+  bool normals = false;    // vertex normals and their flags
+  bool nodes = false;      // BVH node boxes (refit)
+  bool topology = false;   // the BVH was rebuilt: slot order and node count changed
+  bool lights = false;     // a light moved
+  bool any() const { return positions || normals || nodes || topology || lights; }
+};
+
+struct FrameStats {
+  uint64_t frame = 0;               // 0 for the first advance()
+  bool posed = false;               // the pose ran
+  uint32_t instancesUpdated = 0;    // mesh instances recomputed
+  bool refitted = false, rebuilt = false;
+  double sahRatio = 1.0;            // the tree's SAH cost now, over its cost at build
+  double poseSeconds = 0, geometrySeconds = 0, bvhSeconds = 0;
+  FrameChange change;
+};
+
+struct FrameTotals {
+  uint64_t frames = 0, poses = 0, refits = 0, rebuilds = 0;
+  uint64_t instancesUpdated = 0;
+};
+
+struct AnimatedSceneOptions {
+  AnimationSelection selection;
+  runtime::PlacementOptions placement;  // fitReference is set by the runtime itself
+  double rebuildThreshold = runtime::kBvhRebuildThreshold;
+};
+
+class AnimatedScene {
+ public:
+  // Throws what selectAnimations and buildSceneGeometry throw (on the first advance()).
+  AnimatedScene(runtime::Scene scene, AnimatedSceneOptions options);
+
+  const FrameStats& advance(double t);
+
+  const runtime::Scene& scene() const { return scene_; }
+  const runtime::SceneGeometry& geometry() const { return geometry_; }
+  const runtime::Bvh& bvh() const { return bvh_; }
+  const SceneStages& stages() const { return stages_; }
+  const FrameStats& last() const { return last_; }
+  const FrameTotals& totals() const { return totals_; }
+  const std::vector<int>& playing() const { return playing_; }
+
+ private:
+  void pose(double t);
+
+  runtime::Scene scene_;
+  AnimatedSceneOptions options_;
+  std::vector<int> playing_;
+  runtime::Aabb fitReference_;
+  runtime::SceneGeometry geometry_;
+  runtime::Bvh bvh_;
+  SceneStages stages_;
+  std::vector<uint8_t> dirty_;  // per GeometryInstance: moves when the animation plays
+  bool built_ = false;
+  FrameStats last_;
+  FrameTotals totals_;
+  // Work space, kept from frame to frame: the PoseJob spans and the geometry update's.
+  std::vector<LocalTrs> trs_;
+  std::vector<glm::dmat4> local_, world_;
+  std::vector<double> weights_;
+  runtime::GeometryScratch geometryScratch_;
+  runtime::BvhRefitter refitter_;
+};
+
+}  // namespace holocast::anim
