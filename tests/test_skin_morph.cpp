@@ -582,7 +582,10 @@ TEST(Bake, HologramOfAnAnimatedSceneEqualsTheHologramOfItsBakedPose) {
     const auto a = runtime::computeHologramCpu(animated, runtime::buildBvh(animated.position), s, fan);
     const auto b = runtime::computeHologramCpu(still, runtime::buildBvh(still.position), s, fan);
     EXPECT_GT(a.raysHit, 0u);
-    EXPECT_LE(test::relativeError(b.field, a.field), 1e-4);  // SPEC §9
+    const double error = test::relativeError(b.field, a.field);
+    EXPECT_LE(error, 1e-4);  // SPEC §9
+    std::printf("[ bake     ] %s: %llu rays hit, baked against animated %.3g\n", file,
+                static_cast<unsigned long long>(a.raysHit), error);
   }
 }
 
