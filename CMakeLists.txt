@@ -29,6 +29,8 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# KISS FFT (BSD-3-Clause) for the CPU propagation path; VkFFT (MIT) runs it on the GPU.
+pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET kissfft-float)
 
 # --- shaders: GLSL -> SPIR-V at build time, embedded as uint32_t arrays --------------------------
 set(HOLOCAST_SHADER_DIR ${CMAKE_BINARY_DIR}/shaders)
@@ -60,9 +62,9 @@ file(GLOB HOLOCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*.
 add_library(holocast_core STATIC ${HOLOCAST_CORE_SOURCES})
 target_include_directories(holocast_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(holocast_core PUBLIC glm::glm nlohmann_json::nlohmann_json
-  PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH Threads::Threads)
+  PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH PkgConfig::KISSFFT Threads::Threads)
 
-# anim/: poses the scene at a time t (glTF animation; later skins, morphs, BVH refit).
+# anim/: the animation runtime (glTF animation, skins, morphs, BVH refit per frame).
 file(GLOB HOLOCAST_ANIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/anim/*.cpp)
 if(HOLOCAST_ANIM_SOURCES)
   add_library(holocast_anim STATIC ${HOLOCAST_ANIM_SOURCES})
@@ -79,6 +81,16 @@ target_include_directories(holocast_gpu PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${HOL
 target_link_libraries(holocast_gpu PUBLIC holocast_core Vulkan::Vulkan)
 # `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-fills the rest on purpose.
 target_compile_options(holocast_gpu PRIVATE -Wno-missing-field-initializers)
+# VkFFT (MIT; Debian libvkfft-dev, header-only) for the propagation pass: only
+# gpu/propagation_pass.cpp includes vkFFT.h, as a system header (its own warnings stay out of
+# -Werror). Its Vulkan backend generates GLSL at run time and compiles it with glslang's C
+# interface (Debian glslang-dev 12): glslang, its SPIR-V back end, and the default resource limits
+# (for the pass's own small shader, compiled the same way).
+find_path(VKFFT_INCLUDE_DIR vkFFT.h REQUIRED)
+find_package(glslang CONFIG REQUIRED)
+target_include_directories(holocast_gpu SYSTEM PRIVATE ${VKFFT_INCLUDE_DIR})
+target_link_libraries(holocast_gpu PRIVATE glslang::glslang glslang::SPIRV
+  glslang::glslang-default-resource-limits)
 
 file(GLOB HOLOCAST_SAMPLES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/*.cpp)
 list(FILTER HOLOCAST_SAMPLES_SOURCES EXCLUDE REGEX ".*/make_.*\\.cpp$")
