@@ -24,8 +24,6 @@ namespace holocast::cli {
 
 const char* version() { return HOLOCAST_VERSION; }
 
-namespace {
-
 // The options shared by render and bench (everything that defines the hologram).
 void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--size", o.size, "Hologram samples, WxH (default 1920x1080, the HEO 1080P)");
@@ -104,6 +102,8 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   runtime::makeFan(s);  // validates before any file is read
   return q;
 }
+
+namespace {
 
 std::string humanCount(double v) {
   char buf[32];

@@ -44,6 +44,11 @@ struct BenchOptions {
   int frames = 120;
 };
 
+struct RenderRequest;
+// The options that define a hologram (render, bench, reconstruct of a scene) and their parsing.
+void addHologramOptions(CLI::App* cmd, RenderOptions& options);
+RenderRequest makeRequest(const RenderOptions& options, const std::string& scene);
+
 CLI::App* addRenderCommand(CLI::App& app, RenderOptions& options);
 CLI::App* addInfoCommand(CLI::App& app, InfoOptions& options);
 CLI::App* addBenchCommand(CLI::App& app, BenchOptions& options);

@@ -107,6 +107,13 @@ RenderResult runRender(const RenderRequest& request) {
                   request.scenePath + ": geometry reaches " + std::to_string(reach) +
                       " m from the hologram; the phase precision holds to 100 km (docs/precision.md)");
   }
+  // --phase-cell auto is the pitch in the hologram frame (docs/phase-field.md); the lattice is
+  // looked up in rest-pose object space, which --fit scales by fit.scale.
+  runtime::HologramSettings settings = request.settings;
+  if (settings.phaseCell == 0 && geometry.fit.active && geometry.fit.scale > 0) {
+    settings.phaseCell = settings.pitch / geometry.fit.scale;
+    result.fan = runtime::makeFan(settings);
+  }
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
@@ -120,7 +127,7 @@ RenderResult runRender(const RenderRequest& request) {
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
     runtime::CpuHologram h =
-        runtime::computeHologramCpu(geometry, bvh, request.settings, result.fan, progress);
+        runtime::computeHologramCpu(geometry, bvh, settings, result.fan, progress);
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     result.field.resize(h.field.size());
     for (size_t k = 0; k < h.field.size(); ++k)
@@ -137,7 +144,7 @@ RenderResult runRender(const RenderRequest& request) {
       gpu::HologramPass pass(ctx, geometry, bvh);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
-      gpu::GpuHologram h = pass.compute(request.settings, result.fan, progress, request.maxTileRows);
+      gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
       result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
       result.field = std::move(h.field);
       result.raysCast = h.raysCast;

@@ -1,0 +1,215 @@
+#include "runtime/cli/reconstruct_command.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "gpu/propagation_pass.h"
+#include "gpu/vulkan_context.h"
+#include "runtime/cli/render_job.h"
+#include "runtime/error.h"
+#include "runtime/hologram_input.h"
+#include "runtime/hologram_output.h"
+#include "runtime/progress.h"
+#include "runtime/reconstruction.h"
+#include "runtime/units.h"
+
+namespace holocast::cli {
+
+namespace {
+
+bool isScene(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".gltf" || ext == ".glb";
+}
+
+std::string millimetres(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%gmm", metres * 1e3);
+  return buf;
+}
+
+}  // namespace
+
+CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "reconstruct",
+      "What a camera focused at a depth sees through a pupil on the hologram (numerical "
+      "reconstruction by band-limited angular-spectrum propagation)");
+  cmd->add_option("hologram", o.inputs,
+                  "PREFIX.npy or kinoform PREFIX.png (with PREFIX.json), several to average; or "
+                  "one scene (.gltf/.glb) to render")
+      ->required();
+  cmd->add_option("--depth", o.depths, "Focus distance(s) in front of the hologram, lengths "
+                                       "(several: a focal stack), e.g. --depth 125mm,175mm")
+      ->required()
+      ->delimiter(',');
+  cmd->add_option("--eye", o.eye, "Pupil centre X,Y on the hologram, lengths (default 0,0)");
+  cmd->add_option("--eyes", o.eyes, "A grid of pupils NxM, or paper (top, bottom, left, right)");
+  cmd->add_option("--pupil", o.pupil, "Pupil radius, a length (default: the whole aperture; "
+                                      "with --eyes, the largest that does not overlap)");
+  cmd->add_option("--average", o.average,
+                  "For a scene: render K holograms with seeds seed..seed+K-1 and average the "
+                  "reconstructed intensities (speckle)")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--out", o.out, "Contact sheet IMG.png; each image is IMG-DEPTH-EYE.png")->required();
+  cmd->add_option("--percentile", o.percentile,
+                  "Tone mapping: white is this percentile of all images' intensities (default 99.5)")
+      ->check(CLI::Range(1.0, 100.0));
+  cmd->add_option("--propagation", o.propagation, "vulkan (VkFFT, default) | cpu (KISS FFT)")
+      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  cmd->add_flag("--json", o.json, "Print the result as JSON");
+  addHologramOptions(cmd, o.render);
+  return cmd;
+}
+
+int runReconstructCommand(const ReconstructOptions& o) {
+  if (o.out.size() < 5 || o.out.substr(o.out.size() - 4) != ".png")
+    throwUsage("--out: '" + o.out + "' must name a .png file");
+  std::vector<double> depths;
+  for (const std::string& d : o.depths) {
+    depths.push_back(runtime::parseLength(d, "--depth"));
+    if (!(depths.back() > 0)) throwUsage("--depth: must be a positive length");
+  }
+  const double radius = runtime::parseLength(o.pupil, "--pupil");
+  if (radius < 0) throwUsage("--pupil: must not be negative");
+  if (!o.eye.empty() && !o.eyes.empty()) throwUsage("--eye and --eyes: give one of them");
+
+  // The holograms whose reconstructed intensities are averaged.
+  std::vector<runtime::ComplexField> holograms;
+  const bool scene = o.inputs.size() == 1 && isScene(o.inputs[0]);
+  if (scene) {
+    RenderRequest q = makeRequest(o.render, o.inputs[0]);
+    q.progress = runtime::stderrIsTerminal();
+    for (int k = 0; k < o.average; ++k) {
+      q.settings.seed = o.render.seed + unsigned(k);
+      RenderResult r = runRender(q);
+      runtime::ComplexField f;
+      f.width = r.width;
+      f.height = r.height;
+      f.pitch = q.settings.pitch;
+      f.wavelength = q.settings.wavelength;
+      f.values.assign(r.field.begin(), r.field.end());
+      holograms.push_back(std::move(f));
+    }
+  } else {
+    if (o.average != 1)
+      throwUsage("--average: only for a scene; to average holograms, give several files");
+    for (const std::string& path : o.inputs) {
+      if (isScene(path)) throwUsage("hologram: give one scene, or hologram files only");
+      holograms.push_back(runtime::loadHologram(path));
+      const auto& a = holograms.front();
+      const auto& b = holograms.back();
+      if (a.width != b.width || a.height != b.height || a.pitch != b.pitch || a.wavelength != b.wavelength)
+        throwUsage("hologram: " + path + " differs in size, pitch or wavelength from " + o.inputs[0]);
+    }
+  }
+  const runtime::ComplexField& first = holograms.front();
+
+  std::vector<runtime::Pupil> pupils;
+  if (!o.eyes.empty()) {
+    pupils = runtime::eyePupils(o.eyes, first.width, first.height, first.pitch, radius);
+  } else {
+    runtime::Pupil p;
+    p.radius = radius;
+    p.label = "centre";
+    if (!o.eye.empty()) {
+      const size_t comma = o.eye.find(',');
+      if (comma == std::string::npos) throwUsage("--eye: '" + o.eye + "' is not X,Y");
+      p.x = runtime::parseLength(o.eye.substr(0, comma), "--eye");
+      p.y = runtime::parseLength(o.eye.substr(comma + 1), "--eye");
+      p.label = "eye";
+    }
+    pupils.push_back(p);
+  }
+
+  std::unique_ptr<gpu::VulkanContext> ctx;
+  std::unique_ptr<gpu::PropagationPass> pass;
+  runtime::Propagator propagate;
+  std::string propagationDevice = "cpu (KISS FFT, float)";
+  if (o.propagation == "vulkan") {
+    ctx = std::make_unique<gpu::VulkanContext>(o.render.device, validationRequested());
+    pass = std::make_unique<gpu::PropagationPass>(*ctx, first.width, first.height);
+    propagate = [&](const runtime::ComplexField& f, double z) { return pass->propagate(f, z); };
+    propagationDevice = ctx->info().name + " (VkFFT, double)";
+  } else {
+    propagate = [](const runtime::ComplexField& f, double z) { return runtime::propagate(f, z); };
+  }
+
+  struct Image {
+    double depth;
+    const runtime::Pupil* pupil;
+    std::vector<double> intensity;
+  };
+  std::vector<Image> images;
+  runtime::ProgressBar bar("reconstruct", runtime::stderrIsTerminal());
+  const size_t total = depths.size() * pupils.size() * holograms.size();
+  size_t done = 0;
+  for (double depth : depths)
+    for (const runtime::Pupil& pupil : pupils) {
+      Image image{depth, &pupil, std::vector<double>(size_t(first.width) * size_t(first.height), 0.0)};
+      for (const runtime::ComplexField& h : holograms) {
+        const std::vector<double> one = runtime::reconstructIntensity(h, depth, pupil, propagate);
+        for (size_t k = 0; k < one.size(); ++k) image.intensity[k] += one[k] / double(holograms.size());
+        bar.update(double(++done) / double(total));
+      }
+      images.push_back(std::move(image));
+    }
+  bar.finish();
+  if (ctx) {
+    pass.reset();
+    const auto messages = ctx->validationMessages();
+    if (!messages.empty())
+      throw Error(ErrorKind::Device, std::to_string(messages.size()) +
+                                         " Vulkan validation message(s); first: " + messages[0]);
+  }
+
+  std::vector<std::vector<double>> all;
+  for (const Image& image : images) all.push_back(image.intensity);
+  const double white = runtime::whiteLevel(all, o.percentile);
+  const std::string stem = o.out.substr(0, o.out.size() - 4);
+  std::vector<runtime::GrayImage> tiles;
+  std::vector<std::string> labels;
+  nlohmann::json list = nlohmann::json::array();
+  for (const Image& image : images) {
+    runtime::GrayImage tile{first.width, first.height, runtime::toneMap(image.intensity, white)};
+    const std::string path = stem + "-" + millimetres(image.depth) + "-" + image.pupil->label + ".png";
+    runtime::writeGrayPng(path, tile.pixels, tile.width, tile.height);
+    tiles.push_back(std::move(tile));
+    labels.push_back(millimetres(image.depth) + " " + image.pupil->label);
+    double mean = 0;
+    for (double v : image.intensity) mean += v / double(image.intensity.size());
+    list.push_back({{"file", path},
+                    {"depth_m", image.depth},
+                    {"pupil", {{"x_m", image.pupil->x}, {"y_m", image.pupil->y}, {"radius_m", image.pupil->radius}, {"label", image.pupil->label}}},
+                    {"mean_intensity", mean}});
+  }
+  const int columns = int(pupils.size() > 1 ? pupils.size() : std::min<size_t>(depths.size(), 4));
+  const runtime::GrayImage sheet = runtime::contactSheet(tiles, labels, columns);
+  runtime::writeGrayPng(o.out, sheet.pixels, sheet.width, sheet.height);
+  nlohmann::json j = {{"inputs", o.inputs},
+                      {"holograms_averaged", holograms.size()},
+                      {"width", first.width},
+                      {"height", first.height},
+                      {"pitch_m", first.pitch},
+                      {"wavelength_m", first.wavelength},
+                      {"propagation", propagationDevice},
+                      {"tone_map", {{"rule", "255 * min(1, I / white)^(1/2.2), one white for all images"},
+                                    {"percentile", o.percentile},
+                                    {"white", white}}},
+                      {"contact_sheet", o.out},
+                      {"images", list}};
+  runtime::writeFileAtomically(stem + ".json", j.dump(2) + "\n");
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("reconstructed %zu image(s) from %zu hologram(s) on %s; white = %.3g (%.1f%%)\n",
+                images.size(), holograms.size(), propagationDevice.c_str(), white, o.percentile);
+    std::printf("wrote %s, %s-*.png, %s.json\n", o.out.c_str(), stem.c_str(), stem.c_str());
+  }
+  return 0;
+}
+
+}  // namespace holocast::cli

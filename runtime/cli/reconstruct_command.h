@@ -1,0 +1,35 @@
+// `holocast reconstruct HOLOGRAM... --depth D[,D...] [--eye X,Y | --eyes NxM|paper] [--pupil R]
+//  [--average K] --out IMG.png`: what a camera focused at each depth sees through each pupil
+// (runtime/reconstruction.h), one PNG per image, a labelled contact sheet IMG.png and IMG.json.
+// HOLOGRAM: PREFIX.npy or a kinoform PREFIX.png (each with its PREFIX.json), several of them to
+// average their intensities (speckle); or one scene (.gltf/.glb), rendered --average K times
+// with seeds seed, seed+1, ... using the render options.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "runtime/cli/commands.h"
+
+namespace holocast::cli {
+
+struct ReconstructOptions {
+  std::vector<std::string> inputs;
+  std::vector<std::string> depths;  // lengths
+  std::string eye;                  // "X,Y" lengths
+  std::string eyes;                 // NxM | paper
+  std::string pupil = "0m";         // radius; 0 = the whole aperture (with --eyes: automatic)
+  int average = 1;
+  std::string out;
+  double percentile = 99.5;
+  std::string propagation = "vulkan";  // vulkan | cpu
+  RenderOptions render;             // for a scene input
+  bool json = false;
+};
+
+CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& options);
+int runReconstructCommand(const ReconstructOptions& options);
+
+}  // namespace holocast::cli

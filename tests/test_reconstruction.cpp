@@ -1,0 +1,313 @@
+// Issue 5: the two depth cues the paper claims, shown on numerical reconstructions of holograms
+// rendered by the engine (the CPU reference; the Vulkan pass equals it to SPEC §9 elsewhere).
+//   - Accommodation: each of two textured patches at two depths is sharpest when the camera
+//     focuses at that patch's depth.
+//   - Occlusion with motion parallax: a black strip in front of a diffuse patch hides a band of
+//     it that moves, as the camera's pupil moves, by what the geometry predicts; with occlusion
+//     switched off (every surface's hologram summed) there is no such band, and the check fails.
+// Sizes: 4 µm pitch (θmax = 4.55° at 635 nm, so a small hologram sees a wide field), 256 × 128
+// samples, a coarse fan; each render is a few seconds on 2 cores.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include "gpu/hologram_pass.h"
+#include "runtime/bvh.h"
+#include "runtime/hologram_cpu.h"
+#include "runtime/hologram_output.h"
+#include "runtime/propagation.h"
+#include "runtime/reconstruction.h"
+#include "samples/scene_builder.h"
+#include "test_support.h"
+
+namespace holocast {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+runtime::HologramSettings settings(uint32_t seed, int height = 64, double thetaStepDeg = 0.08) {
+  runtime::HologramSettings s;
+  s.width = 256;
+  s.height = height;
+  s.pitch = 8e-6;
+  s.wavelength = 635e-9;
+  s.thetaStep = thetaStepDeg * kDeg;
+  s.stride = 1;
+  s.seed = seed;
+  return s;
+}
+
+runtime::ComplexField render(const samples::GltfBuilder& builder, const runtime::HologramSettings& s) {
+  const runtime::SceneGeometry g = test::geometryOf(builder);
+  const runtime::Fan fan = runtime::makeFan(s);
+  const runtime::CpuHologram h = runtime::computeHologramCpu(g, runtime::buildBvh(g.position), s, fan);
+  runtime::ComplexField field;
+  field.width = s.width;
+  field.height = s.height;
+  field.pitch = s.pitch;
+  field.wavelength = s.wavelength;
+  field.values.assign(h.field.begin(), h.field.end());
+  return field;
+}
+
+const runtime::Propagator kCpu = [](const runtime::ComplexField& f, double z) {
+  return runtime::propagate(f, z);
+};
+
+// A quad facing the hologram, centred at (x, y, -depth).
+void addQuad(samples::GltfBuilder& builder, const std::string& name, double x, double y,
+             double depth, double width, double height, int material) {
+  samples::MeshData quad = samples::makeQuad(name, width, height);
+  quad.material = material;
+  samples::NodeData node;
+  node.name = name;
+  node.mesh = builder.addMesh(quad);
+  node.translation = {x, y, -depth};
+  builder.addNode(node);
+}
+
+// --- accommodation -----------------------------------------------------------------------------
+
+// The focus measure of a 2 x 2 checkered patch of side L centred at (cx, cy): the contrast
+// (B - D) / (B + D) of the mean intensities of its bright and dark quadrants (the inner 60% of
+// each, away from the edges), which the defocus blur mixes. Quadrants as the texture lies on
+// makeQuad: texel (0, 0), dark, at the top left; (1, 0) bright at the top right.
+double checkerContrast(const std::vector<double>& image, const runtime::HologramSettings& s,
+                       double cx, double cy, double side) {
+  double bright = 0, dark = 0;
+  int nb = 0, nd = 0;
+  for (int j = 0; j < s.height; ++j)
+    for (int i = 0; i < s.width; ++i) {
+      const double x = (i - 0.5 * (s.width - 1)) * s.pitch - cx;
+      const double y = (0.5 * (s.height - 1) - j) * s.pitch - cy;
+      const double q = side / 2;
+      const double ux = std::abs(x) / q, uy = std::abs(y) / q;  // 0 .. 1 across a quadrant
+      if (ux < 0.2 || ux > 0.8 || uy < 0.2 || uy > 0.8) continue;
+      const bool isBright = (x > 0) == (y > 0);  // top right or bottom left
+      (isBright ? bright : dark) += image[size_t(j) * size_t(s.width) + size_t(i)];
+      ++(isBright ? nb : nd);
+    }
+  bright /= std::max(nb, 1);
+  dark /= std::max(nd, 1);
+  return bright + dark > 0 ? (bright - dark) / (bright + dark) : 0.0;
+}
+
+TEST(Reconstruction, EachPatchIsSharpestAtItsOwnDepth) {
+  constexpr double kNear = 10e-3, kFar = 15e-3;
+  samples::GltfBuilder builder;
+  samples::TextureData stripes;
+  stripes.name = "stripes";
+  stripes.width = stripes.height = 2;
+  // A 2 x 2 checkerboard, RGBA: dark (30) at the top left and bottom right.
+  stripes.rgba = {30, 30, 30, 255, 255, 255, 255, 255, 255, 255, 255, 255, 30, 30, 30, 255};
+  stripes.nearest = true;
+  const int texture = builder.addTexture(stripes);
+  const int material = builder.addMaterial({"checker", glm::dvec4(1.0), texture});
+  // The fan's step makes ghost copies of each patch λ/Δθ = 0.52 mm away (the ray-sampling
+  // replicas, docs/reconstruction.md): the patches sit under half that apart, so that neither
+  // one's ghosts land on the other.
+  addQuad(builder, "near", -0.1125e-3, 0, kNear, 0.15e-3, 0.15e-3, material);
+  addQuad(builder, "far", 0.1125e-3, 0, kFar, 0.15e-3, 0.15e-3, material);
+
+  const int rows = 64;
+  const double step = 0.07;  // degrees: ghosts λ/Δθ = 0.52 mm away
+  const runtime::HologramSettings s0 = settings(1, rows, step);
+  std::vector<runtime::ComplexField> holograms;
+  for (uint32_t seed : {1u, 2u, 3u, 4u}) holograms.push_back(render(builder, settings(seed, rows, step)));
+  std::vector<double> depths, nearCurve, farCurve;
+  for (double depth = 8e-3; depth <= 17.01e-3; depth += 0.25e-3) {
+    std::vector<double> mean(size_t(s0.width) * size_t(s0.height), 0.0);
+    for (const runtime::ComplexField& h : holograms) {
+      const std::vector<double> image = runtime::reconstructIntensity(h, depth, {}, kCpu);
+      for (size_t k = 0; k < mean.size(); ++k) mean[k] += image[k];
+    }
+    if (std::getenv("HOLOCAST_TEST_DUMP")) {
+      const double white = runtime::whiteLevel(std::vector<std::vector<double>>{mean});
+      runtime::writeGrayPng("/tmp/focus-" + std::to_string(int(depth * 1e5)) + ".png",
+                            runtime::toneMap(mean, white), s0.width, s0.height);
+    }
+    const double near = checkerContrast(mean, s0, -0.1125e-3, 0, 0.15e-3);
+    const double far = checkerContrast(mean, s0, 0.1125e-3, 0, 0.15e-3);
+    if (std::getenv("HOLOCAST_TEST_DUMP")) std::printf("  %.2f mm: near %.4f far %.4f\n", depth * 1e3, near, far);
+    depths.push_back(depth);
+    nearCurve.push_back(near);
+    farCurve.push_back(far);
+  }
+  // The peak of each curve after a 3-point running mean (the speckle left after averaging
+  // makes single points noisy).
+  auto peak = [&](const std::vector<double>& curve) {
+    size_t best = 1;
+    double bestValue = -1e300;
+    for (size_t k = 1; k + 1 < curve.size(); ++k) {
+      const double v = (curve[k - 1] + curve[k] + curve[k + 1]) / 3;
+      if (v > bestValue) bestValue = v, best = k;
+    }
+    return depths[best];
+  };
+  const double nearAt = peak(nearCurve), farAt = peak(farCurve);
+  std::printf("[ focus    ] near patch at %.2f mm sharpest at %.2f mm; far patch at %.2f mm at %.2f mm\n",
+              kNear * 1e3, nearAt * 1e3, kFar * 1e3, farAt * 1e3);
+  EXPECT_NEAR(nearAt, kNear, 0.05 * kNear);
+  EXPECT_NEAR(farAt, kFar, 0.05 * kFar);
+}
+
+// --- occlusion with motion parallax -----------------------------------------------------------
+//
+// 4 µm pitch: θmax = 4.55°, so a pupil sees the back plane 1.2 mm either side; the fan's step
+// 0.03° puts the ray-sampling ghosts λ/Δθ = 1.2 mm away, beyond the back patch's width. The
+// patches are thin in y, so the Vulkan pass's culling casts only the rays toward them.
+
+constexpr double kStripDepth = 10e-3, kBackDepth = 15e-3;
+constexpr double kStripHalfWidth = 0.15e-3, kBackHalfWidth = 0.55e-3;
+constexpr double kPupilX = 0.25e-3, kPupilRadius = 0.2e-3;
+
+runtime::HologramSettings parallaxSettings(uint32_t seed) {
+  runtime::HologramSettings s;
+  s.width = 384;
+  s.height = 16;
+  s.pitch = 4e-6;
+  s.wavelength = 635e-9;
+  s.thetaStep = 0.03 * kDeg;
+  s.stride = 1;
+  s.seed = seed;
+  return s;
+}
+
+runtime::ComplexField renderVulkan(gpu::VulkanContext& ctx, const samples::GltfBuilder& builder,
+                                   const runtime::HologramSettings& s) {
+  const runtime::SceneGeometry g = test::geometryOf(builder);
+  const runtime::Fan fan = runtime::makeFan(s);
+  const runtime::Bvh bvh = runtime::buildBvh(g.position);
+  gpu::HologramPass pass(ctx, g, bvh);
+  const gpu::GpuHologram h = pass.compute(s, fan);
+  runtime::ComplexField field;
+  field.width = s.width;
+  field.height = s.height;
+  field.pitch = s.pitch;
+  field.wavelength = s.wavelength;
+  field.values.assign(h.field.begin(), h.field.end());
+  return field;
+}
+
+struct Band {
+  bool found = false;
+  double centre = 0;    // metres on the back plane
+  double darkness = 1;  // mean level of the band's middle half over the visible level
+};
+
+// The hidden band in the column profile (mean over rows) of an intensity image: the run of
+// columns around `expected` whose smoothed level stays under half the visible level (the median
+// of the profile over the rest of the back patch).
+Band findBand(const std::vector<double>& image, const runtime::HologramSettings& s, double expected,
+              double expectedHalfWidth) {
+  const int w = s.width, h = s.height;
+  std::vector<double> profile(size_t(w), 0.0);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) profile[size_t(i)] += image[size_t(j) * size_t(w) + size_t(i)] / h;
+  std::vector<double> smooth(size_t(w), 0.0);
+  for (int i = 0; i < w; ++i) {
+    double sum = 0;
+    int n = 0;
+    for (int k = std::max(0, i - 5); k <= std::min(w - 1, i + 5); ++k) sum += profile[size_t(k)], ++n;
+    smooth[size_t(i)] = sum / n;
+  }
+  auto x = [&](int i) { return (i - 0.5 * (w - 1)) * s.pitch; };
+  std::vector<double> visible;
+  for (int i = 0; i < w; ++i)
+    if (std::abs(x(i)) < kBackHalfWidth - 0.03e-3 && std::abs(x(i) - expected) > expectedHalfWidth + 0.02e-3)
+      visible.push_back(smooth[size_t(i)]);
+  Band band;
+  if (visible.empty()) return band;
+  std::nth_element(visible.begin(), visible.begin() + std::ptrdiff_t(visible.size() / 2), visible.end());
+  const double level = visible[visible.size() / 2];
+  // The darkest column near the expectation, and the run under half the visible level around it.
+  const int centre = std::clamp(int(std::lround(expected / s.pitch + 0.5 * (w - 1))), 0, w - 1);
+  const int reach = int(expectedHalfWidth / s.pitch);
+  int darkest = centre;
+  for (int i = std::max(0, centre - reach); i <= std::min(w - 1, centre + reach); ++i)
+    if (smooth[size_t(i)] < smooth[size_t(darkest)]) darkest = i;
+  if (!(smooth[size_t(darkest)] < 0.5 * level)) return band;
+  int left = darkest, right = darkest;
+  while (left > 0 && smooth[size_t(left - 1)] < 0.5 * level) --left;
+  while (right < w - 1 && smooth[size_t(right + 1)] < 0.5 * level) ++right;
+  // A band is dark between visible parts of the patch on both sides.
+  if (x(left) < -kBackHalfWidth || x(right) > kBackHalfWidth) return band;
+  band.found = true;
+  // The centre: the darkness-weighted centroid (level − profile, clipped at 0) over the run and
+  // its penumbra, steadier under speckle than the two threshold crossings.
+  double weight = 0, moment = 0;
+  for (int i = 0; i < w; ++i) {
+    if (std::abs(x(i)) > kBackHalfWidth || std::abs(x(i) - 0.5 * (x(left) + x(right))) > expectedHalfWidth)
+      continue;
+    const double d = std::max(0.0, level - smooth[size_t(i)]);
+    weight += d;
+    moment += d * x(i);
+  }
+  band.centre = moment / weight;
+  double sum = 0;
+  int n = 0;
+  for (int i = left + (right - left) / 4; i <= right - (right - left) / 4; ++i) sum += profile[size_t(i)], ++n;
+  band.darkness = sum / n / level;
+  return band;
+}
+
+// The parallax check: through pupils at ±kPupilX, focused on the back patch, the hidden band is
+// found, dark, and moves between them by what the geometry predicts.
+bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const char* what) {
+  const runtime::HologramSettings s = parallaxSettings(1);
+  // A back-plane point x_b is hidden from the pupil centre X when the line to it crosses the
+  // strip: x_b = X + (x_s − X)·d2/d1 for x_s in the strip, so the band is centred at X·(1 − d2/d1)
+  // and 2·w·d2/d1 wide, widened by the pupil's own size: ±R·(d2/d1 − 1).
+  const double ratio = kBackDepth / kStripDepth;
+  const double halfWidth = kStripHalfWidth * ratio + kPupilRadius * (ratio - 1);
+  std::vector<Band> bands;
+  for (double X : {-kPupilX, kPupilX}) {
+    std::vector<double> mean(size_t(s.width) * size_t(s.height), 0.0);
+    for (const runtime::ComplexField& h : holograms) {
+      const std::vector<double> image =
+          runtime::reconstructIntensity(h, kBackDepth, {X, 0, kPupilRadius, ""}, kCpu);
+      for (size_t k = 0; k < mean.size(); ++k) mean[k] += image[k];
+    }
+    bands.push_back(findBand(mean, s, X * (1 - ratio), halfWidth));
+  }
+  const double predicted = 2 * kPupilX * (1 - ratio);
+  if (!bands[0].found || !bands[1].found) {
+    std::printf("[ parallax ] %s: no hidden band found\n", what);
+    return false;
+  }
+  const double shift = bands[1].centre - bands[0].centre;
+  std::printf("[ parallax ] %s: band moves %.1f um for a pupil move of %.0f um (predicted %.1f um); "
+              "hidden part at %.0f%% and %.0f%% of the visible level\n",
+              what, shift * 1e6, 2 * kPupilX * 1e6, predicted * 1e6, 100 * bands[0].darkness,
+              100 * bands[1].darkness);
+  return std::abs(shift - predicted) <= 0.1 * std::abs(predicted) && bands[0].darkness < 0.2 &&
+         bands[1].darkness < 0.2;
+}
+
+TEST(Reconstruction, OcclusionHidesABandThatMovesWithThePupil) {
+  samples::GltfBuilder occluded, backOnly;
+  for (samples::GltfBuilder* b : {&occluded, &backOnly}) {
+    const int white = b->addMaterial({"white", glm::dvec4(1.0), -1});
+    addQuad(*b, "back", 0, 0, kBackDepth, 2 * kBackHalfWidth, 0.1e-3, white);
+  }
+  const int black = occluded.addMaterial({"black", glm::dvec4(0, 0, 0, 1), -1});
+  addQuad(occluded, "strip", 0, 0, kStripDepth, 2 * kStripHalfWidth, 0.2e-3, black);
+
+  auto ctx = test::makeValidatedContext();
+  std::vector<runtime::ComplexField> withOcclusion, summed;
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    withOcclusion.push_back(renderVulkan(*ctx, occluded, parallaxSettings(seed)));
+    // Occlusion switched off: each surface's hologram on its own, summed. The strip is black,
+    // so its own hologram is zero and the sum is the back patch's alone.
+    summed.push_back(renderVulkan(*ctx, backOnly, parallaxSettings(seed)));
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+  EXPECT_TRUE(parallaxHolds(withOcclusion, "occlusion on"));
+  EXPECT_FALSE(parallaxHolds(summed, "occlusion off"));
+}
+
+}  // namespace
+}  // namespace holocast
