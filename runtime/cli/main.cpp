@@ -9,6 +9,8 @@
 
 #include "runtime/cli/check_numerics.h"
 #include "runtime/cli/commands.h"
+#include "runtime/cli/reconstruct_command.h"
+#include "runtime/cli/report_command.h"
 #include "runtime/cli/scene_command.h"
 #include "runtime/error.h"
 
@@ -29,6 +31,10 @@ int main(int argc, char** argv) {
   CLI::App* numericsCmd = cli::addCheckNumericsCommand(app, numerics);
   cli::SceneOptions sceneOptions;
   CLI::App* sceneCmd = cli::addSceneCommand(app, sceneOptions);
+  cli::ReconstructOptions reconstruct;
+  CLI::App* reconstructCmd = cli::addReconstructCommand(app, reconstruct);
+  cli::ReportOptions report;
+  CLI::App* reportCmd = cli::addReportCommand(app, report);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -50,6 +56,8 @@ int main(int argc, char** argv) {
     if (*benchCmd) return cli::runBenchCommand(bench);
     if (*numericsCmd) return cli::runCheckNumericsCommand(numerics);
     if (*sceneCmd) return cli::runSceneCommand(sceneOptions);
+    if (*reconstructCmd) return cli::runReconstructCommand(reconstruct);
+    if (*reportCmd) return cli::runReportCommand(report);
   } catch (const Error& e) {
     std::string what = e.what();
     for (auto& c : what)

@@ -1,0 +1,52 @@
+// `holocast report SCENE [render options] [--strides 10,5,3,2,1] [--theta-steps A,...]
+//  [--average K] [--repeat R] [--progressive S] [--no-numerical] [--out PREFIX] [--json]`:
+// error against run time for a sweep of angular densities, so that a user can pick a quality.
+//
+// The sweep (SPEC §6): each stride of --strides at --theta-step, plus each --theta-steps value at
+// stride 1; stride 1 at --theta-step and the full-quality reference (stride 1 at the finest theta
+// step of the sweep) are always measured. For each density, on the chosen backend/device:
+//   - time per frame: the median of runRender's `seconds` (the hologram computation alone) over
+//     the K seeds × R repeats rendered at that density;
+//   - reconstruction error, per object and their mean: the K-seed speckle-averaged intensity
+//     reconstructed (whole aperture) at the object's depth, against the same for the reference,
+//     sqrt(Σ (I − I_ref)²) / sqrt(Σ I_ref²) over the pixels of the object's image. An object is a
+//     mesh instance (SceneGeometry phaseId): depth −(centre z of its triangles' bounds), image the
+//     pixels (SPEC §1 centres) inside its lateral bounds, clipped to the window;
+//   - field error: ‖H − H_ref‖ / ‖H_ref‖, pooled over the K seeds (each against the same seed);
+//   - numerical error: ‖H_vulkan − H_cpu‖ / ‖H_cpu‖ at the same density, first seed, against
+//     the double-precision CPU reference (none with --backend cpu or --no-numerical).
+// The progressive curve (stride S, default the coarsest stride ≤ 5 of the sweep, 0 = none):
+// sub-frames at offsets (a, b) in row-major order (k − 1 = a·S + b), their running mean per
+// seed, against the cumulative time (median over seeds of each sub-frame's seconds): its field
+// error against stride 1 at --theta-step (SPEC §6: exactly the mean of the S² sub-frames), and
+// the reconstruction error against the reference at k = 1, 2, 4, 8, … and S².
+// Outputs: a table on stdout (or, with --json, the JSON), PREFIX.json, PREFIX.csv and PREFIX.png
+// (log-log chart of every error against time per frame).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "runtime/cli/commands.h"
+
+namespace holocast::cli {
+
+struct ReportOptions {
+  std::string scene;
+  RenderOptions render;  // size 128x96 and theta step 0.05deg by default (a quick sweep)
+  std::vector<int> strides{10, 5, 3, 2, 1};
+  std::vector<std::string> thetaSteps;  // angles, each at stride 1
+  int average = 2;                      // K seeds: seed, seed+1, ...
+  int repeat = 1;                       // R renders per seed, for the median time
+  int progressive = -1;                 // S; -1: automatic, 0: none
+  std::string out = "report";
+  bool noNumerical = false;  // skip the CPU reference renders
+  bool json = false;
+  ReportOptions();
+};
+
+CLI::App* addReportCommand(CLI::App& app, ReportOptions& options);
+int runReportCommand(const ReportOptions& options);
+
+}  // namespace holocast::cli
