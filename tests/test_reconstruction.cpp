@@ -311,3 +311,57 @@ TEST(Reconstruction, OcclusionHidesABandThatMovesWithThePupil) {
 
 }  // namespace
 }  // namespace holocast
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+namespace holocast {
+namespace {
+
+int runCli(const std::string& args, const std::string& log) {
+  const std::string command = std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + log + "' 2>&1";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(ReconstructCommand, WritesEachImageAContactSheetAndJson) {
+  test::TempDir dir;
+  const std::string scene = std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf";
+  const std::string log = dir.file("log.txt");
+  const std::string render = "--fit 20mm --size 32x24 --theta-step 0.2deg --quality full";
+  ASSERT_EQ(runCli("render '" + scene + "' " + render + " --out '" + dir.file("h") + "'", log), 0) << slurp(log);
+  // A hologram file, two depths, a 2x1 eye grid, through VkFFT.
+  ASSERT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 17mm,23mm --eyes 2x1 --out '" +
+                       dir.file("r.png") + "' --json", log), 0) << slurp(log);
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir.file("r.json")));
+  ASSERT_EQ(j["images"].size(), 4u);
+  for (const auto& image : j["images"]) EXPECT_TRUE(std::filesystem::exists(image["file"].get<std::string>()));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("r-17mm-r0c0.png")));
+  EXPECT_GT(std::filesystem::file_size(dir.file("r.png")), 0u);
+  EXPECT_GT(j["tone_map"]["white"].get<double>(), 0.0);
+  // The kinoform PNG, on the CPU path; a scene averaged over sub-frames.
+  ASSERT_EQ(runCli("reconstruct '" + dir.file("h.png") + "' --depth 20mm --propagation cpu --out '" +
+                       dir.file("k.png") + "'", log), 0) << slurp(log);
+  ASSERT_EQ(runCli("reconstruct '" + scene + "' " + "--fit 20mm --size 32x24 --theta-step 0.2deg --stride 2 "
+                       "--average 4 --average-over subframes --depth 20mm --out '" + dir.file("s.png") + "'", log), 0)
+      << slurp(log);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir.file("s.json")))["holograms_averaged"], 4);
+  // One-line usage errors.
+  EXPECT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --out '" + dir.file("x.jpg") + "'", log), 2);
+  EXPECT_NE(slurp(log).find("must name a .png file"), std::string::npos) << slurp(log);
+  EXPECT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --eye 0,0 --eyes 2x2 --out '" +
+                       dir.file("x.png") + "'", log), 2);
+  EXPECT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --eyes 0x3 --out '" + dir.file("x.png") + "'", log), 2);
+  EXPECT_EQ(runCli("reconstruct '" + dir.file("missing.npy") + "' --depth 20mm --out '" + dir.file("x.png") + "'", log), 1);
+}
+
+}  // namespace
+}  // namespace holocast

@@ -54,6 +54,10 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& o) {
                   "For a scene: render K holograms with seeds seed..seed+K-1 and average the "
                   "reconstructed intensities (speckle)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--average-over", o.averageOver,
+                  "seeds (independent random phases, default) | subframes (the first K offsets "
+                  "of progressive accumulation at the render's stride, one seed)")
+      ->check(CLI::IsMember({"seeds", "subframes"}));
   cmd->add_option("--out", o.out, "Contact sheet IMG.png; each image is IMG-DEPTH-EYE.png")->required();
   cmd->add_option("--percentile", o.percentile,
                   "Tone mapping: white is this percentile of all images' intensities (default 99.5)")
@@ -83,8 +87,17 @@ int runReconstructCommand(const ReconstructOptions& o) {
   if (scene) {
     RenderRequest q = makeRequest(o.render, o.inputs[0]);
     q.progress = runtime::stderrIsTerminal();
+    const int stride = q.settings.stride;
+    if (o.averageOver == "subframes" && o.average > stride * stride)
+      throwUsage("--average: stride " + std::to_string(stride) + " has " +
+                 std::to_string(stride * stride) + " sub-frames, not " + std::to_string(o.average));
     for (int k = 0; k < o.average; ++k) {
-      q.settings.seed = o.render.seed + unsigned(k);
+      if (o.averageOver == "subframes") {
+        q.settings.offsetA = k / stride;
+        q.settings.offsetB = k % stride;
+      } else {
+        q.settings.seed = o.render.seed + unsigned(k);
+      }
       RenderResult r = runRender(q);
       runtime::ComplexField f;
       f.width = r.width;

@@ -22,6 +22,7 @@ struct ReconstructOptions {
   std::string eyes;                 // NxM | paper
   std::string pupil = "0m";         // radius; 0 = the whole aperture (with --eyes: automatic)
   int average = 1;
+  std::string averageOver = "seeds";  // seeds | subframes
   std::string out;
   double percentile = 99.5;
   std::string propagation = "vulkan";  // vulkan | cpu
