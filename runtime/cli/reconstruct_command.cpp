@@ -173,10 +173,7 @@ int runReconstructCommand(const ReconstructOptions& o) {
   bar.finish();
   if (ctx) {
     pass.reset();
-    const auto messages = ctx->validationMessages();
-    if (!messages.empty())
-      throw Error(ErrorKind::Device, std::to_string(messages.size()) +
-                                         " Vulkan validation message(s); first: " + messages[0]);
+    throwOnValidationMessages(*ctx);
   }
 
   std::vector<std::vector<double>> all;

@@ -26,6 +26,13 @@ bool validationRequested() {
   return v && std::strcmp(v, "0") != 0 && *v;
 }
 
+void throwOnValidationMessages(const gpu::VulkanContext& ctx) {
+  const auto messages = ctx.validationMessages();
+  if (!messages.empty())
+    throw Error(ErrorKind::Device, std::to_string(messages.size()) +
+                                       " Vulkan validation message(s); first: " + messages[0]);
+}
+
 double expectedRaysPerSecond(const std::string& type, bool cpuBackend) {
   // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
   // reference ~9e6; GPUs are taken at a conservative guess.
@@ -153,10 +160,7 @@ RenderResult runRender(const RenderRequest& request) {
       result.tiles = h.tiles;
       result.culled = h.culled;
     }
-    auto messages = ctx.validationMessages();
-    if (!messages.empty())
-      throw Error(ErrorKind::Device, std::to_string(messages.size()) +
-                                         " Vulkan validation message(s); first: " + messages[0]);
+    throwOnValidationMessages(ctx);
   }
   bar.finish();
   return result;

@@ -13,6 +13,10 @@
 #include "runtime/hologram_settings.h"
 #include "runtime/scene_geometry.h"
 
+namespace holocast::gpu {
+class VulkanContext;
+}
+
 namespace holocast::cli {
 
 enum class Backend { Vulkan, Cpu };
@@ -60,6 +64,10 @@ RenderResult runRender(const RenderRequest& request);
 nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& result);
 
 bool validationRequested();
+
+// Throws Error(Device) naming the first of the context's validation messages, if it has any
+// (with validation on, any message fails the command).
+void throwOnValidationMessages(const gpu::VulkanContext& ctx);
 
 // Rough throughput (rays per second) of a device type ("cpu", "integrated", "discrete", ...) or
 // of the CPU reference, for the estimate.

@@ -711,10 +711,7 @@ int runReportCommand(const ReportOptions& o) {
   progress.finish();
   if (ctx) {
     pass.reset();
-    const auto messages = ctx->validationMessages();
-    if (!messages.empty())
-      throw Error(ErrorKind::Device, std::to_string(messages.size()) +
-                                         " Vulkan validation message(s); first: " + messages[0]);
+    throwOnValidationMessages(*ctx);
   }
   if (deviceName.empty()) deviceName = cpuBackend ? "cpu-reference (double)" : ctx->info().name;
 
