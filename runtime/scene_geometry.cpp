@@ -391,6 +391,23 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     g.bounds = Aabb{};
     for (const glm::dvec3& p : g.position) g.bounds.grow(p);
   }
+  // The phase lattice's rest space (SPEC §5) in hologram-frame units: each instance's rest
+  // positions scaled by the uniform scale of its node's transform at build (a skinned mesh's
+  // node does not transform it) and --fit's, so that --phase-cell is a size on the surface as the
+  // hologram sees it (docs/phase-field.md). Fixed at build: the diffuser stays on the surface.
+  for (const GeometryInstance& instance : g.instances) {
+    const Node& node = scene.nodes[instance.node];
+    double scale = 1.0;
+    if (!instance.skinned) {
+      const double det = std::abs(glm::determinant(glm::dmat3(node.world)));
+      if (det > 0 && std::isfinite(det)) scale = std::cbrt(det);
+    }
+    if (g.fit.active) scale *= g.fit.scale;
+    if (scale == 1.0) continue;
+    for (size_t k = 3 * size_t(instance.firstTriangle);
+         k < 3 * size_t(instance.firstTriangle + instance.triangleCount); ++k)
+      g.restPosition[k] = glm::vec3(scale * glm::dvec3(g.restPosition[k]));
+  }
   computeLights(scene, toHologram, g);
   boundAndCheck(scene, g);
   return g;

@@ -72,7 +72,9 @@ struct SceneGeometry {
   std::vector<glm::dvec3> position;  // 3 per triangle, hologram frame, metres
   std::vector<glm::vec3> normal;     // 3 per triangle, hologram frame, unit (zero when absent)
   std::vector<glm::vec2> texcoord;   // 3 per triangle (zero when absent)
-  std::vector<glm::vec3> restPosition;  // 3 per triangle, object space as in the file (SPEC §5)
+  // 3 per triangle: the rest pose (SPEC §5: bind-pose, un-morphed, object space as in the file),
+  // scaled by the instance's uniform scale at build (node and --fit; see buildSceneGeometry).
+  std::vector<glm::vec3> restPosition;
   std::vector<uint32_t> material;    // per triangle, index into SceneGeometry::materials
   std::vector<uint32_t> phaseId;     // per triangle: the "mesh" of SPEC §5 (one per node instance)
   std::vector<uint32_t> flags;       // per triangle, TriangleFlags
@@ -138,7 +140,10 @@ struct PlacementOptions {
 // a Scene whose indices are inconsistent (one built in code; importGltf's always are).
 // Skinned and morphed meshes (runtime/deform.h) are posed from the nodes' world transforms and
 // weights as they are in `scene`; the triangles keep their rest-pose (bind-pose, un-morphed)
-// object-space positions in restPosition (SPEC §5).
+// object-space positions in restPosition (SPEC §5), times the instance's uniform scale at build:
+// cbrt|det| of its node's world transform (1 for a skinned instance, which its node does not
+// transform) times --fit's scale. So the phase lattice's cell is a size on the surface in the
+// hologram frame, whatever units or scales the file uses (docs/phase-field.md).
 SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& placement);
 
 // Recomputes what moves when `scene` is posed again: the positions, normals and normal flags of

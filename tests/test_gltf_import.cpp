@@ -500,7 +500,8 @@ TEST(GltfImport, ComposesTrsAndMatrixTransformsParentsFirst) {
   SceneGeometry geometry = buildSceneGeometry(scene, {});
   ASSERT_EQ(geometry.triangleCount(), 1u);
   expectNear(geometry.position[1], {-11, 14, 17}, 1e-12);
-  EXPECT_EQ(geometry.restPosition[1], glm::vec3(1, 0, 0));
+  // The rest pose stays object space, in hologram-frame units: times the node's uniform scale 2.
+  EXPECT_EQ(geometry.restPosition[1], glm::vec3(2, 0, 0));
 }
 
 TEST(GltfImport, TakesAllRootNodesWhenTheFileHasNoScenes) {

@@ -114,13 +114,7 @@ RenderResult runRender(const RenderRequest& request) {
                   request.scenePath + ": geometry reaches " + std::to_string(reach) +
                       " m from the hologram; the phase precision holds to 100 km (docs/precision.md)");
   }
-  // --phase-cell auto is the pitch in the hologram frame (docs/phase-field.md); the lattice is
-  // looked up in rest-pose object space, which --fit scales by fit.scale.
-  runtime::HologramSettings settings = request.settings;
-  if (settings.phaseCell == 0 && geometry.fit.active && geometry.fit.scale > 0) {
-    settings.phaseCell = settings.pitch / geometry.fit.scale;
-    result.fan = runtime::makeFan(settings);
-  }
+  const runtime::HologramSettings& settings = request.settings;
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
