@@ -55,6 +55,7 @@ function(holocast_shader name)
   set(HOLOCAST_SHADER_HEADERS ${HOLOCAST_SHADER_HEADERS} ${header} PARENT_SCOPE)
 endfunction()
 holocast_shader(hologram.comp)
+holocast_shader(kinoform.comp)
 add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
 
 # --- libraries -------------------------------------------------------------------------------------
@@ -92,6 +93,12 @@ target_include_directories(holocast_gpu SYSTEM PRIVATE ${VKFFT_INCLUDE_DIR})
 target_link_libraries(holocast_gpu PRIVATE glslang::glslang glslang::SPIRV
   glslang::glslang-default-resource-limits)
 
+# device/: frame sinks (files, null; display and USB come with their layers).
+file(GLOB HOLOCAST_DEVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/device/*.cpp)
+add_library(holocast_device STATIC ${HOLOCAST_DEVICE_SOURCES})
+target_include_directories(holocast_device PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(holocast_device PUBLIC holocast_core PRIVATE PkgConfig::XXHASH)
+
 file(GLOB HOLOCAST_SAMPLES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/*.cpp)
 list(FILTER HOLOCAST_SAMPLES_SOURCES EXCLUDE REGEX ".*/make_.*\\.cpp$")
 add_library(holocast_samples STATIC ${HOLOCAST_SAMPLES_SOURCES})
@@ -105,7 +112,8 @@ target_link_libraries(make_pyramids PRIVATE holocast_samples)
 file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli/*.cpp)
 list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
-target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim holocast_samples CLI11::CLI11)
+target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim holocast_samples holocast_device
+  CLI11::CLI11)
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
   HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
   HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb")

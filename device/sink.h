@@ -1,0 +1,81 @@
+// Frame sinks: where the 8-bit frames of a running hologram go (files, nothing; a display and a
+// USB SLM come with their own layers). makeSink parses the --sink spec.
+//
+// Protocol: open(width, height) once, present() per frame (frames of that size), close() once;
+// close() finishes the output (FilesSink writes its manifest then). Errors are holocast::Error.
+// Thread safety: a sink is used by one thread at a time.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace holocast::device {
+
+struct Frame {
+  uint64_t index = 0;
+  double time = 0;  // seconds (scene time)
+  int width = 0, height = 0;
+  std::span<const uint8_t> gray;  // width·height levels, row-major, row 0 at top
+  uint32_t stride = 1, offsetA = 0, offsetB = 0;
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void open(int width, int height) = 0;
+  virtual void present(const Frame& frame) = 0;
+  virtual void close() = 0;
+  virtual std::string describe() const = 0;
+};
+
+// Writes DIR/frame-000000.png, ... (8-bit gray, named by frame index) and at close()
+// DIR/manifest.json: {"width", "height", "frames": [{"index", "time_s", "file", "xxh3" (XXH3-64
+// of the gray bytes, 16 hex digits), "stride", "offset": [a, b]}]}. DIR is created if missing.
+// A frame whose size differs from open()'s, or present() before open(), is Error(Internal).
+class FilesSink : public FrameSink {
+ public:
+  explicit FilesSink(std::string dir);
+  void open(int width, int height) override;
+  void present(const Frame& frame) override;
+  void close() override;
+  std::string describe() const override;
+
+ private:
+  struct Entry {
+    uint64_t index;
+    double time;
+    std::string file, hash;
+    uint32_t stride, offsetA, offsetB;
+  };
+  std::string dir_;
+  int width_ = 0, height_ = 0;
+  bool open_ = false;
+  std::vector<Entry> entries_;
+};
+
+// Discards frames, counting them and their bytes (benchmarks).
+class NullSink : public FrameSink {
+ public:
+  void open(int width, int height) override;
+  void present(const Frame& frame) override;
+  void close() override {}
+  std::string describe() const override;
+  uint64_t frames() const { return frames_; }
+  uint64_t bytes() const { return bytes_; }
+
+ private:
+  int width_ = 0, height_ = 0;
+  uint64_t frames_ = 0, bytes_ = 0;
+};
+
+// XXH3-64 of bytes as 16 lowercase hex digits.
+std::string hashHex(std::span<const uint8_t> bytes);
+
+// "files:DIR" or "null". "display:..." and "usb:..." are Error(Usage): those sinks come with the
+// display and USB layers. Anything else: Error(Usage) listing the specs.
+std::unique_ptr<FrameSink> makeSink(const std::string& spec);
+
+}  // namespace holocast::device

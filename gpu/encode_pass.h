@@ -1,0 +1,53 @@
+// The kinoform encoding (SPEC §7) on the device (issue 6 point 1): a complex64 field in, W×H 8-bit
+// gray levels out, bit for bit those of runtime::encodeKinoform (gpu/shaders/kinoform.comp says
+// how the level is decided exactly, without atan). Only the 8-bit frame crosses to the host.
+//
+// Fields larger than the device's maxStorageBufferRange are encoded in chunks (one dispatch each).
+// Ownership: borrows the VulkanContext (must outlive the encoder). Not thread-safe; each encode()
+// returns when its device work has finished.
+#pragma once
+
+#include <complex>
+#include <cstdint>
+#include <vector>
+
+#include "gpu/vulkan_context.h"
+
+namespace holocast::gpu {
+
+class KinoformEncoder {
+ public:
+  // width, height >= 1 (else Error(Internal)).
+  KinoformEncoder(VulkanContext& ctx, int width, int height);
+  ~KinoformEncoder();
+  KinoformEncoder(const KinoformEncoder&) = delete;
+  KinoformEncoder& operator=(const KinoformEncoder&) = delete;
+
+  // field.size() must be width·height (else Error(Internal), one line). Row-major, row 0 at top.
+  std::vector<uint8_t> encode(const std::vector<std::complex<float>>& field);
+
+  // The field already on the device: a storage buffer holding width·height complex64 samples
+  // (re, im floats) from byte 0, written by earlier, finished submissions. Smaller: Error(Internal).
+  std::vector<uint8_t> encode(const Buffer& field);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  void dispatch(VkBuffer field);
+
+  VulkanContext& ctx_;
+  int width_ = 0, height_ = 0;
+  size_t samples_ = 0;
+  size_t chunkSamples_ = 0;  // samples per dispatch, a multiple of 4096
+  Buffer input_;   // host-visible field for encode(vector), made on first use
+  Buffer output_;  // host-visible, 4 levels per uint
+  VkShaderModule module_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+  VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+}  // namespace holocast::gpu
