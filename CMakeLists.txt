@@ -113,7 +113,7 @@ file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli
 list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
 target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim holocast_samples holocast_device
-  CLI11::CLI11)
+  CLI11::CLI11 PRIVATE PkgConfig::STB)
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
   HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
   HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb")

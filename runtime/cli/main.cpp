@@ -12,6 +12,7 @@
 #include "runtime/cli/reconstruct_command.h"
 #include "runtime/cli/report_command.h"
 #include "runtime/cli/scene_command.h"
+#include "runtime/cli/stream_command.h"
 #include "runtime/error.h"
 
 int main(int argc, char** argv) {
@@ -35,6 +36,12 @@ int main(int argc, char** argv) {
   CLI::App* reconstructCmd = cli::addReconstructCommand(app, reconstruct);
   cli::ReportOptions report;
   CLI::App* reportCmd = cli::addReportCommand(app, report);
+  cli::StreamOptions stream;
+  CLI::App* streamCmd = cli::addStreamCommand(app, stream);
+  cli::RecordOptions record;
+  CLI::App* recordCmd = cli::addRecordCommand(app, record);
+  cli::ReplayOptions replay;
+  CLI::App* replayCmd = cli::addReplayCommand(app, replay);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -58,6 +65,9 @@ int main(int argc, char** argv) {
     if (*sceneCmd) return cli::runSceneCommand(sceneOptions);
     if (*reconstructCmd) return cli::runReconstructCommand(reconstruct);
     if (*reportCmd) return cli::runReportCommand(report);
+    if (*streamCmd) return cli::runStreamCommand(stream);
+    if (*recordCmd) return cli::runRecordCommand(record);
+    if (*replayCmd) return cli::runReplayCommand(replay);
   } catch (const Error& e) {
     std::string what = e.what();
     for (auto& c : what)

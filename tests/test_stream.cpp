@@ -1,0 +1,133 @@
+// Issue 6 (first parts): the frame loop through the CLI: record and replay bit for bit,
+// replay naming the first differing frame, progressive accumulation of a still scene, sinks.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <vector>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <sys/wait.h>
+
+#include <stb_image.h>
+
+#include "test_support.h"
+
+namespace holocast {
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+CliRun cli(const test::TempDir& dir, const std::string& args) {
+  const std::string log = dir.file("log.txt");
+  const int raw = std::system((std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + log + "' 2>&1").c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128, slurp(log)};
+}
+
+const std::string kBox = std::string(HOLOCAST_TEST_DATA) + "/gltf-samples/BoxAnimated/BoxAnimated.gltf";
+const std::string kPyramids = std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf";
+const std::string kSmall = "--fit 20mm --size 32x24 --theta-step 0.2deg";
+
+TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
+  test::TempDir dir;
+  const std::string rec = dir.file("rec");
+  CliRun r = cli(dir, "record '" + kBox + "' --frames 30 --fps 30 " + kSmall + " --quality balanced --out '" + rec + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json record = nlohmann::json::parse(slurp(rec + "/record.json"));
+  ASSERT_EQ(record["frame_log"].size(), 30u);
+  const nlohmann::json manifest = nlohmann::json::parse(slurp(rec + "/manifest.json"));
+  ASSERT_EQ(manifest["frames"].size(), 30u);
+  EXPECT_EQ(manifest["frames"][7]["xxh3"], record["frame_log"][7]["xxh3"]);
+  // The box moves: frames differ (not all: the inner box turns where the outer one hides it),
+  // and every frame starts its accumulation over.
+  std::set<std::string> distinct;
+  for (const auto& f : record["frame_log"]) distinct.insert(f["xxh3"].get<std::string>());
+  EXPECT_GT(distinct.size(), 10u);
+  for (const auto& f : record["frame_log"]) EXPECT_EQ(f["accumulated"], 1);
+
+  r = cli(dir, "replay '" + rec + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("all 30 frames match"), std::string::npos) << r.out;
+
+  // One option changed (the diffuse constant): the first frame already differs.
+  nlohmann::json changed = record;
+  changed["options"]["kd"] = 0.7;
+  std::ofstream(rec + "/record.json") << changed.dump(2);
+  r = cli(dir, "replay '" + rec + "'");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("frame 0 differs"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(rec + "/diff-000000.png"));
+  // A change that only shows later: the recorded hash of frame 12 altered.
+  changed = record;
+  changed["frame_log"][12]["xxh3"] = "0000000000000000";
+  std::ofstream(rec + "/record.json") << changed.dump(2);
+  r = cli(dir, "replay '" + rec + "' --check");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("frame 12 differs"), std::string::npos) << r.out;
+  EXPECT_EQ(cli(dir, "replay '" + dir.file("nothing") + "'").status, 1);
+}
+
+TEST(Stream, AStillSceneConvergesToFullQualityAfterStrideSquaredFrames) {
+  test::TempDir dir;
+  const std::string frames = dir.file("frames");
+  CliRun r = cli(dir, "stream '" + kPyramids + "' --sink files:'" + frames + "' --sink null --frames 6 --fps 10 " +
+                       kSmall + " --stride 2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("6 frames"), std::string::npos) << r.out;
+  r = cli(dir, "render '" + kPyramids + "' " + kSmall + " --quality full --out '" + dir.file("full") + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  // The kinoform of the running mean after 2² = 4 frames (and after, held) against the
+  // full-quality render's: the same levels, up to a level where float rounding of the two sums
+  // lands a phase on the other side of a level boundary.
+  auto load = [](const std::string& path, int* w, int* h) {
+    int channels = 0;
+    unsigned char* pixels = stbi_load(path.c_str(), w, h, &channels, 1);
+    std::vector<uint8_t> out;
+    if (pixels) out.assign(pixels, pixels + size_t(*w) * size_t(*h));
+    stbi_image_free(pixels);
+    return out;
+  };
+  int w = 0, h = 0, w2 = 0, h2 = 0;
+  const std::vector<uint8_t> full = load(dir.file("full.png"), &w, &h);
+  const std::vector<uint8_t> converged = load(frames + "/frame-000003.png", &w2, &h2);
+  ASSERT_EQ(full.size(), size_t(32 * 24));
+  ASSERT_EQ(converged.size(), full.size());
+  size_t same = 0;
+  int worst = 0;
+  for (size_t k = 0; k < full.size(); ++k) {
+    const int d = std::abs(int(full[k]) - int(converged[k]));
+    worst = std::max(worst, std::min(d, 256 - d));
+    same += d == 0;
+  }
+  EXPECT_LE(worst, 1);
+  EXPECT_GE(same, full.size() * 99 / 100);
+  // And a strided frame alone is far from it (the test can tell).
+  const std::vector<uint8_t> first = load(frames + "/frame-000000.png", &w2, &h2);
+  size_t firstSame = 0;
+  for (size_t k = 0; k < full.size(); ++k) firstSame += first[k] == full[k];
+  EXPECT_LT(firstSame, full.size() / 2);
+  const nlohmann::json manifest = nlohmann::json::parse(slurp(frames + "/manifest.json"));
+  ASSERT_EQ(manifest["frames"].size(), 6u);
+  // Frames 3, 4 and 5 show the converged mean: identical to each other; frame 0..2 differ.
+  EXPECT_EQ(manifest["frames"][3]["xxh3"], manifest["frames"][5]["xxh3"]);
+  EXPECT_NE(manifest["frames"][0]["xxh3"], manifest["frames"][3]["xxh3"]);
+  EXPECT_NE(manifest["frames"][2]["xxh3"], manifest["frames"][3]["xxh3"]);
+  r = cli(dir, "stream '" + kPyramids + "' --sink bogus --frames 1 " + kSmall);
+  EXPECT_EQ(r.status, 2) << r.out;
+  r = cli(dir, "stream '" + kPyramids + "' --sink display --frames 1 " + kSmall);
+  EXPECT_EQ(r.status, 2) << r.out;
+}
+
+}  // namespace
+}  // namespace holocast
