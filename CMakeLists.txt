@@ -116,6 +116,7 @@ target_link_libraries(holocast_cli PUBLIC holocast_gpu holocast_anim holocast_sa
   CLI11::CLI11 PRIVATE PkgConfig::STB)
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
   HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
+  HOLOCAST_BENCH_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
   HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb")
 
 add_executable(holocast runtime/cli/main.cpp)

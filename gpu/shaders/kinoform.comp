@@ -78,18 +78,39 @@ bool above(double b, double a, uint j) {
   return difference > rest;
 }
 
+// Whether the first-quadrant angle atan(b/a) exceeds boundary j = (j + ½)·π/128, exactly.
+bool beyondBoundary(double a, double b, uint j) {
+  return j < 32u ? above(b, a, j) : !above(a, b, 63u - j);
+}
+
 uint level(uint reBits, uint imBits) {
   bool reFinite = (reBits & 0x7f800000u) != 0x7f800000u;
   bool imFinite = (imBits & 0x7f800000u) != 0x7f800000u;
   bool zero = (reBits & 0x7fffffffu) == 0u && (imBits & 0x7fffffffu) == 0u;
   if (!reFinite || !imFinite || zero) return 0u;
   double a = magnitude(reBits), b = magnitude(imBits);
-  uint count = 0u;
-  for (uint j = 0u; j < 32u; ++j) count += above(b, a, j) ? 1u : 0u;
-  // angle > boundary_{63-j'}  <=>  a < b·tan(boundary_{j'}), j' = 0..31.
-  for (uint j = 0u; j < 32u; ++j) count += above(a, b, j) ? 0u : 1u;
-  // above(a, b, j) is a > b·T; its negation a <= b·T is a < b·T, there being no ties, except
-  // when b = 0 (the angle 0): then a > 0 = b·T always holds, so nothing is counted. Right.
+  // "angle > boundary_j" holds for j < count and fails after (the boundaries increase and every
+  // comparison is exact), so count is found by bisection: 7 comparisons instead of 64.
+  // For j >= 32: angle > boundary_j  <=>  a < b·tan(boundary_{63-j}), i.e. !above(a, b, 63 - j)
+  // (no ties; when b = 0, the angle 0, a > 0 = b·T always holds, so nothing is counted).
+  // A float atan gives the count to within one (its error, ~1e-7 rad, is far below the 0.0245 rad
+  // between boundaries); the two exact comparisons around it confirm it, and only where they do
+  // not (a float that the estimate handles badly, e.g. a denormal flushed to zero) does the
+  // bisection decide.
+  float angle = atan(abs(uintBitsToFloat(imBits)), abs(uintBitsToFloat(reBits)));
+  uint guess = uint(clamp(floor(angle * (128.0 / 3.14159265358979) + 0.5), 0.0, 64.0));
+  bool below = guess == 0u || beyondBoundary(a, b, guess - 1u);
+  bool above = guess == 64u || !beyondBoundary(a, b, guess);
+  uint count = guess;
+  if (!(below && above)) {
+    uint lo = 0u, hi = 64u;
+    while (lo < hi) {
+      uint mid = (lo + hi) >> 1;
+      if (beyondBoundary(a, b, mid)) lo = mid + 1u;
+      else hi = mid;
+    }
+    count = lo;
+  }
   bool reNegative = (reBits & 0x80000000u) != 0u && (reBits & 0x7fffffffu) != 0u;
   bool imNegative = (imBits & 0x80000000u) != 0u && (imBits & 0x7fffffffu) != 0u;
   // atan2 looks at the sign of a zero too: atan2(±0, x < 0) = ±π -> level 128 either way;

@@ -149,6 +149,9 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_flag("--anim", o.anim,
                 "Time the animation runtime instead: pose + geometry update + BVH refit per frame "
                 "of many copies of an animated scene (default: CesiumMan), against a full BVH rebuild");
+  cmd->add_flag("--stream", o.stream,
+                "Time the frame loop instead (a still scene streamed to the null sink): each "
+                "stage, and the overhead beyond the hologram pass (encode, copies, sinks)");
   cmd->add_option("--copies", o.copies,
                   "--anim: copies of the scene (default: enough for 100k triangles)")
       ->check(CLI::Range(1, 100000));
@@ -320,8 +323,11 @@ int runAnimBench(const BenchOptions& o) {
 
 }  // namespace
 
+int runStreamBench(const BenchOptions& o);  // stream_command.cpp
+
 int runBenchCommand(const BenchOptions& o) {
   if (o.anim) return runAnimBench(o);
+  if (o.stream) return runStreamBench(o);
   std::string scene = o.scene.empty() ? std::string(HOLOCAST_DEFAULT_SCENE) : o.scene;
   RenderRequest q = makeRequest(o.render, scene);
   q.progress = runtime::stderrIsTerminal();

@@ -42,6 +42,8 @@ struct BenchOptions {
   bool anim = false;
   int copies = 0;         // 0: enough copies of the scene for 100k triangles
   int frames = 120;
+  // --stream: the frame loop's stages and its overhead beyond the hologram pass.
+  bool stream = false;
 };
 
 struct RenderRequest;

@@ -353,4 +353,43 @@ int runReplayCommand(const ReplayOptions& o) {
   return 0;
 }
 
+int runStreamBench(const BenchOptions& o) {
+  const std::string scene = o.scene.empty() ? std::string(HOLOCAST_BENCH_SCENE) : o.scene;
+  device::NullSink sink;
+  const int frames = o.frames == 120 ? 10 : o.frames;  // the loop's own default is for --anim
+  const LoopResult r = runLoop(o.render, scene, frames, 0, 30.0, {&sink}, runtime::stderrIsTerminal());
+  // The first frame carries the pipelines' creation: the medians skip it.
+  auto tail = [](std::vector<double> v) {
+    if (v.size() > 1) v.erase(v.begin());
+    return median(v);
+  };
+  const double hologram = tail(r.hologram), encode = tail(r.encode), present = tail(r.present),
+               upload = tail(r.upload), animate = tail(r.animate);
+  const double overhead = encode + present + upload;
+  const json j = {{"scene", scene},
+                  {"device", r.device},
+                  {"width", r.width},
+                  {"height", r.height},
+                  {"frames", r.frames.size()},
+                  {"animate_ms", 1e3 * animate},
+                  {"upload_ms", 1e3 * upload},
+                  {"hologram_ms", 1e3 * hologram},
+                  {"encode_ms", 1e3 * encode},
+                  {"sinks_ms", 1e3 * present},
+                  {"overhead_ms", 1e3 * overhead},
+                  {"target_overhead_ms", 2.0}};
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("bench --stream: %s, %dx%d, %zu frames on %s (medians, first frame left out)\n",
+                scene.c_str(), r.width, r.height, r.frames.size(), r.device.c_str());
+    std::printf("  animate %.2f ms, upload %.2f ms, hologram pass %.1f ms (with its field read back and "
+                "accumulated), encode %.2f ms, sinks %.2f ms\n",
+                1e3 * animate, 1e3 * upload, 1e3 * hologram, 1e3 * encode, 1e3 * present);
+    std::printf("  overhead beyond the hologram pass: %.2f ms per frame (target < 2 ms at 1920x1080)\n",
+                1e3 * overhead);
+  }
+  return 0;
+}
+
 }  // namespace holocast::cli
