@@ -124,14 +124,8 @@ TEST(Reconstruction, EachPatchIsSharpestAtItsOwnDepth) {
       const std::vector<double> image = runtime::reconstructIntensity(h, depth, {}, kCpu);
       for (size_t k = 0; k < mean.size(); ++k) mean[k] += image[k];
     }
-    if (std::getenv("HOLOCAST_TEST_DUMP")) {
-      const double white = runtime::whiteLevel(std::vector<std::vector<double>>{mean});
-      runtime::writeGrayPng("/tmp/focus-" + std::to_string(int(depth * 1e5)) + ".png",
-                            runtime::toneMap(mean, white), s0.width, s0.height);
-    }
     const double near = checkerContrast(mean, s0, -0.1125e-3, 0, 0.15e-3);
     const double far = checkerContrast(mean, s0, 0.1125e-3, 0, 0.15e-3);
-    if (std::getenv("HOLOCAST_TEST_DUMP")) std::printf("  %.2f mm: near %.4f far %.4f\n", depth * 1e3, near, far);
     depths.push_back(depth);
     nearCurve.push_back(near);
     farCurve.push_back(far);

@@ -155,7 +155,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--copies", o.copies,
                   "--anim: copies of the scene (default: enough for 100k triangles)")
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--frames", o.frames, "--anim: frames to time (default 120)")
+  cmd->add_option("--frames", o.frames, "--anim, --stream: frames to time (default 120 for --anim, 10 for --stream)")
       ->check(CLI::Range(2, 1000000));
   return cmd;
 }
@@ -254,10 +254,11 @@ int runAnimBench(const BenchOptions& o) {
   const anim::FrameStats first = scene.advance(0.0);
   if (!scene.stages().animation)
     throwUsage("bench --anim: " + path + " has no animation that moves its meshes");
+  const int frameCount = o.frames > 0 ? o.frames : 120;
   std::vector<double> pose, update, refit, frame;
   double worstRatio = 1.0;
   runtime::ProgressBar bar("bench --anim", runtime::stderrIsTerminal());
-  for (int f = 1; f <= o.frames; ++f) {
+  for (int f = 1; f <= frameCount; ++f) {
     auto start = std::chrono::steady_clock::now();
     const anim::FrameStats& s = scene.advance(f * dt);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -266,7 +267,7 @@ int runAnimBench(const BenchOptions& o) {
     if (!s.rebuilt) refit.push_back(s.bvhSeconds);
     frame.push_back(total);
     worstRatio = std::max(worstRatio, s.sahRatio);
-    bar.update(double(f) / o.frames);
+    bar.update(double(f) / frameCount);
   }
   bar.finish();
   // A full rebuild of the same (last frame's) triangles.
@@ -284,7 +285,7 @@ int runAnimBench(const BenchOptions& o) {
                       {"copies", copies},
                       {"triangles", scene.geometry().triangleCount()},
                       {"nodes", scene.scene().nodes.size()},
-                      {"frames", o.frames},
+                      {"frames", frameCount},
                       {"threads", 1},
                       {"pose_ms_median", poseMs},
                       {"update_ms_median", updateMs},
@@ -305,7 +306,7 @@ int runAnimBench(const BenchOptions& o) {
   } else {
     std::printf("bench --anim: %d x %s = %zu triangles, %zu nodes, %d frames at 30 fps, one thread\n",
                 copies, path.c_str(), scene.geometry().triangleCount(), scene.scene().nodes.size(),
-                o.frames);
+                frameCount);
     std::printf("  per frame (median): pose %.2f ms + geometry %.2f ms + refit %.2f ms = %.2f ms "
                 "(target < 5 ms)\n", poseMs, updateMs, refitMs, frameMs);
     std::printf("  full BVH rebuild %.2f ms: refit %.1fx faster; a frame with refit %.1fx faster "

@@ -41,7 +41,7 @@ struct BenchOptions {
   // --anim: the animation runtime's pose + update + refit per frame against a full rebuild.
   bool anim = false;
   int copies = 0;         // 0: enough copies of the scene for 100k triangles
-  int frames = 120;
+  int frames = 0;         // 0: the mode's default (--anim 120, --stream 10)
   // --stream: the frame loop's stages and its overhead beyond the hologram pass.
   bool stream = false;
 };

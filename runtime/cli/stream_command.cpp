@@ -93,6 +93,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, i
   std::vector<std::complex<double>> sum(samples);
   std::vector<std::complex<float>> shown(samples);
   int accumulated = 0;
+  std::vector<uint8_t> gray;
   gInterrupted = false;
   auto previous = std::signal(SIGINT, onInterrupt);
   const auto start = Clock::now();
@@ -124,7 +125,8 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, i
       log.index = f;
       log.time = t;
       log.stride = s;
-      if (accumulated < s * s) {
+      const bool fresh = accumulated < s * s;
+      if (fresh) {
         // The next offset of SPEC §6, row-major; its field joins the running mean.
         settings.offsetA = accumulated / s;
         settings.offsetB = accumulated % s;
@@ -139,7 +141,9 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, i
       log.accumulated = accumulated;
       result.hologram.push_back(since(stage));
       stage = Clock::now();
-      const std::vector<uint8_t> gray = encoder.encode(shown);
+      // Once converged (and until something moves) the frame shown does not change: it is
+      // encoded once and sent again.
+      if (fresh) gray = encoder.encode(shown);
       result.encode.push_back(since(stage));
       stage = Clock::now();
       log.hash = device::hashHex(gray);
@@ -356,7 +360,7 @@ int runReplayCommand(const ReplayOptions& o) {
 int runStreamBench(const BenchOptions& o) {
   const std::string scene = o.scene.empty() ? std::string(HOLOCAST_BENCH_SCENE) : o.scene;
   device::NullSink sink;
-  const int frames = o.frames == 120 ? 10 : o.frames;  // the loop's own default is for --anim
+  const int frames = o.frames > 0 ? o.frames : 10;
   const LoopResult r = runLoop(o.render, scene, frames, 0, 30.0, {&sink}, runtime::stderrIsTerminal());
   // The first frame carries the pipelines' creation: the medians skip it.
   auto tail = [](std::vector<double> v) {
