@@ -10,6 +10,11 @@ namespace holocast::runtime {
 
 enum class PhaseField { Lattice, Zero };
 
+// SPEC §5b: where a ray's point source sits. Hit: at the ray's hit point (the paper's model).
+// Cell: at the centre of the phase-lattice cell that the ray hit, taken on the hit triangle's
+// plane in the current pose; the ray decides visibility and picks the cell.
+enum class SourceModel { Hit, Cell };
+
 struct HologramSettings {
   int width = 1920;                 // samples
   int height = 1080;
@@ -19,7 +24,8 @@ struct HologramSettings {
   int stride = 10;                  // SPEC §6: interactive
   int offsetA = 0, offsetB = 0;     // stride offset, 0 <= a, b < stride
   PhaseField phaseField = PhaseField::Lattice;
-  double phaseCell = 0;             // metres; 0 = default (the pixel pitch, docs/phase-field.md)
+  double phaseCell = 0;             // metres; 0 = auto (docs/phase-field.md)
+  SourceModel source = SourceModel::Hit;  // SPEC §5b
   uint32_t seed = 1;
   double ka = 0.2, kd = 0.8, ambient = 1.0;
   double tMin = 0;                  // hits need t > tMin (metres)

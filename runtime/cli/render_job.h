@@ -21,13 +21,21 @@ class VulkanContext;
 
 namespace holocast::cli {
 
-enum class Backend { Vulkan, Cpu };
+// Vulkan: the hologram pass on a Vulkan device. Cpu: the double-precision reference.
+// FastCpu: the direction-coherent CPU path (threads and SIMD), for machines without a GPU.
+enum class Backend { Vulkan, Cpu, FastCpu };
+
+// The Vulkan hologram kernel: PerRay (a BVH traversal per ray), Coherent (direction-major:
+// the rays of a tile of samples along one direction share one candidate list), Plain (the seed
+// method written plainly, for the bench's baseline). Auto: the fastest exact one.
+enum class Kernel { Auto, PerRay, Coherent, Plain };
 
 struct RenderRequest {
   std::string scenePath;
   runtime::HologramSettings settings;
   runtime::PlacementOptions placement;  // fitHalfAngle is filled from the fan
   Backend backend = Backend::Vulkan;
+  Kernel kernel = Kernel::Auto;
   std::string device;        // --device NAME|INDEX; empty = automatic
   bool progress = false;     // draw a progress bar on stderr
   int maxTileRows = 0;       // 0 = automatic
