@@ -379,15 +379,15 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
   return stats;
 }
 
-VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump) {
-  const int key = (phaseLattice ? 1 : 0) | (rayDump ? 2 : 0);
+VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump, bool cellSource) {
+  const int key = (phaseLattice ? 1 : 0) | (rayDump ? 2 : 0) | (cellSource ? 4 : 0);
   auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return it->second;
-  VkBool32 values[5] = {features_.textures, features_.pointLights, phaseLattice,
-                        features_.vertexNormals, rayDump};
-  VkSpecializationMapEntry entries[5];
-  for (uint32_t k = 0; k < 5; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
-  VkSpecializationInfo spec{5, entries, sizeof(values), values};
+  VkBool32 values[6] = {features_.textures, features_.pointLights, phaseLattice,
+                        features_.vertexNormals, rayDump, cellSource};
+  VkSpecializationMapEntry entries[6];
+  for (uint32_t k = 0; k < 6; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
+  VkSpecializationInfo spec{6, entries, sizeof(values), values};
   VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cpci.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -571,7 +571,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     writes[b].pBufferInfo = &infos[b];
   }
   vkUpdateDescriptorSets(ctx_.device(), kBindings, writes, 0, nullptr);
-  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice, dump != nullptr);
+  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice, dump != nullptr,
+                             s.source == runtime::SourceModel::Cell);
 
   // lavapipe stops a shader after 65535 loop iterations in all (gallivm's loop limiter, shared
   // by the lanes of one SIMD batch); 6000 per lane keeps 8 divergent lanes under it. Other

@@ -168,7 +168,7 @@ class HologramPass {
   GpuHologram run(const runtime::HologramSettings& settings, const runtime::Fan& fan,
                   const std::function<void(double)>& progress, int maxTileRows, const Dump* dump,
                   DeviceField* resident = nullptr, bool reset = false);
-  VkPipeline pipeline(bool phaseLattice, bool rayDump);
+  VkPipeline pipeline(bool phaseLattice, bool rayDump, bool cellSource);
   void destroyPipelines();
 
   VulkanContext& ctx_;

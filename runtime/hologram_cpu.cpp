@@ -70,38 +70,69 @@ double materialLuminance(const SceneGeometry& g, uint32_t material, const glm::d
   return luminance(factor * colour);
 }
 
-namespace {
+SourcePoint sourcePoint(const SceneGeometry& g, const HologramSettings& s, const Fan& fan,
+                        uint32_t tri, const double b[3], const glm::dvec3& origin,
+                        const glm::dvec3& d, double t) {
+  SourcePoint src;
+  const bool lattice = s.phaseField == PhaseField::Lattice;
+  glm::dvec3 rest(0.0);
+  if (lattice || s.source == SourceModel::Cell)
+    for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
+  const double cell = fan.phaseCell;
+  const uint32_t cx = phaseCellIndex(rest.x, cell), cy = phaseCellIndex(rest.y, cell),
+                 cz = phaseCellIndex(rest.z, cell);
+  if (lattice) src.phiCycles = double(phaseHash(s.seed, g.phaseId[tri], cx, cy, cz) >> 8) * (1.0 / 16777216.0);
+  for (int v = 0; v < 3; ++v) src.weights[v] = b[v];
+  if (s.source == SourceModel::Hit) {
+    src.point = origin + t * d;
+    src.distance = t;
+    src.view = d;
+    return src;
+  }
+  // SPEC §5b: the cell's centre in the rest pose, projected onto the rest triangle's plane, as
+  // weights of the rest vertices; the same weights of the current vertices place it in the pose.
+  const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
+                          (double(int32_t(cz)) + 0.5) * cell);
+  const glm::dvec3 r0(g.restPosition[3 * tri]), r1(g.restPosition[3 * tri + 1]),
+      r2(g.restPosition[3 * tri + 2]);
+  const glm::dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
+  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
+  const double den = d11 * d22 - d12 * d12;
+  // A rest triangle of (almost) no area has no plane: its hit point is the source.
+  if (den > 1e-12 * d11 * d22) {
+    const double w1 = glm::dot(w, e1), w2 = glm::dot(w, e2);
+    const double beta1 = (d22 * w1 - d12 * w2) / den, beta2 = (d11 * w2 - d12 * w1) / den;
+    src.weights[0] = 1.0 - beta1 - beta2;
+    src.weights[1] = beta1;
+    src.weights[2] = beta2;
+  }
+  src.point = src.weights[0] * g.position[3 * tri] + src.weights[1] * g.position[3 * tri + 1] +
+              src.weights[2] * g.position[3 * tri + 2];
+  const glm::dvec3 toPoint = src.point - origin;
+  src.distance = glm::length(toPoint);
+  src.view = src.distance > 0 ? toPoint / src.distance : d;
+  return src;
+}
 
-enum class RayOutcome { Miss, Near, Hit };
-
-// One ray of the fan (SPEC §3–§5): the nearest hit and its wave. A nearest hit within one
-// wavelength of the sample contributes nothing (Near; docs/precision.md).
-RayOutcome castRay(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s, const Fan& fan,
-             const glm::dvec3& origin, const glm::dvec3& d, std::complex<double>& wave,
-             gpu::RayRecord& record) {
-  const double infinity = std::numeric_limits<double>::infinity();
-  BvhHit h = traverseBvh(bvh, g.position, origin, d, s.tMin, infinity);
-  if (h.triangle == UINT32_MAX) return RayOutcome::Miss;
-  const uint32_t tri = h.triangle;
-  const double t = h.hit.t;
-  if (t < s.wavelength) return RayOutcome::Near;
-  const double b[3] = {h.hit.b0, h.hit.b1, h.hit.b2};
-  const glm::dvec3 point = origin + t * d;
-
+// Shading amplitude A = sqrt(I) of SPEC §3 at surface point `point` of triangle tri, with the
+// vertex attributes interpolated by weights w (which may lie outside [0, 1] for SPEC §5b's cell
+// centre), seen along the unit direction `view` (from the sample toward the point).
+double shadingAmplitude(const SceneGeometry& g, const HologramSettings& s, uint32_t tri,
+                        const double w[3], const glm::dvec3& point, const glm::dvec3& view) {
   // Shading normal (SPEC §3): interpolated vertex normal, else geometric; facing the origin.
   glm::dvec3 normal(0.0);
   if (g.flags[tri] & kTriangleHasNormals)
-    for (int v = 0; v < 3; ++v) normal += b[v] * glm::dvec3(g.normal[3 * tri + v]);
+    for (int v = 0; v < 3; ++v) normal += w[v] * glm::dvec3(g.normal[3 * tri + v]);
   if (glm::length(normal) == 0.0)
     normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
                         g.position[3 * tri + 2] - g.position[3 * tri]);
   double len = glm::length(normal);
-  normal = len > 0 ? normal / len : -d;
-  if (glm::dot(normal, d) > 0) normal = -normal;
+  normal = len > 0 ? normal / len : -view;
+  if (glm::dot(normal, view) > 0) normal = -normal;
 
   glm::dvec2 uv(0.0);
   if (g.flags[tri] & kTriangleHasTexcoords)
-    for (int v = 0; v < 3; ++v) uv += b[v] * glm::dvec2(g.texcoord[3 * tri + v]);
+    for (int v = 0; v < 3; ++v) uv += w[v] * glm::dvec2(g.texcoord[3 * tri + v]);
   const double rho = materialLuminance(g, g.material[tri], uv);
 
   double direct = 0;
@@ -117,18 +148,33 @@ RayOutcome castRay(const SceneGeometry& g, const Bvh& bvh, const HologramSetting
     }
   }
   const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
-  const double amplitude = std::sqrt(std::max(intensity, 0.0));
+  return std::sqrt(std::max(intensity, 0.0));
+}
 
-  double phiCycles = 0;
-  if (s.phaseField == PhaseField::Lattice) {
-    glm::dvec3 rest(0.0);
-    for (int v = 0; v < 3; ++v) rest += b[v] * glm::dvec3(g.restPosition[3 * tri + v]);
-    phiCycles = phaseCycles(s.seed, g.phaseId[tri], rest.x, rest.y, rest.z, fan.phaseCell);
-  }
-  // The phase k·t + φ, formed in cycles and reduced before the multiplication by 2π: t/λ keeps
-  // 16 digits where k·t in radians would already have lost one (docs/precision.md).
-  const double cycles = t / s.wavelength + phiCycles;
-  wave = std::polar(fan.weight * amplitude / t, kTwoPi * (cycles - std::floor(cycles)));
+namespace {
+
+enum class RayOutcome { Miss, Near, Hit };
+
+// One ray of the fan (SPEC §3–§5b): the nearest hit and its wave. A nearest hit (or, with
+// --source cell, a cell point) within one wavelength of the sample contributes nothing (Near;
+// docs/precision.md).
+RayOutcome castRay(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s, const Fan& fan,
+             const glm::dvec3& origin, const glm::dvec3& d, std::complex<double>& wave,
+             gpu::RayRecord& record) {
+  const double infinity = std::numeric_limits<double>::infinity();
+  BvhHit h = traverseBvh(bvh, g.position, origin, d, s.tMin, infinity);
+  if (h.triangle == UINT32_MAX) return RayOutcome::Miss;
+  const uint32_t tri = h.triangle;
+  const double t = h.hit.t;
+  if (t < s.wavelength) return RayOutcome::Near;
+  const double b[3] = {h.hit.b0, h.hit.b1, h.hit.b2};
+  const SourcePoint src = sourcePoint(g, s, fan, tri, b, origin, d, t);
+  if (src.distance < s.wavelength) return RayOutcome::Near;
+  const double amplitude = shadingAmplitude(g, s, tri, src.weights, src.point, src.view);
+  // The phase k·r + φ, formed in cycles and reduced before the multiplication by 2π: r/λ keeps
+  // 16 digits where k·r in radians would already have lost one (docs/precision.md).
+  const double cycles = src.distance / s.wavelength + src.phiCycles;
+  wave = std::polar(fan.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
   record.triangle = tri;
   record.t = t;
   record.cycles = cycles;

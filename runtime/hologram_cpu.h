@@ -48,6 +48,28 @@ inline glm::dvec3 samplePosition(const HologramSettings& s, int i, int j) {
           (0.5 * double(s.height - 1) - double(j)) * s.pitch, 0.0};
 }
 
+// Where a ray's point source sits (SPEC §5b) and what shading and phase it takes.
+struct SourcePoint {
+  glm::dvec3 point{0.0};   // the point source, hologram frame
+  double distance = 0;     // |point − sample|: the wave's path (t itself for `hit`)
+  glm::dvec3 view{0.0};    // unit vector from the sample toward the point
+  double weights[3] = {0, 0, 0};  // of the triangle's vertices at the point (may be outside [0,1])
+  double phiCycles = 0;    // φ/2π of the lattice cell (SPEC §5), 0 for --phase-field zero
+};
+
+// The source of a ray from `origin` along unit `d` that hit triangle tri at distance t with
+// barycentrics b: SPEC §5b's `hit` (the hit point) or `cell` (the lattice cell's centre on the
+// triangle's plane, in the current pose; weights from the rest-pose triangle).
+SourcePoint sourcePoint(const SceneGeometry& geometry, const HologramSettings& settings,
+                        const Fan& fan, uint32_t tri, const double b[3], const glm::dvec3& origin,
+                        const glm::dvec3& d, double t);
+
+// SPEC §3's amplitude sqrt(I) of triangle tri at `point` with vertex weights w, seen along
+// `view` (unit, from the sample toward the point).
+double shadingAmplitude(const SceneGeometry& geometry, const HologramSettings& settings,
+                        uint32_t tri, const double w[3], const glm::dvec3& point,
+                        const glm::dvec3& view);
+
 // Luminance of the material's base colour at texcoord uv (SPEC §3): factor times texture,
 // texture sampled bilinearly (or nearest) with its wrap modes, in double.
 double materialLuminance(const SceneGeometry& geometry, uint32_t material, const glm::dvec2& uv);

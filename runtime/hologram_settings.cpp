@@ -1,5 +1,6 @@
 #include "runtime/hologram_settings.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -11,6 +12,15 @@ namespace holocast::runtime {
 namespace {
 bool finitePositive(double v) { return std::isfinite(v) && v > 0; }
 }  // namespace
+
+double autoPhaseCell(const HologramSettings& s) {
+  // hit: the pitch (docs/phase-field.md). cell: the strided fan's hit spacing at the scene's
+  // distance, so that a sample sees each cell along about one ray (SPEC §5b); never below the
+  // pitch, the smallest grain the SLM can resolve.
+  if (s.source == SourceModel::Cell && s.cellDistance > 0)
+    return std::max(s.pitch, s.cellDistance * double(s.stride) * s.thetaStep);
+  return s.pitch;
+}
 
 Fan makeFan(const HologramSettings& s) {
   if (s.width <= 0 || s.height <= 0) throwUsage("--size: width and height must be positive");
@@ -58,7 +68,7 @@ Fan makeFan(const HologramSettings& s) {
   const double centre = (fan.n - 1) / 2.0;
   for (int m = 0; m < fan.n; ++m) fan.sines[m] = std::sin((m - centre) * s.thetaStep);
   fan.weight = double(s.stride) * double(s.stride) * s.thetaStep * s.thetaStep;
-  fan.phaseCell = s.phaseCell > 0 ? s.phaseCell : s.pitch;
+  fan.phaseCell = s.phaseCell > 0 ? s.phaseCell : autoPhaseCell(s);
   return fan;
 }
 

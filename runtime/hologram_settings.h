@@ -26,6 +26,10 @@ struct HologramSettings {
   PhaseField phaseField = PhaseField::Lattice;
   double phaseCell = 0;             // metres; 0 = auto (docs/phase-field.md)
   SourceModel source = SourceModel::Hit;  // SPEC §5b
+  // The scene's distance for `--phase-cell auto` with `--source cell` (SPEC §5b: the cell is the
+  // strided fan's hit spacing there, distance · stride · Δθ). Metres; 0 = unknown: the callers
+  // that build the geometry set it from its bounds (runtime::cellReferenceDistance).
+  double cellDistance = 0;
   uint32_t seed = 1;
   double ka = 0.2, kd = 0.8, ambient = 1.0;
   double tMin = 0;                  // hits need t > tMin (metres)
@@ -43,5 +47,9 @@ struct Fan {
 // Validates the settings (SPEC §10: λ/2p ≥ 1, non-positive sizes, pitch or step, stride 0, offset
 // out of range, N < 1) and throws Error(Usage) naming the option at fault.
 Fan makeFan(const HologramSettings& settings);
+
+// The cell of `--phase-cell auto` (settings.phaseCell == 0): the pitch for `--source hit`;
+// for `cell`, cellDistance · stride · Δθ (at least the pitch), or the pitch if cellDistance is 0.
+double autoPhaseCell(const HologramSettings& settings);
 
 }  // namespace holocast::runtime

@@ -68,6 +68,16 @@ struct FitTransform {
   glm::dvec3 target{0.0};
 };
 
+// The distance at which `--phase-cell auto` sizes SPEC §5b's cells: the depth (−z) of the
+// bounds' farthest side, where the strided fan's hits are sparsest (a cell smaller than the
+// hit spacing is missed by some samples, and its wave reaches the hologram as a comb), or 0 for
+// an empty scene or one not in front of the hologram.
+inline double cellReferenceDistance(const Aabb& bounds) {
+  if (bounds.empty()) return 0.0;
+  const double d = -bounds.min.z;
+  return d > 0 ? d : 0.0;
+}
+
 struct SceneGeometry {
   std::vector<glm::dvec3> position;  // 3 per triangle, hologram frame, metres
   std::vector<glm::vec3> normal;     // 3 per triangle, hologram frame, unit (zero when absent)

@@ -56,11 +56,17 @@ Comparison compareWithReference(const SceneGeometry& g, const HologramSettings& 
   return c;
 }
 
+// Both phase fields and both source models of SPEC §5b (cell: the auto cell at the scene's
+// distance, so every sample sees each cell along about one ray).
 void expectWithinSpec(const SceneGeometry& g, HologramSettings s) {
+  s.cellDistance = runtime::cellReferenceDistance(g.bounds);
+  for (runtime::SourceModel source : {runtime::SourceModel::Hit, runtime::SourceModel::Cell})
   for (PhaseField field : {PhaseField::Lattice, PhaseField::Zero}) {
     s.phaseField = field;
+    s.source = source;
     Comparison c = compareWithReference(g, s);
     SCOPED_TRACE(field == PhaseField::Zero ? "phase field zero" : "phase field lattice");
+    SCOPED_TRACE(source == runtime::SourceModel::Cell ? "source cell" : "source hit");
     EXPECT_GT(c.norm, 0.0) << "the scene must be seen by the hologram";
     EXPECT_GT(c.cpuHit, 0u);
     EXPECT_LE(c.error, 1e-4);

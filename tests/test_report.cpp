@@ -89,10 +89,15 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
   EXPECT_LT(j["objects"][0]["depth_m"].get<double>(), j["objects"][1]["depth_m"].get<double>())
       << "the front pyramid is nearer";
 
-  ASSERT_EQ(j["densities"].size(), 2u) << "one entry per density: strides 3 and 1";
+  ASSERT_EQ(j["densities"].size(), 4u) << "one entry per density and model: strides 3 and 1, hit and cell";
   int references = 0;
   for (const auto& d : j["densities"]) {
-    SCOPED_TRACE("stride " + std::to_string(d["stride"].get<int>()));
+    SCOPED_TRACE("stride " + std::to_string(d["stride"].get<int>()) + ", source " +
+                 d["source"].get<std::string>());
+    ASSERT_TRUE(d["image_correlation"].is_number()) << "the main axis: image quality";
+    EXPECT_LE(d["image_correlation"].get<double>(), 1.0);
+    ASSERT_EQ(d["image_correlation_per_object"].size(), 2u);
+    EXPECT_GT(d["phase_cell_m"].get<double>(), 0.0);
     EXPECT_GT(d["rays_cast"].get<uint64_t>(), 0u);
     EXPECT_GT(d["seconds_per_frame"].get<double>(), 0.0);
     ASSERT_TRUE(d["numerical_error"].is_number());
@@ -104,17 +109,23 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
       EXPECT_EQ(d["field_error"].get<double>(), 0.0);
       EXPECT_EQ(d["reconstruction_error"].get<double>(), 0.0);
       EXPECT_EQ(d["reconstruction_shape_error"].get<double>(), 0.0);
-    } else {
+    } else if (d["source"] == "hit") {
       EXPECT_EQ(d["stride"], 3);
       EXPECT_GT(d["field_error"].get<double>(), 1e-3)
           << "a third of the rays per axis is not full quality";
+      EXPECT_GT(d["reconstruction_error"].get<double>(), 0.0);
+    } else {
+      EXPECT_EQ(d["source"], "cell");
+      EXPECT_TRUE(d["field_error"].is_null()) << "a cell-model field is not the hit field";
       EXPECT_GT(d["reconstruction_error"].get<double>(), 0.0);
     }
   }
   EXPECT_EQ(references, 1);
   EXPECT_LT(j["densities"][0]["rays_cast"].get<uint64_t>(),
-            j["densities"][1]["rays_cast"].get<uint64_t>())
+            j["densities"][2]["rays_cast"].get<uint64_t>())
       << "coarse to fine";
+  EXPECT_EQ(j["densities"][0]["source"], "hit") << "each density: hit, then cell";
+  EXPECT_EQ(j["densities"][1]["source"], "cell");
 
   const auto& p = j["progressive"];
   ASSERT_TRUE(p.is_object());
@@ -139,7 +150,7 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
       << "reconstructed at k = 1, 2, 4, 8, 9 only";
 
   const std::string csv = readAll(prefix + ".csv");
-  EXPECT_EQ(lineCount(csv), 1u + 2u + 9u) << csv;
+  EXPECT_EQ(lineCount(csv), 1u + 4u + 9u) << csv;
   EXPECT_EQ(csv.rfind("kind,stride,theta_step_rad,", 0), 0u);
   expectPng(prefix + ".png", 1000, 720);
 }
@@ -148,7 +159,7 @@ TEST(Report, CpuTableWithAFinerThetaStepAsReference) {
   TempDir dir;
   const std::string prefix = dir.file("out/cpu");  // the folder is created
   ReportRun r = runHolocast(dir, "report '" + kPyramids + "' " + kTiny +
-                                     " --strides 2 --theta-steps 0.15deg --backend cpu --out '" +
+                                     " --strides 2 --theta-steps 0.15deg --sources hit --backend cpu --out '" +
                                      prefix + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("(reference)"), std::string::npos) << r.out;
@@ -181,16 +192,18 @@ TEST(Report, SkipsTheNumericalErrorAndTheProgressiveCurveOnRequest) {
   const std::string prefix = dir.file("lean");
   ReportRun r = runHolocast(
       dir, "report '" + kPyramids + "' " + kTiny +
-               " --strides 2 --repeat 2 --no-numerical --progressive 0 --out '" + prefix + "'");
+               " --strides 2 --repeat 2 --no-numerical --progressive 0 --sources cell --out '" +
+               prefix + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(readAll(prefix + ".json"));
-  ASSERT_EQ(j["densities"].size(), 2u) << "stride 1 is always measured";
+  // Stride 2 with the cell model; stride 1, always measured, with both (the reference is hit's).
+  ASSERT_EQ(j["densities"].size(), 3u) << "stride 1 is always measured";
   for (const auto& d : j["densities"]) {
     EXPECT_TRUE(d["numerical_error"].is_null());
     EXPECT_EQ(d["seconds_all"].size(), 2u) << "K = 1 seed x R = 2 repeats";
   }
   EXPECT_TRUE(j["progressive"].is_null());
-  EXPECT_EQ(lineCount(readAll(prefix + ".csv")), 3u);
+  EXPECT_EQ(lineCount(readAll(prefix + ".csv")), 4u);
   expectPng(prefix + ".png", 1000, 720);
 }
 
@@ -205,7 +218,9 @@ TEST(Report, RefusesWhatItCannotSweep) {
                         {"--theta-steps 0.1", "--theta-steps"},
                         {"--theta-steps=-0.1deg", "--theta-steps"},
                         {"--offset 1,0", "--offset"},
-                        {"--average 0", "--average"}};
+                        {"--average 0", "--average"},
+                        {"--source cell", "--sources"},
+                        {"--sources pixel", "--sources"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
     ReportRun r = runHolocast(

@@ -80,51 +80,57 @@ TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
   EXPECT_EQ(cli(dir, "replay '" + dir.file("nothing") + "'").status, 1);
 }
 
+// SPEC §6 for both models of SPEC §5b: the running mean of the s² offsets is the full fan's
+// field of the same model (for cell, with the same cells: docs/spec.md §6).
 TEST(Stream, AStillSceneConvergesToFullQualityAfterStrideSquaredFrames) {
   test::TempDir dir;
-  const std::string frames = dir.file("frames");
-  CliRun r = cli(dir, "stream '" + kPyramids + "' --sink files:'" + frames + "' --sink null --frames 6 --fps 10 " +
-                       kSmall + " --stride 2");
-  ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("6 frames"), std::string::npos) << r.out;
-  r = cli(dir, "render '" + kPyramids + "' " + kSmall + " --quality full --out '" + dir.file("full") + "'");
-  ASSERT_EQ(r.status, 0) << r.out;
-  // The kinoform of the running mean after 2² = 4 frames (and after, held) against the
-  // full-quality render's: the same levels, up to a level where float rounding of the two sums
-  // lands a phase on the other side of a level boundary.
-  auto load = [](const std::string& path, int* w, int* h) {
-    int channels = 0;
-    unsigned char* pixels = stbi_load(path.c_str(), w, h, &channels, 1);
-    std::vector<uint8_t> out;
-    if (pixels) out.assign(pixels, pixels + size_t(*w) * size_t(*h));
-    stbi_image_free(pixels);
-    return out;
-  };
-  int w = 0, h = 0, w2 = 0, h2 = 0;
-  const std::vector<uint8_t> full = load(dir.file("full.png"), &w, &h);
-  const std::vector<uint8_t> converged = load(frames + "/frame-000003.png", &w2, &h2);
-  ASSERT_EQ(full.size(), size_t(32 * 24));
-  ASSERT_EQ(converged.size(), full.size());
-  size_t same = 0;
-  int worst = 0;
-  for (size_t k = 0; k < full.size(); ++k) {
-    const int d = std::abs(int(full[k]) - int(converged[k]));
-    worst = std::max(worst, std::min(d, 256 - d));
-    same += d == 0;
+  CliRun r;
+  for (const std::string model : {"--source hit", "--source cell --phase-cell 100um"}) {
+    SCOPED_TRACE(model);
+    const std::string frames = dir.file("frames" + std::to_string(model.size()));
+    r = cli(dir, "stream '" + kPyramids + "' --sink files:'" + frames + "' --sink null --frames 6 --fps 10 " +
+                         kSmall + " --stride 2 " + model);
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("6 frames"), std::string::npos) << r.out;
+    r = cli(dir, "render '" + kPyramids + "' " + kSmall + " --quality full " + model + " --out '" + dir.file("full") + "'");
+    ASSERT_EQ(r.status, 0) << r.out;
+    // The kinoform of the running mean after 2² = 4 frames (and after, held) against the
+    // full-quality render's: the same levels, up to a level where float rounding of the two sums
+    // lands a phase on the other side of a level boundary.
+    auto load = [](const std::string& path, int* w, int* h) {
+      int channels = 0;
+      unsigned char* pixels = stbi_load(path.c_str(), w, h, &channels, 1);
+      std::vector<uint8_t> out;
+      if (pixels) out.assign(pixels, pixels + size_t(*w) * size_t(*h));
+      stbi_image_free(pixels);
+      return out;
+    };
+    int w = 0, h = 0, w2 = 0, h2 = 0;
+    const std::vector<uint8_t> full = load(dir.file("full.png"), &w, &h);
+    const std::vector<uint8_t> converged = load(frames + "/frame-000003.png", &w2, &h2);
+    ASSERT_EQ(full.size(), size_t(32 * 24));
+    ASSERT_EQ(converged.size(), full.size());
+    size_t same = 0;
+    int worst = 0;
+    for (size_t k = 0; k < full.size(); ++k) {
+      const int d = std::abs(int(full[k]) - int(converged[k]));
+      worst = std::max(worst, std::min(d, 256 - d));
+      same += d == 0;
+    }
+    EXPECT_LE(worst, 1);
+    EXPECT_GE(same, full.size() * 99 / 100);
+    // And a strided frame alone is far from it (the test can tell).
+    const std::vector<uint8_t> first = load(frames + "/frame-000000.png", &w2, &h2);
+    size_t firstSame = 0;
+    for (size_t k = 0; k < full.size(); ++k) firstSame += first[k] == full[k];
+    EXPECT_LT(firstSame, full.size() / 2);
+    const nlohmann::json manifest = nlohmann::json::parse(slurp(frames + "/manifest.json"));
+    ASSERT_EQ(manifest["frames"].size(), 6u);
+    // Frames 3, 4 and 5 show the converged mean: identical to each other; frame 0..2 differ.
+    EXPECT_EQ(manifest["frames"][3]["xxh3"], manifest["frames"][5]["xxh3"]);
+    EXPECT_NE(manifest["frames"][0]["xxh3"], manifest["frames"][3]["xxh3"]);
+    EXPECT_NE(manifest["frames"][2]["xxh3"], manifest["frames"][3]["xxh3"]);
   }
-  EXPECT_LE(worst, 1);
-  EXPECT_GE(same, full.size() * 99 / 100);
-  // And a strided frame alone is far from it (the test can tell).
-  const std::vector<uint8_t> first = load(frames + "/frame-000000.png", &w2, &h2);
-  size_t firstSame = 0;
-  for (size_t k = 0; k < full.size(); ++k) firstSame += first[k] == full[k];
-  EXPECT_LT(firstSame, full.size() / 2);
-  const nlohmann::json manifest = nlohmann::json::parse(slurp(frames + "/manifest.json"));
-  ASSERT_EQ(manifest["frames"].size(), 6u);
-  // Frames 3, 4 and 5 show the converged mean: identical to each other; frame 0..2 differ.
-  EXPECT_EQ(manifest["frames"][3]["xxh3"], manifest["frames"][5]["xxh3"]);
-  EXPECT_NE(manifest["frames"][0]["xxh3"], manifest["frames"][3]["xxh3"]);
-  EXPECT_NE(manifest["frames"][2]["xxh3"], manifest["frames"][3]["xxh3"]);
   r = cli(dir, "stream '" + kPyramids + "' --sink bogus --frames 1 " + kSmall);
   EXPECT_EQ(r.status, 2) << r.out;
   // No display to open a window on (the tests' environment has none): one clear line, status 1.

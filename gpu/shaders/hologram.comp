@@ -21,6 +21,7 @@ layout(constant_id = 1) const bool kPointLights = true;   // any light is a poin
 layout(constant_id = 2) const bool kPhaseLattice = true;  // false: --phase-field zero
 layout(constant_id = 3) const bool kVertexNormals = true; // any triangle has vertex normals
 layout(constant_id = 4) const bool kRayDump = false;      // record every ray of one column
+layout(constant_id = 5) const bool kCellSource = false;   // SPEC §5b --source cell
 
 layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
@@ -198,11 +199,54 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
-// The contribution of one ray that hit triangle `tri` at distance t with barycentrics b.
-dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out double cyclesOut) {
+// SPEC §5b --source cell: the centre of the lattice cell that the ray hit (rest pose), projected
+// onto the rest triangle's plane as weights w of its vertices; the same weights of the current
+// vertices place the point source. Same formulas and order as runtime/hologram_cpu.cpp
+// sourcePoint(). A rest triangle of (almost) no area keeps the hit's barycentrics.
+dvec3 cellWeights(TriangleShading s, dvec3 rest, dvec3 b) {
+  double cell = P.phaseCell;
+  dvec3 centre = dvec3((double(int(phaseCellIndex(rest.x, cell))) + 0.5lf) * cell,
+                       (double(int(phaseCellIndex(rest.y, cell))) + 0.5lf) * cell,
+                       (double(int(phaseCellIndex(rest.z, cell))) + 0.5lf) * cell);
+  dvec3 r0 = dvec3(s.r0x, s.r0y, s.r0z), r1 = dvec3(s.r1x, s.r1y, s.r1z), r2 = dvec3(s.r2x, s.r2y, s.r2z);
+  precise dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
+  precise double d11 = e1.x * e1.x + e1.y * e1.y + e1.z * e1.z;
+  precise double d12 = e1.x * e2.x + e1.y * e2.y + e1.z * e2.z;
+  precise double d22 = e2.x * e2.x + e2.y * e2.y + e2.z * e2.z;
+  precise double den = d11 * d22 - d12 * d12;
+  if (!(den > 1e-12lf * d11 * d22)) return b;
+  precise double w1 = w.x * e1.x + w.y * e1.y + w.z * e1.z;
+  precise double w2 = w.x * e2.x + w.y * e2.y + w.z * e2.z;
+  precise double beta1 = (d22 * w1 - d12 * w2) / den;
+  precise double beta2 = (d11 * w2 - d12 * w1) / den;
+  return dvec3(1.0lf - beta1 - beta2, beta1, beta2);
+}
+
+// The contribution of one ray that hit triangle `tri` at distance t with barycentrics b. Returns
+// false (and no wave) when the point source lies within a wavelength of the sample.
+bool contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out dvec2 wave,
+                  out double cyclesOut) {
   TriangleShading s = shading[tri];
   TriangleNormals tn = triNormals[tri];
-  vec3 fb = vec3(b);
+  dvec3 rest = dvec3(0.0lf);
+  if (kPhaseLattice || kCellSource)
+    rest = b.x * dvec3(s.r0x, s.r0y, s.r0z) + b.y * dvec3(s.r1x, s.r1y, s.r1z) +
+           b.z * dvec3(s.r2x, s.r2y, s.r2z);
+  dvec3 w = b;
+  dvec3 source = origin + t * d;
+  double r = t;
+  vec3 fd = vec3(d);
+  if (kCellSource) {
+    w = cellWeights(s, rest, b);
+    source = w.x * vertex(tri, 0) + w.y * vertex(tri, 1) + w.z * vertex(tri, 2);
+    dvec3 toPoint = source - origin;
+    r = sqrt(toPoint.x * toPoint.x + toPoint.y * toPoint.y + toPoint.z * toPoint.z);
+    if (r > 0.0lf) fd = vec3(toPoint / r);
+    cyclesOut = 0.0lf;
+    wave = dvec2(0.0lf);
+    if (r < P.nearLimit) return false;
+  }
+  vec3 fb = vec3(w);
   vec3 normal = vec3(0.0);
   if (kVertexNormals && (tn.flags & 1u) != 0u)
     normal = fb.x * vec3(tn.n0x, tn.n0y, tn.n0z) + fb.y * vec3(tn.n1x, tn.n1y, tn.n1z) +
@@ -212,7 +256,6 @@ dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out doubl
     normal = vec3(cross(vertex(tri, 1) - p0, vertex(tri, 2) - p0));
   }
   float len = length(normal);
-  vec3 fd = vec3(d);
   normal = len > 0.0 ? normal / len : -fd;
   if (dot(normal, fd) > 0.0) normal = -normal;
 
@@ -221,7 +264,7 @@ dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out doubl
     uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
   float rho = materialLuminance(s.material, uv);
 
-  vec3 point = vec3(origin + t * d);
+  vec3 point = vec3(source);
   float direct = 0.0;
   for (uint l = 0u; l < P.lightCount; ++l) {
     LightGpu light = lights[l];
@@ -238,16 +281,13 @@ dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out doubl
   float intensity = rho * (P.ka * P.ambient + P.kd * direct);
   float amplitude = sqrt(max(intensity, 0.0));
 
-  double cycles = t * P.invWavelength;
-  if (kPhaseLattice) {
-    dvec3 rest = b.x * dvec3(s.r0x, s.r0y, s.r0z) + b.y * dvec3(s.r1x, s.r1y, s.r1z) +
-                 b.z * dvec3(s.r2x, s.r2y, s.r2z);
-    cycles += phaseCycles(s.phaseId, rest);
-  }
+  double cycles = r * P.invWavelength;
+  if (kPhaseLattice) cycles += phaseCycles(s.phaseId, rest);
   cyclesOut = cycles;
-  vec2 wave = cisCycles(cycles);
-  double scale = P.weight * double(amplitude) / t;
-  return scale * dvec2(wave);
+  vec2 cis = cisCycles(cycles);
+  double scale = P.weight * double(amplitude) / r;
+  wave = scale * dvec2(cis);
+  return true;
 }
 
 // ---- Culling: the fan's rays that can meet the scene bounds --------------------------------
@@ -380,10 +420,15 @@ void main() {
       ++state.raysNear;
       continue;
     }
-    ++state.raysHit;
     double cycles;
+    dvec2 wave;
+    if (!contribution(bestTri, origin, d, tBest, bestB, wave, cycles)) {
+      ++state.raysNear;  // --source cell: the cell's point within a wavelength of the sample
+      continue;
+    }
+    ++state.raysHit;
     // Kahan summation (precise: no reassociation may cancel the compensation away).
-    precise dvec2 y = contribution(bestTri, origin, d, tBest, bestB, cycles) - compensation;
+    precise dvec2 y = wave - compensation;
     precise dvec2 next = sum + y;
     compensation = (next - sum) - y;
     sum = next;

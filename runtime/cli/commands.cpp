@@ -47,7 +47,12 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
                   "lattice (surface-fixed random phase, default) | zero (analytic checks)")
       ->check(CLI::IsMember({"lattice", "zero"}));
   cmd->add_option("--phase-cell", o.phaseCell,
-                  "Cell size of the random-phase lattice, a length, or auto (= pitch)");
+                  "Cell size of the random-phase lattice, a length, or auto (hit: the pitch; cell: the "
+                  "strided fan's hit spacing at the scene's distance)");
+  cmd->add_option("--source", o.source,
+                  "Where a ray's point source sits: hit (the hit point, the paper's) | cell (the centre "
+                  "of the lattice cell hit: images at sparse fans) | auto (cell when strided, default)")
+      ->check(CLI::IsMember({"hit", "cell", "auto"}));
   cmd->add_option("--seed", o.seed, "Seed of the random phase (default 1)");
   cmd->add_option("--camera", o.camera,
                   "Camera node whose frame is the hologram's (default: the scene's only camera)");
@@ -80,6 +85,10 @@ void addSlmOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--planes", o.planes,
                   "Bitplane and plm frames: repeat (each hologram fills every bitplane) or cycle "
                   "(frame n fills slot n mod slots)");
+}
+
+runtime::SourceModel defaultSource(int stride) {
+  return stride > 1 ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
 }
 
 int strideOf(const std::string& quality) {
@@ -145,6 +154,9 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   s.phaseField = o.phaseField == "zero" ? runtime::PhaseField::Zero : runtime::PhaseField::Lattice;
   s.phaseCell = o.phaseCell == "auto" ? 0.0 : runtime::parseLength(o.phaseCell, "--phase-cell");
   if (o.phaseCell != "auto" && !(s.phaseCell > 0)) throwUsage("--phase-cell: must be positive");
+  s.source = o.source == "hit"    ? runtime::SourceModel::Hit
+             : o.source == "cell" ? runtime::SourceModel::Cell
+                                  : defaultSource(s.stride);
   s.seed = o.seed;
   s.ka = o.ka;
   s.kd = o.kd;
@@ -160,6 +172,7 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   q.force = o.force;
   q.timeSeconds = runtime::parseDuration(o.time, "--time");
   q.animation = anim::AnimationSelection::parse(o.animation);
+  q.animationText = o.animation;
   q.animation.loop = o.loop;
   runtime::makeFan(s);  // validates before any file is read
   return q;

@@ -1,6 +1,8 @@
 // The holocast subcommands: options (as typed, with units) and what runs them.
 #pragma once
 
+#include "runtime/hologram_settings.h"
+
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -8,6 +10,9 @@
 namespace holocast::cli {
 
 const char* version();
+
+// The point-source model that --source auto picks for a stride (SPEC §5b, docs/phase-field.md).
+runtime::SourceModel defaultSource(int stride);
 
 struct RenderOptions {
   std::string scene, out;
@@ -17,6 +22,7 @@ struct RenderOptions {
   int stride = -1;  // -1: from --quality
   std::string offset = "0,0";
   std::string phaseField = "lattice", phaseCell = "auto";
+  std::string source = "auto";  // SPEC §5b: hit | cell | auto (by stride: defaultSource)
   unsigned seed = 1;
   std::string camera;
   double ka = 0.2, kd = 0.8;

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "runtime/error.h"
 #include "runtime/hologram_input.h"
 #include "runtime/hologram_output.h"
+#include "runtime/image_quality.h"
 #include "runtime/progress.h"
 #include "runtime/reconstruction.h"
 #include "runtime/units.h"
@@ -19,6 +21,45 @@
 namespace holocast::cli {
 
 namespace {
+
+// The render request that made a hologram file, from its PREFIX.json (SPEC §8 and the
+// placement fields renderMetadata writes), for --truth.
+RenderRequest requestFromMetadata(const std::string& hologramPath) {
+  std::filesystem::path json = hologramPath;
+  json.replace_extension(".json");
+  std::ifstream in(json);
+  if (!in) throw Error(ErrorKind::Input, json.string() + ": cannot open it (--truth reads the hologram's metadata)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorKind::Input, json.string() + ": " + e.what());
+  }
+  try {
+    RenderRequest q;
+    q.scenePath = j.at("scene").get<std::string>();
+    auto& s = q.settings;
+    s.width = j.at("width");
+    s.height = j.at("height");
+    s.pitch = j.at("pitch_m");
+    s.wavelength = j.at("wavelength_m");
+    s.thetaStep = j.at("theta_step_rad");
+    s.stride = j.at("stride");
+    s.ka = j.value("ka", 0.2);
+    s.kd = j.value("kd", 0.8);
+    s.phaseCell = j.value("phase_cell_m", 0.0);
+    s.source = j.value("source", std::string("hit")) == "cell" ? runtime::SourceModel::Cell
+                                                               : runtime::SourceModel::Hit;
+    q.placement.fitDistance = j.value("fit_m", 0.0);
+    q.placement.cameraName = j.value("camera", std::string());
+    q.timeSeconds = j.value("time_s", 0.0);
+    q.animation = anim::AnimationSelection::parse(j.value("animation", std::string()));
+    q.animation.loop = j.value("loop", false);
+    return q;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorKind::Input, json.string() + ": --truth needs the scene and its placement: " + e.what());
+  }
+}
 
 bool isScene(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
@@ -65,6 +106,10 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& o) {
   cmd->add_option("--propagation", o.propagation, "vulkan (VkFFT, default) | cpu (KISS FFT)")
       ->check(CLI::IsMember({"vulkan", "cpu"}));
   cmd->add_flag("--json", o.json, "Print the result as JSON");
+  cmd->add_flag("--truth", o.truth,
+                "Also draw the scene's true image seen from each pupil (IMG-DEPTH-EYE-truth.png) and "
+                "rate each reconstruction against it: correlation and error at the detail the "
+                "hologram's density carries (the scene: the input, or the hologram's JSON)");
   addHologramOptions(cmd, o.render);
   return cmd;
 }
@@ -176,6 +221,23 @@ int runReconstructCommand(const ReconstructOptions& o) {
     throwOnValidationMessages(*ctx);
   }
 
+  // --truth: the scene as the hologram saw it, and each image rated against its true image.
+  std::vector<std::vector<double>> truths;
+  std::vector<runtime::ImageQuality> qualities;
+  if (o.truth) {
+    RenderRequest q = scene ? makeRequest(o.render, o.inputs[0]) : requestFromMetadata(o.inputs[0]);
+    if (q.settings.width != first.width || q.settings.height != first.height)
+      throw Error(ErrorKind::Input, o.inputs[0] + ": its JSON's size differs from the field's");
+    const runtime::SceneGeometry geometry = loadRenderGeometry(q);
+    const runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+    for (const Image& image : images) {
+      truths.push_back(runtime::trueImage(geometry, bvh, q.settings, image.depth, *image.pupil));
+      const double blur = runtime::qualityBlur(q.settings, image.depth, image.pupil->radius);
+      qualities.push_back(runtime::compareImages(image.intensity, truths.back(), first.width,
+                                                 first.height, first.pitch, blur));
+    }
+  }
+
   std::vector<std::vector<double>> all;
   for (const Image& image : images) all.push_back(image.intensity);
   const double white = runtime::whiteLevel(all, o.percentile);
@@ -191,10 +253,23 @@ int runReconstructCommand(const ReconstructOptions& o) {
     labels.push_back(millimetres(image.depth) + " " + image.pupil->label);
     double mean = 0;
     for (double v : image.intensity) mean += v / double(image.intensity.size());
-    list.push_back({{"file", path},
+    nlohmann::json entry = {{"file", path},
                     {"depth_m", image.depth},
                     {"pupil", {{"x_m", image.pupil->x}, {"y_m", image.pupil->y}, {"radius_m", image.pupil->radius}, {"label", image.pupil->label}}},
-                    {"mean_intensity", mean}});
+                    {"mean_intensity", mean}};
+    if (o.truth) {
+      const size_t k = list.size();
+      const std::vector<double>& truth = truths[k];
+      const double truthWhite = runtime::whiteLevel(std::span(&truth, 1), 100.0);
+      const std::string truthPath = stem + "-" + millimetres(image.depth) + "-" + image.pupil->label + "-truth.png";
+      runtime::writeGrayPng(truthPath, runtime::toneMap(truth, truthWhite > 0 ? truthWhite : 1.0),
+                            first.width, first.height);
+      entry["truth_file"] = truthPath;
+      entry["quality"] = {{"correlation", qualities[k].correlation},
+                          {"error", qualities[k].error},
+                          {"blur_fwhm_m", qualities[k].blurMetres}};
+    }
+    list.push_back(entry);
   }
   const int columns = int(pupils.size() > 1 ? pupils.size() : std::min<size_t>(depths.size(), 4));
   const runtime::GrayImage sheet = runtime::contactSheet(tiles, labels, columns);
@@ -217,6 +292,10 @@ int runReconstructCommand(const ReconstructOptions& o) {
   } else {
     std::printf("reconstructed %zu image(s) from %zu hologram(s) on %s; white = %.3g (%.1f%%)\n",
                 images.size(), holograms.size(), propagationDevice.c_str(), white, o.percentile);
+    for (size_t k = 0; k < qualities.size(); ++k)
+      std::printf("  %s %s: correlation %.3f, error %.3f with the true image (at %.0f um detail)\n",
+                  millimetres(images[k].depth).c_str(), images[k].pupil->label.c_str(),
+                  qualities[k].correlation, qualities[k].error, qualities[k].blurMetres * 1e6);
     std::printf("wrote %s, %s-*.png, %s.json\n", o.out.c_str(), stem.c_str(), stem.c_str());
   }
   return 0;

@@ -28,6 +28,9 @@ struct ReconstructOptions {
   std::string propagation = "vulkan";  // vulkan | cpu
   RenderOptions render;             // for a scene input
   bool json = false;
+  // --truth: each image's quality against the scene's true image (runtime/image_quality.h);
+  // the scene is the input, or the one named in the hologram's PREFIX.json.
+  bool truth = false;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& options);

@@ -85,14 +85,13 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
 
 }  // namespace
 
-RenderResult runRender(const RenderRequest& request) {
-  using clock = std::chrono::steady_clock;
-  auto t0 = clock::now();
-  RenderResult result;
-  result.fan = runtime::makeFan(request.settings);
+runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
+                                          std::vector<std::string>* warnings,
+                                          size_t* trianglesBehindPlane) {
+  const runtime::Fan fan = runtime::makeFan(request.settings);
   runtime::Scene scene = runtime::importGltf(request.scenePath);
   runtime::PlacementOptions placement = request.placement;
-  placement.fitHalfAngle = result.fan.thetaMax;
+  placement.fitHalfAngle = fan.thetaMax;
   // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
   // at other times show the motion instead of being re-centred.
   runtime::Aabb fitReference;
@@ -101,9 +100,10 @@ RenderResult runRender(const RenderRequest& request) {
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, request.timeSeconds, request.animation);
-  result.warnings = scene.warnings;
+  if (warnings) *warnings = scene.warnings;
   runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
-  result.trianglesBehindPlane = runtime::removeTrianglesBehindPlane(geometry);
+  const size_t behind = runtime::removeTrianglesBehindPlane(geometry);
+  if (trianglesBehindPlane) *trianglesBehindPlane = behind;
   // The phase t/λ is formed in double: beyond ~100 km its last digits are worth 1e-4 rad at
   // 405 nm, the budget of SPEC §9 (docs/precision.md).
   constexpr double kMaxReach = 1e5;
@@ -114,7 +114,19 @@ RenderResult runRender(const RenderRequest& request) {
                   request.scenePath + ": geometry reaches " + std::to_string(reach) +
                       " m from the hologram; the phase precision holds to 100 km (docs/precision.md)");
   }
-  const runtime::HologramSettings& settings = request.settings;
+  return geometry;
+}
+
+RenderResult runRender(const RenderRequest& request) {
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  RenderResult result;
+  runtime::SceneGeometry geometry =
+      loadRenderGeometry(request, &result.warnings, &result.trianglesBehindPlane);
+  runtime::HologramSettings settings = request.settings;
+  if (settings.cellDistance == 0) settings.cellDistance = runtime::cellReferenceDistance(geometry.bounds);
+  result.fan = runtime::makeFan(settings);
+  result.cellDistance = settings.cellDistance;
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
@@ -186,11 +198,18 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["device"] = r.deviceName;
   j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
   j["scene"] = q.scenePath;
+  // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.
+  j["fit_m"] = q.placement.fitDistance;
+  j["camera"] = q.placement.cameraName;
+  j["animation"] = q.animationText;
+  j["loop"] = q.animation.loop;
   j["triangles"] = r.triangles;
   j["time_s"] = q.timeSeconds;
   j["seed"] = s.seed;
   j["phase_field"] = s.phaseField == runtime::PhaseField::Zero ? "zero" : "lattice";
   j["phase_cell_m"] = r.fan.phaseCell;
+  j["source"] = s.source == runtime::SourceModel::Cell ? "cell" : "hit";
+  if (s.source == runtime::SourceModel::Cell) j["cell_distance_m"] = r.cellDistance;
   j["ka"] = s.ka;
   j["kd"] = s.kd;
   j["culled"] = r.culled;

@@ -40,6 +40,7 @@ struct RenderRequest {
   bool progress = false;     // draw a progress bar on stderr
   int maxTileRows = 0;       // 0 = automatic
   std::string quality = "interactive";  // for the metadata only
+  std::string animationText;  // --animation as given, for the metadata (reconstruct --truth)
   bool force = false;        // start even when the estimate says it would take hours
   double timeSeconds = 0.0;  // --time: the scene is posed at this time (glTF animation)
   anim::AnimationSelection animation;
@@ -62,6 +63,7 @@ struct RenderResult {
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
   runtime::Fan fan;
+  double cellDistance = 0;   // the distance --phase-cell auto sized the cells at (SPEC §5b)
   size_t triangles = 0;
   int tiles = 0;
   bool culled = false;
@@ -73,6 +75,12 @@ struct RenderResult {
 // time that takes are estimated; above request.refuseAboveSeconds it is refused (Error(Usage)
 // with the estimate) unless request.force.
 RenderResult runRender(const RenderRequest& request);
+
+// The scene of a request as runRender sees it: imported, fitted, posed at its time, in the
+// hologram frame, without the triangles behind the plane. Throws what runRender throws for it.
+runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
+                                          std::vector<std::string>* warnings = nullptr,
+                                          size_t* trianglesBehindPlane = nullptr);
 
 // SPEC §8 metadata for PREFIX.json (field_hash is added by writeHologramFiles).
 nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& result);

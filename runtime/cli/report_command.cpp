@@ -24,6 +24,7 @@
 #include "runtime/geometry_filter.h"
 #include "runtime/gltf_import.h"
 #include "runtime/hologram_output.h"
+#include "runtime/image_quality.h"
 #include "runtime/plot.h"
 #include "runtime/progress.h"
 #include "runtime/reconstruction.h"
@@ -56,6 +57,8 @@ struct Object {
 struct Density {
   int stride = 1;
   double thetaStep = 0;
+  runtime::SourceModel source = runtime::SourceModel::Hit;  // SPEC §5b
+  double phaseCell = 0;    // the cell it was rendered with (metres)
   int fanN = 0;
   int raysPerAxis = 0;
   bool reference = false;  // stride 1 at the finest theta step
@@ -70,6 +73,9 @@ struct Density {
   double fieldError = kNaN;
   double numericalError = kNaN;  // NaN: not measured (--backend cpu)
   double cpuSeconds = kNaN;
+  // Image quality against the true image (runtime/image_quality.h), per object and the mean.
+  std::vector<double> quality, qualityError;
+  double qualityMean = kNaN, qualityErrorMean = kNaN;
 };
 
 struct ProgressivePoint {
@@ -80,7 +86,13 @@ struct ProgressivePoint {
   double reconMean = kNaN;
   std::vector<double> shape;
   double shapeMean = kNaN;
+  std::vector<double> quality;  // per object; empty where not reconstructed
+  double qualityMean = kNaN;
 };
+
+const char* sourceName(runtime::SourceModel m) {
+  return m == runtime::SourceModel::Cell ? "cell" : "hit";
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return kNaN;
@@ -313,6 +325,42 @@ std::vector<double> imageErrors(const ObjectImages& a, const ObjectImages& r, bo
   return e;
 }
 
+// The image quality of each object (runtime/image_quality.h): the K holograms reconstructed
+// through the quality pupil at the object's depth, their intensities averaged (speckle), against
+// the true image, inside the object's image grown by the comparison's blur.
+struct Truth {
+  runtime::Pupil pupil;
+  std::vector<std::vector<double>> images;  // per object, whole plane
+};
+
+void rateImages(const std::vector<runtime::ComplexField>& holograms,
+                const std::vector<Object>& objects, const Truth& truth,
+                const runtime::HologramSettings& s, const runtime::Propagator& propagate,
+                std::vector<double>& correlation, std::vector<double>& error) {
+  correlation.assign(objects.size(), kNaN);
+  error.assign(objects.size(), kNaN);
+  std::map<double, std::vector<double>> byDepth;  // objects at one depth share it
+  for (size_t o = 0; o < objects.size(); ++o) {
+    const Object& ob = objects[o];
+    auto it = byDepth.find(ob.depth);
+    if (it == byDepth.end()) {
+      std::vector<double> mean(size_t(s.width) * size_t(s.height), 0.0);
+      for (const runtime::ComplexField& h : holograms) {
+        const std::vector<double> one = runtime::reconstructIntensity(h, ob.depth, truth.pupil, propagate);
+        for (size_t k = 0; k < one.size(); ++k) mean[k] += one[k] / double(holograms.size());
+      }
+      it = byDepth.emplace(ob.depth, std::move(mean)).first;
+    }
+    const double blur = runtime::qualityBlur(s, ob.depth, truth.pupil.radius);
+    const int grow = int(std::ceil(blur / s.pitch));
+    const runtime::PixelRegion region{ob.x0 - grow, ob.y0 - grow, ob.x1 + grow, ob.y1 + grow};
+    const runtime::ImageQuality q = runtime::compareImages(it->second, truth.images[o], s.width,
+                                                           s.height, s.pitch, blur, region);
+    correlation[o] = q.correlation;
+    error[o] = q.error;
+  }
+}
+
 // ‖H − R‖ / ‖R‖ pooled over the seeds: sqrt(Σ_k ‖H_k − R_k‖² / Σ_k ‖R_k‖²).
 template <class F>
 double pooledFieldError(size_t seeds, const F& diffAndNorm) {
@@ -408,11 +456,16 @@ CLI::App* addReportCommand(CLI::App& app, ReportOptions& o) {
   cmd->get_option("--quality")->group("");
   cmd->get_option("--stride")->group("");
   cmd->get_option("--offset")->group("");
+  cmd->get_option("--source")->group("");
   cmd->add_option("--strides", o.strides,
                   "Strides to sweep at --theta-step, from preview to full (default 10,5,3,2,1; "
                   "stride 1 is always measured)")
       ->delimiter(',')
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--sources", o.sources,
+                  "Point-source models to sweep, each at every density (default hit,cell; SPEC 5b)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"hit", "cell"}));
   cmd->add_option("--theta-steps", o.thetaSteps,
                   "Angular steps to sweep at stride 1 as well, angles (e.g. 0.1deg,0.02deg); the "
                   "finest step of the sweep is the full-quality reference")
@@ -428,6 +481,10 @@ CLI::App* addReportCommand(CLI::App& app, ReportOptions& o) {
                   "Stride S of the progressive-accumulation curve, S^2 sub-frames (default: the "
                   "coarsest stride <= 5 of the sweep; 0: none)")
       ->check(CLI::Range(0, 50));
+  cmd->add_option("--progressive-source", o.progressiveSource,
+                  "Model of the progressive curve: hit (converges to full quality, default) | cell "
+                  "(converges to the full fan with stride S's cells; no field error)")
+      ->check(CLI::IsMember({"hit", "cell"}));
   cmd->add_option("--out", o.out,
                   "Output prefix: PREFIX.json, PREFIX.csv, PREFIX.png (default: report)");
   cmd->add_flag(
@@ -446,29 +503,47 @@ int runReportCommand(const ReportOptions& o) {
     throwUsage("--offset: report casts offset 0,0 and, for the progressive curve, every offset");
   if (o.out.empty()) throwUsage("--out: must not be empty");
   if (o.strides.empty()) throwUsage("--strides: give at least one stride");
+  if (o.sources.empty()) throwUsage("--sources: give at least one of hit, cell");
+  if (o.render.source != "auto") throwUsage("--source: report sweeps its own models; give --sources");
+  std::vector<runtime::SourceModel> models;
+  for (const std::string& m : o.sources) {
+    const runtime::SourceModel model = m == "cell" ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
+    if (std::find(models.begin(), models.end(), model) == models.end()) models.push_back(model);
+  }
   for (int s : o.strides)
     if (s < 1) throwUsage("--strides: " + std::to_string(s) + " is not a stride (at least 1)");
 
   RenderRequest base = makeRequest(o.render, o.scene);
   base.progress = false;
+  base.settings.source = runtime::SourceModel::Hit;  // the reference's and the progressive curve's
   const runtime::HologramSettings& bs = base.settings;
   const bool cpuBackend = base.backend == Backend::Cpu;
   const bool numerical = !cpuBackend && !o.noNumerical;
 
   // The densities, validated before anything is rendered.
   std::vector<Density> densities;
-  auto addDensity = [&](int stride, double thetaStep) {
+  auto addOne = [&](int stride, double thetaStep, runtime::SourceModel source) {
     for (const Density& d : densities)
-      if (d.stride == stride && std::fabs(d.thetaStep - thetaStep) <= 1e-12 * thetaStep) return;
+      if (d.stride == stride && d.source == source &&
+          std::fabs(d.thetaStep - thetaStep) <= 1e-12 * thetaStep)
+        return;
     runtime::HologramSettings s = bs;
     s.stride = stride;
     s.thetaStep = thetaStep;
     Density d;
     d.stride = stride;
     d.thetaStep = thetaStep;
+    d.source = source;
     d.fanN = runtime::makeFan(s).n;
     d.raysPerAxis = raysPerAxis(d.fanN, stride);
     densities.push_back(d);
+  };
+  auto addDensity = [&](int stride, double thetaStep) {
+    // The reference and stride 1 at --theta-step are the hit model's, whatever --sources says.
+    if (stride == 1 || std::find(models.begin(), models.end(), runtime::SourceModel::Hit) != models.end())
+      addOne(stride, thetaStep, runtime::SourceModel::Hit);
+    if (std::find(models.begin(), models.end(), runtime::SourceModel::Cell) != models.end())
+      addOne(stride, thetaStep, runtime::SourceModel::Cell);
   };
   for (int s : o.strides) addDensity(s, bs.thetaStep);
   addDensity(1, bs.thetaStep);
@@ -481,11 +556,13 @@ int runReportCommand(const ReportOptions& o) {
   }
   std::sort(densities.begin(), densities.end(), [](const Density& a, const Density& b) {
     if (a.raysPerAxis != b.raysPerAxis) return a.raysPerAxis < b.raysPerAxis;
-    return a.stride > b.stride;
+    if (a.stride != b.stride) return a.stride > b.stride;
+    return a.source < b.source;
   });
   size_t refIndex = 0, fullIndex = 0;
   for (size_t k = 0; k < densities.size(); ++k) {
     Density& d = densities[k];
+    if (d.source != runtime::SourceModel::Hit) continue;
     if (d.stride == 1 && std::fabs(d.thetaStep - finest) <= 1e-12 * finest) {
       d.reference = true;
       refIndex = k;
@@ -518,6 +595,17 @@ int runReportCommand(const ReportOptions& o) {
   if (objects.empty())
     throwInput(o.scene + ": no object in front of the hologram window to reconstruct" +
                (notes.empty() ? std::string() : " (" + notes.front() + ")"));
+
+  // The true images the quality measure compares with: the scene as runRender places it, seen
+  // from the quality pupil, at each object's depth.
+  Truth truth;
+  truth.pupil = runtime::qualityPupil(bs);
+  {
+    const runtime::SceneGeometry geometry = loadRenderGeometry(base);
+    const runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+    for (const Object& ob : objects)
+      truth.images.push_back(runtime::trueImage(geometry, bvh, bs, ob.depth, truth.pupil));
+  }
 
   // The device for the reconstructions (and the estimate's rate).
   std::unique_ptr<gpu::VulkanContext> ctx;
@@ -570,6 +658,8 @@ int runReportCommand(const ReportOptions& o) {
     if (numerical) progress.plan(true, estimate(true, densities[k].stride, densities[k].thetaStep));
   }
   const int S = progressiveStride;
+  const runtime::SourceModel progressiveModel =
+      o.progressiveSource == "cell" ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
   for (int n = 0; n < S * S * int(K); ++n)
     progress.plan(cpuBackend, estimate(cpuBackend, S, bs.thetaStep));
   const double plannedSeconds = progress.plannedSeconds();
@@ -588,8 +678,10 @@ int runReportCommand(const ReportOptions& o) {
   progress.start();
 
   std::string deviceName;
-  auto request = [&](Backend backend, int stride, double thetaStep, int a, int b, size_t seed) {
+  auto request = [&](Backend backend, int stride, double thetaStep, int a, int b, size_t seed,
+                     runtime::SourceModel source = runtime::SourceModel::Hit) {
     RenderRequest q = base;
+    q.settings.source = source;
     q.backend = backend;
     q.settings.stride = stride;
     q.settings.thetaStep = thetaStep;
@@ -604,12 +696,13 @@ int runReportCommand(const ReportOptions& o) {
     std::vector<Field32> fields(K);
     for (size_t k = 0; k < K; ++k)
       for (size_t r = 0; r < R; ++r) {
-        RenderResult res =
-            timedRender(request(base.backend, d.stride, d.thetaStep, 0, 0, k), progress);
+        RenderResult res = timedRender(
+            request(base.backend, d.stride, d.thetaStep, 0, 0, k, d.source), progress);
         d.seconds.push_back(res.seconds);
         if (k == 0 && r == 0) {
           d.raysCast = res.raysCast;
           d.raysHit = res.raysHit;
+          d.phaseCell = res.fan.phaseCell;
           deviceName = res.deviceName;
         }
         if (r == 0) fields[k] = std::move(res.field);
@@ -617,7 +710,7 @@ int runReportCommand(const ReportOptions& o) {
     d.medianSeconds = median(d.seconds);
     if (numerical) {
       RenderResult cpu =
-          timedRender(request(Backend::Cpu, d.stride, d.thetaStep, 0, 0, 0), progress);
+          timedRender(request(Backend::Cpu, d.stride, d.thetaStep, 0, 0, 0, d.source), progress);
       d.numericalError = relativeError(fields[0], cpu.field);
       d.cpuSeconds = cpu.seconds;
     }
@@ -627,6 +720,13 @@ int runReportCommand(const ReportOptions& o) {
     std::vector<runtime::ComplexField> holograms;
     for (const Field32& f : fields) holograms.push_back(toField(f, bs));
     return averagedImages(holograms, objects, propagate);
+  };
+  auto rate = [&](const std::vector<runtime::ComplexField>& holograms, int stride, double thetaStep,
+                  std::vector<double>& quality, std::vector<double>& error) {
+    runtime::HologramSettings s = bs;
+    s.stride = stride;
+    s.thetaStep = thetaStep;
+    rateImages(holograms, objects, truth, s, propagate, quality, error);
   };
   auto fieldErrorAgainst = [&](const std::vector<Field32>& fields,
                                const std::vector<Field32>& ref) {
@@ -648,7 +748,12 @@ int runReportCommand(const ReportOptions& o) {
     d.reconMean = meanOf(d.recon);
     d.shape = imageErrors(images, refImages, true);
     d.shapeMean = meanOf(d.shape);
-    d.fieldError = fieldErrorAgainst(fields, refFields);
+    if (d.source == runtime::SourceModel::Hit) d.fieldError = fieldErrorAgainst(fields, refFields);
+    std::vector<runtime::ComplexField> holograms;
+    for (const Field32& f : fields) holograms.push_back(toField(f, bs));
+    rate(holograms, d.stride, d.thetaStep, d.quality, d.qualityError);
+    d.qualityMean = meanOf(d.quality);
+    d.qualityErrorMean = meanOf(d.qualityError);
   };
   finishDensity(densities[refIndex], refFields);
   std::vector<Field32> fullFields;
@@ -680,7 +785,7 @@ int runReportCommand(const ReportOptions& o) {
       std::vector<double> secs;
       for (size_t k = 0; k < K; ++k) {
         RenderResult res =
-            timedRender(request(base.backend, S, bs.thetaStep, pt.a, pt.b, k), progress);
+            timedRender(request(base.backend, S, bs.thetaStep, pt.a, pt.b, k, progressiveModel), progress);
         for (size_t n = 0; n < res.field.size() && n < sums[k].size(); ++n)
           sums[k][n] += std::complex<double>(res.field[n]);
         secs.push_back(res.seconds);
@@ -689,6 +794,9 @@ int runReportCommand(const ReportOptions& o) {
       elapsed += pt.seconds;
       pt.elapsed = elapsed;
       const double inv = 1.0 / double(i + 1);
+      // The hit model converges to stride 1 (SPEC §6); the cell model to its own full-fan field
+      // with the cells of stride S (docs/spec.md §6), which is not the hit field: no field error.
+      if (progressiveModel == runtime::SourceModel::Hit)
       pt.fieldError = pooledFieldError(K, [&](size_t k, double& diff, double& norm) {
         for (size_t n = 0; n < sums[k].size() && n < full[k].size(); ++n) {
           const std::complex<double> y(full[k][n]);
@@ -704,6 +812,11 @@ int runReportCommand(const ReportOptions& o) {
         pt.reconMean = meanOf(pt.recon);
         pt.shape = imageErrors(images, refImages, true);
         pt.shapeMean = meanOf(pt.shape);
+        // Rated at stride S's detail throughout, so the curve shows what accumulating adds to
+        // the image of one frame at S (its first point is the stride-S row of the table).
+        std::vector<double> unusedError;
+        rate(holograms, S, bs.thetaStep, pt.quality, unusedError);
+        pt.qualityMean = meanOf(pt.quality);
       }
       curve.push_back(std::move(pt));
     }
@@ -715,10 +828,33 @@ int runReportCommand(const ReportOptions& o) {
   }
   if (deviceName.empty()) deviceName = cpuBackend ? "cpu-reference (double)" : ctx->info().name;
 
-  // What to pick: the fastest density under each reconstruction-error budget.
-  const double budgets[] = {0.3, 0.1, 0.03};
+  // What to pick: the fastest density and model whose image reaches each correlation with the
+  // true image (the main axis), then the fastest under each reconstruction-error budget.
   nlohmann::json picks = nlohmann::json::array();
   std::vector<std::string> pickLines;
+  for (double target : {0.8, 0.9, 0.95}) {
+    const Density* best = nullptr;
+    for (const Density& d : densities)
+      if (std::isfinite(d.qualityMean) && d.qualityMean >= target &&
+          (!best || d.medianSeconds < best->medianSeconds))
+        best = &d;
+    if (!best) {
+      pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": none of the sweep");
+      continue;
+    }
+    picks.push_back({{"min_image_correlation", target},
+                     {"stride", best->stride},
+                     {"source", sourceName(best->source)},
+                     {"theta_step_rad", best->thetaStep},
+                     {"seconds_per_frame", best->medianSeconds},
+                     {"image_correlation", number(best->qualityMean)}});
+    pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": stride " +
+                        std::to_string(best->stride) + ", --source " + sourceName(best->source) +
+                        " at " + angleText(best->thetaStep) + ", " +
+                        secondsText(best->medianSeconds) + " per frame (" +
+                        fmt("%.3f", best->qualityMean) + ")");
+  }
+  const double budgets[] = {0.3, 0.1, 0.03};
   {
     // Budgets that pick the same density share one line.
     const Density* previous = nullptr;
@@ -726,7 +862,8 @@ int runReportCommand(const ReportOptions& o) {
     auto flush = [&] {
       if (!previous) return;
       pickLines.push_back("reconstruction error <= " + budgetsText + ": stride " +
-                          std::to_string(previous->stride) + " at " +
+                          std::to_string(previous->stride) + ", --source " +
+                          sourceName(previous->source) + " at " +
                           angleText(previous->thetaStep) +
                           (previous->reference ? " (full quality)" : "") + ", " +
                           secondsText(previous->medianSeconds) + " per frame");
@@ -740,6 +877,7 @@ int runReportCommand(const ReportOptions& o) {
       if (!best) continue;
       picks.push_back({{"max_reconstruction_error", budget},
                        {"stride", best->stride},
+                       {"source", sourceName(best->source)},
                        {"theta_step_rad", best->thetaStep},
                        {"seconds_per_frame", best->medianSeconds},
                        {"reconstruction_error", number(best->reconMean)}});
@@ -763,7 +901,7 @@ int runReportCommand(const ReportOptions& o) {
   {
     int count = 0, matching = 0;
     for (const Density& d : densities)
-      if (d.stride > 1 && std::isfinite(d.fieldError)) {
+      if (d.stride > 1 && d.source == runtime::SourceModel::Hit && std::isfinite(d.fieldError)) {
         const double ratio = d.fieldError / std::sqrt(double(d.stride) * d.stride - 1.0);
         noiseRatios.push_back(
             {{"stride", d.stride}, {"theta_step_rad", d.thetaStep}, {"ratio", ratio}});
@@ -803,6 +941,12 @@ int runReportCommand(const ReportOptions& o) {
   nlohmann::json jdens = nlohmann::json::array();
   for (const Density& d : densities)
     jdens.push_back({{"stride", d.stride},
+                     {"source", sourceName(d.source)},
+                     {"phase_cell_m", d.phaseCell},
+                     {"image_correlation", number(d.qualityMean)},
+                     {"image_correlation_per_object", numbers(d.quality)},
+                     {"image_error", number(d.qualityErrorMean)},
+                     {"image_error_per_object", numbers(d.qualityError)},
                      {"theta_step_rad", d.thetaStep},
                      {"fan_n", d.fanN},
                      {"rays_per_axis", d.raysPerAxis},
@@ -831,9 +975,11 @@ int runReportCommand(const ReportOptions& o) {
                         {"reconstruction_error_per_object",
                          p.recon.empty() ? nlohmann::json(nullptr) : numbers(p.recon)},
                         {"reconstruction_shape_error", number(p.shapeMean)},
+                        {"image_correlation", number(p.qualityMean)},
                         {"reconstruction_shape_error_per_object",
                          p.shape.empty() ? nlohmann::json(nullptr) : numbers(p.shape)}});
     jprog = {{"stride", S},
+             {"source", sourceName(progressiveModel)},
              {"theta_step_rad", bs.thetaStep},
              {"sub_frames", S * S},
              {"order", "row-major: k - 1 = a * stride + b, offset (a, b)"},
@@ -863,8 +1009,15 @@ int runReportCommand(const ReportOptions& o) {
       {"reduced", reduced},
       {"note", reducedNote},
       {"reference", {{"stride", 1}, {"theta_step_rad", densities[refIndex].thetaStep}}},
+      {"quality_pupil", {{"x_m", truth.pupil.x}, {"y_m", truth.pupil.y}, {"radius_m", truth.pupil.radius}}},
       {"metrics",
        {{"seconds_per_frame", "median of the hologram computation's seconds over seeds x repeats"},
+        {"image_correlation",
+         "per object: Pearson correlation of the seed-averaged reconstruction through the quality "
+         "pupil at the object's depth with the scene's true image seen from the pupil, both "
+         "blurred to the density's detail (max of depth*stride*theta_step, the pupil's "
+         "diffraction limit, 2 pitches), inside the object's image; the mean over objects"},
+        {"image_error", "||a*R - T|| / ||T|| over the same pixels, a the least-squares scale"},
         {"reconstruction_error",
          "per object: sqrt(sum (I - I_ref)^2 / sum I_ref^2) over the object's image, I the "
          "seed-averaged intensity reconstructed at the object's depth; the mean over objects"},
@@ -889,7 +1042,8 @@ int runReportCommand(const ReportOptions& o) {
   // CSV.
   std::ostringstream csv;
   csv << "kind,stride,theta_step_rad,rays_per_axis,rays_cast,k,offset_a,offset_b,seconds_per_frame,"
-         "elapsed_s,reconstruction_error,reconstruction_shape_error,field_error,numerical_error";
+         "elapsed_s,reconstruction_error,reconstruction_shape_error,field_error,numerical_error,"
+         "source,image_correlation,image_error";
   for (const Object& ob : objects) csv << ",reconstruction_error_" << csvName(ob.name);
   csv << "\n";
   for (const Density& d : densities) {
@@ -897,7 +1051,8 @@ int runReportCommand(const ReportOptions& o) {
         << csvNumber(d.thetaStep) << ',' << d.raysPerAxis << ',' << d.raysCast << ",,,,"
         << csvNumber(d.medianSeconds) << ",," << csvNumber(d.reconMean) << ','
         << csvNumber(d.shapeMean) << ',' << csvNumber(d.fieldError) << ','
-        << csvNumber(d.numericalError);
+        << csvNumber(d.numericalError) << ',' << sourceName(d.source) << ','
+        << csvNumber(d.qualityMean) << ',' << csvNumber(d.qualityErrorMean);
     for (size_t ob = 0; ob < objects.size(); ++ob)
       csv << ',' << (ob < d.recon.size() ? csvNumber(d.recon[ob]) : std::string());
     csv << "\n";
@@ -906,7 +1061,8 @@ int runReportCommand(const ReportOptions& o) {
     csv << "progressive," << S << ',' << csvNumber(bs.thetaStep) << ',' << raysPerAxis(baseFan.n, S)
         << ",," << p.k << ',' << p.a << ',' << p.b << ',' << csvNumber(p.seconds) << ','
         << csvNumber(p.elapsed) << ',' << csvNumber(p.reconMean) << ',' << csvNumber(p.shapeMean)
-        << ',' << csvNumber(p.fieldError) << ',';
+        << ',' << csvNumber(p.fieldError) << ",," << sourceName(progressiveModel) << ','
+        << csvNumber(p.qualityMean) << ',';
     for (size_t ob = 0; ob < objects.size(); ++ob)
       csv << ',' << (ob < p.recon.size() ? csvNumber(p.recon[ob]) : std::string());
     csv << "\n";
@@ -932,6 +1088,7 @@ int runReportCommand(const ReportOptions& o) {
     runtime::PlotSeries numericalSeries{
         "numerical (vs CPU)", {}, {}, {30, 150, 60}, runtime::Marker::Triangle};
     for (const Density* d : byTime) {
+      if (d->source != runtime::SourceModel::Hit) continue;  // the errors: the hit model's
       recon.x.push_back(d->medianSeconds);
       recon.y.push_back(d->reconMean);
       shape.x.push_back(d->medianSeconds);
@@ -940,6 +1097,20 @@ int runReportCommand(const ReportOptions& o) {
       field.y.push_back(d->fieldError);
       numericalSeries.x.push_back(d->medianSeconds);
       numericalSeries.y.push_back(d->numericalError);
+    }
+    // The main axis: 1 − image correlation, one polyline per model.
+    for (runtime::SourceModel model : models) {
+      runtime::PlotSeries q{std::string("image: 1 - correlation, --source ") + sourceName(model),
+                            {}, {},
+                            model == runtime::SourceModel::Cell ? runtime::Rgb{0, 0, 0}
+                                                                : runtime::Rgb{120, 120, 120},
+                            runtime::Marker::Diamond};
+      for (const Density* d : byTime)
+        if (d->source == model) {
+          q.x.push_back(d->medianSeconds);
+          q.y.push_back(1.0 - d->qualityMean);
+        }
+      chart.series.push_back(q);
     }
     chart.series.push_back(recon);
     chart.series.push_back(shape);
@@ -1027,17 +1198,23 @@ int runReportCommand(const ReportOptions& o) {
                 ob.x1 - 1, ob.y0, ob.y1 - 1);
   for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
   const bool perObject = objects.size() > 1 && objects.size() <= 4;
+  std::printf("image quality: through a pupil of radius %s at the centre, against the true image "
+              "(correlation 1 = as sharp as the density allows)\n",
+              runtime::formatLength(truth.pupil.radius).c_str());
   std::string header =
-      " stride  theta step  rays/axis  rays cast     s/frame   recon err   shape err";
+      " stride  source  theta step  rays/axis  rays cast     s/frame  image corr   image err   recon err   shape err";
   if (perObject)
     for (const Object& ob : objects) header += "  " + padLeft(clipName(ob.name, 14), 14);
   header += "   field err   numerical";
   std::printf("\n%s\n", header.c_str());
   for (const Density& d : densities) {
-    std::string line = padLeft(std::to_string(d.stride), 7) + padLeft(angleText(d.thetaStep), 12) +
+    std::string line = padLeft(std::to_string(d.stride), 7) + padLeft(sourceName(d.source), 8) +
+                       padLeft(angleText(d.thetaStep), 12) +
                        padLeft(std::to_string(d.raysPerAxis), 11) +
                        padLeft(countText(double(d.raysCast)), 11) +
                        padLeft(secondsText(d.medianSeconds), 12) +
+                       padLeft(std::isfinite(d.qualityMean) ? fmt("%.3f", d.qualityMean) : "-", 12) +
+                       padLeft(std::isfinite(d.qualityErrorMean) ? fmt("%.3f", d.qualityErrorMean) : "-", 12) +
                        padLeft(errorText(d.reconMean), 12) + padLeft(errorText(d.shapeMean), 12);
     if (perObject)
       for (size_t ob = 0; ob < objects.size(); ++ob)
@@ -1048,20 +1225,22 @@ int runReportCommand(const ReportOptions& o) {
   }
   if (S > 0 && !curve.empty()) {
     std::printf(
-        "\nprogressive accumulation at stride %d (%d sub-frames, offsets in row-major order; "
-        "field error against stride 1 at %s; every k in %s):\n",
-        S, S * S, angleText(bs.thetaStep).c_str(), csvPath.c_str());
-    std::printf("      k  offset     s/frame     elapsed   field err   recon err   shape err\n");
+        "\nprogressive accumulation at stride %d, --source %s (%d sub-frames, offsets in row-major "
+        "order; field error against stride 1 at %s; every k in %s):\n",
+        S, sourceName(progressiveModel), S * S, angleText(bs.thetaStep).c_str(), csvPath.c_str());
+    std::printf("      k  offset     s/frame     elapsed  image corr   field err   recon err   shape err\n");
     for (const ProgressivePoint& p : curve) {
       if (p.recon.empty() && p.k != int(curve.size())) continue;
-      std::printf("%7d  %-6s%12s%12s%12s%12s%12s\n", p.k,
+      std::printf("%7d  %-6s%12s%12s%12s%12s%12s%12s\n", p.k,
                   (std::to_string(p.a) + "," + std::to_string(p.b)).c_str(),
                   secondsText(p.seconds).c_str(), secondsText(p.elapsed).c_str(),
+                  std::isfinite(p.qualityMean) ? fmt("%.3f", p.qualityMean).c_str() : "-",
                   errorText(p.fieldError).c_str(), errorText(p.reconMean).c_str(),
                   errorText(p.shapeMean).c_str());
     }
   }
-  std::printf("\npick (the fastest density within each budget of mean reconstruction error):\n");
+  std::printf("\npick (the fastest density and model reaching each image correlation, then within "
+              "each budget of mean reconstruction error against the reference):\n");
   for (const std::string& line : pickLines) std::printf("  %s\n", line.c_str());
   if (S > 1 && !curve.empty())
     std::printf(

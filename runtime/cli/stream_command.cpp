@@ -152,7 +152,7 @@ json optionsJson(const RenderOptions& o) {
           {"loop", o.loop},         {"device", o.device},   {"slm", o.slm},
           {"lut", o.lut},           {"correction", o.correction}, {"correction_2pi", o.correction2pi},
           {"blaze", o.blaze},       {"lens", o.lens},       {"packing", o.packing},
-          {"planes", o.planes}};
+          {"planes", o.planes},     {"source", o.source}};
 }
 
 RenderOptions optionsFrom(const json& j) {
@@ -165,6 +165,8 @@ RenderOptions optionsFrom(const json& j) {
   o.stride = j.at("stride");
   o.phaseField = j.at("phase_field");
   o.phaseCell = j.at("phase_cell");
+  // Recordings made before --source existed were made with the hit point as the source.
+  o.source = j.value("source", std::string("hit"));
   o.seed = j.at("seed");
   o.camera = j.at("camera");
   o.ka = j.at("ka");

@@ -78,6 +78,12 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     scene.advance(st.t0);
     posed.seconds = since(t);
   }
+  // --phase-cell auto with --source cell: the cells are sized once, at frame 0's distance, so
+  // that a moving object keeps its diffuser (SPEC §5, §5b).
+  if (settings.cellDistance == 0) {
+    settings.cellDistance = runtime::cellReferenceDistance(scene.geometry().bounds);
+    fan = runtime::makeFan(settings);
+  }
   gpu::HologramPass pass(ctx, scene.geometry(), scene.bvh());
   // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
   const bool slm = st.encoding && !(st.encoding->plainKinoform() &&
