@@ -60,6 +60,7 @@ holocast_shader(hologram.comp)
 holocast_shader(kinoform.comp)
 holocast_shader(slm_encode.comp)
 holocast_shader(hologram_resolve.comp)
+holocast_shader(hologram_plain.comp)
 add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
 
 # --- libraries -------------------------------------------------------------------------------------
@@ -149,7 +150,8 @@ target_link_libraries(holocast_cli PUBLIC holocast_engine holocast_gpu holocast_
 target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
   HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
   HOLOCAST_BENCH_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
-  HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb")
+  HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb"
+  HOLOCAST_FOX_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/Fox/Fox.glb")
 
 add_executable(holocast runtime/cli/main.cpp)
 target_link_libraries(holocast PRIVATE holocast_cli)

@@ -197,8 +197,14 @@ VKAPI_ATTR VkBool32 VKAPI_CALL VulkanContext::onMessage(
   return VK_FALSE;
 }
 
-VulkanContext::VulkanContext(const std::string& selector, bool validation)
+VulkanContext::VulkanContext(const std::string& selectorArgument, bool validation)
     : validation_(validation) {
+  // HOLOCAST_DEVICE (a name substring or an index, as --device) stands in for an empty
+  // selector: scripts/gpu-check points the tests and every command at one device with it.
+  const char* fromEnvironment = std::getenv("HOLOCAST_DEVICE");
+  const std::string selector = !selectorArgument.empty() ? selectorArgument
+                               : fromEnvironment        ? std::string(fromEnvironment)
+                                                        : std::string();
   instance_ = createInstance(validation);
   try {
     if (validation) {

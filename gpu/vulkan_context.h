@@ -2,7 +2,8 @@
 //
 // Device choice (issue 2): a discrete GPU first, then integrated, then virtual, then CPU
 // (lavapipe); `selector` (--device NAME|INDEX) overrides: an index into listDevices(), or a
-// case-insensitive substring of the device name. The device must offer shaderFloat64 (the
+// case-insensitive substring of the device name. An empty selector takes HOLOCAST_DEVICE's
+// value when that is set (scripts/gpu-check). The device must offer shaderFloat64 (the
 // phase is formed in double: docs/precision.md).
 // Validation: with `validation` true (the tests set HOLOCAST_VALIDATION=1) the Khronos
 // validation layer is enabled and every message of warning or error severity is recorded;

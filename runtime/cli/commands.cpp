@@ -28,6 +28,19 @@ namespace holocast::cli {
 
 const char* version() { return HOLOCAST_VERSION; }
 
+namespace {
+
+// --kernel: its names come from kernelNames() (render_job.h), parsed by parseKernel.
+void addKernelOption(CLI::App* cmd, RenderOptions& o) {
+  std::string names;
+  for (const KernelName& k : kernelNames()) names += std::string(names.empty() ? "" : " | ") + k.name;
+  cmd->add_option("--kernel", o.kernel,
+                  "Vulkan hologram kernel: " + names +
+                      " (auto: the fastest exact one; plain: the seed method in float, a baseline)");
+}
+
+}  // namespace
+
 // The options shared by render and bench (everything that defines the hologram).
 void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--size", o.size, "Hologram samples, WxH (default: the --slm's, else 1920x1080, the HEO 1080P)");
@@ -56,6 +69,7 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--backend", o.backend, "vulkan (default) | cpu (double-precision reference)")
       ->check(CLI::IsMember({"vulkan", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
+  addKernelOption(cmd, o);
   cmd->add_option("--fit", o.fit,
                   "Scale and move the scene so its bounds sit centred at this distance, a length, "
                   "and fit the fan's view");
@@ -155,6 +169,7 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
     if (!(q.placement.fitDistance > 0)) throwUsage("--fit: must be a positive distance");
   }
   q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
+  q.kernel = parseKernel(o.kernel);
   q.device = o.device;
   q.maxTileRows = o.maxTileRows;
   q.force = o.force;
@@ -205,7 +220,8 @@ CLI::App* addInfoCommand(CLI::App& app, InfoOptions& o) {
 
 CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Time the README render (pyramids, 1920x1080, interactive): rays per second");
+      "bench", "Time the README render (pyramids, 1920x1080, interactive) under every kernel: "
+               "seconds, rays per second and their ratios");
   cmd->add_option("scene", o.scene, "Scene file (default: samples/scenes/pyramids.gltf)");
   addHologramOptions(cmd, o.render);
   addSlmOptions(cmd, o.render);  // bench --stream times the SLM encoding too
@@ -223,6 +239,18 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--frames", o.frames, "--anim, --stream: frames to time (default 120 for --anim, 10 for --stream)")
       ->check(CLI::Range(2, 1000000));
+  cmd->add_option("--kernels", o.kernels,
+                  "Kernels to time on the same scene, comma-separated (default: all available: " +
+                      benchKernelList() + "); prints each one's time and the ratios to plain and per-ray");
+  cmd->add_flag("--scaling", o.scaling,
+                "Time each kernel on 12, 576, ~5k and ~100k triangles (pyramids, Fox, CesiumMan, 22 "
+                "CesiumMen), 480x270 interactive, --fit 150mm: rays/s and the ratio to 12 triangles");
+  cmd->add_option("--plain-cap", o.plainCap,
+                  "Ray-triangle tests the plain kernel may run per render (default 2e9); above, it is "
+                  "timed on part of the samples, or skipped")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-accuracy", o.noAccuracy,
+                "Skip each kernel's ||dH||/||H|| against the CPU reference (at up to 96x54)");
   return cmd;
 }
 
@@ -440,45 +468,8 @@ int runStreamBench(const BenchOptions& o);  // stream_command.cpp
 int runBenchCommand(const BenchOptions& o) {
   if (o.anim) return runAnimBench(o);
   if (o.stream) return runStreamBench(o);
-  std::string scene = o.scene.empty() ? std::string(HOLOCAST_DEFAULT_SCENE) : o.scene;
-  RenderRequest q = makeRequest(o.render, scene);
-  q.progress = runtime::stderrIsTerminal();
-  std::vector<RenderResult> runs;
-  for (int k = 0; k < o.repeat; ++k) runs.push_back(runRender(q));
-  printWarnings(scene, runs.front());
-  std::vector<double> seconds;
-  for (auto& r : runs) seconds.push_back(r.seconds);
-  std::sort(seconds.begin(), seconds.end());
-  const double median = seconds[seconds.size() / 2];
-  const RenderResult& r = runs.front();
-  const auto& s = q.settings;
-  nlohmann::json j = {{"scene", scene},
-                      {"device", r.deviceName},
-                      {"backend", o.render.backend},
-                      {"width", s.width},
-                      {"height", s.height},
-                      {"stride", s.stride},
-                      {"fan_n", r.fan.n},
-                      {"quality", q.quality},
-                      {"rays_cast", r.raysCast},
-                      {"rays_hit", r.raysHit},
-                      {"repeat", o.repeat},
-                      {"seconds_median", median},
-                      {"seconds_all", seconds},
-                      {"setup_seconds", r.setupSeconds},
-                      {"rays_per_second", median > 0 ? r.raysCast / median : 0.0},
-                      {"samples_per_second", median > 0 ? s.width * double(s.height) / median : 0.0}};
-  if (o.json) {
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("bench: %s on %s\n", scene.c_str(), r.deviceName.c_str());
-    std::printf("  %dx%d samples, fan %d, stride %d (%s): %srays cast, %shit\n", s.width, s.height,
-                r.fan.n, s.stride, q.quality.c_str(), humanCount(double(r.raysCast)).c_str(),
-                humanCount(double(r.raysHit)).c_str());
-    std::printf("  render %.2f s (median of %d), setup %.2f s, %srays/s\n", median, o.repeat,
-                r.setupSeconds, humanCount(median > 0 ? r.raysCast / median : 0).c_str());
-  }
-  return 0;
+  if (o.scaling) return runScalingBench(o);
+  return runKernelsBench(o);
 }
 
 }  // namespace holocast::cli

@@ -21,6 +21,7 @@ struct RenderOptions {
   std::string camera;
   double ka = 0.2, kd = 0.8;
   std::string backend = "vulkan", device;
+  std::string kernel = "auto";  // --kernel: a name of kernelNames() (render_job.h)
   std::string fit;
   std::string tMin;  // hidden
   int maxTileRows = 0;
@@ -51,6 +52,15 @@ struct BenchOptions {
   int frames = 0;         // 0: the mode's default (--anim 120, --stream 10)
   // --stream: the frame loop's stages and its overhead beyond the hologram pass.
   bool stream = false;
+  // --kernels LIST: the kernels timed side by side (names of benchKernels(), bench_kernels.cpp);
+  // empty: every one available (or the one --kernel / --backend names).
+  std::string kernels;
+  // --scaling: 480x270 interactive on 12, 576, ~5k and ~100k triangles, for each kernel.
+  bool scaling = false;
+  // The plain kernel's cap in ray-triangle tests: above it, it is timed on part of the samples
+  // (all cost the same), or skipped when even 64 samples exceed 4x the cap.
+  double plainCap = 2e9;
+  bool noAccuracy = false;  // --no-accuracy: skip the ||dH||/||H|| of each kernel vs the CPU
 };
 
 struct RenderRequest;
@@ -68,5 +78,10 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& options);
 int runRenderCommand(const RenderOptions& options);
 int runInfoCommand(const InfoOptions& options);
 int runBenchCommand(const BenchOptions& options);
+// bench_kernels.cpp: every kernel on one scene (the default bench), and the scaling bench.
+int runKernelsBench(const BenchOptions& options);
+int runScalingBench(const BenchOptions& options);
+// The names of the kernels the bench times by default, comma-separated.
+std::string benchKernelList();
 
 }  // namespace holocast::cli

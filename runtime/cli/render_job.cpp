@@ -10,6 +10,7 @@
 #include "anim/animated_scene.h"
 #include "anim/pose.h"
 #include "gpu/hologram_pass.h"
+#include "gpu/plain_pass.h"
 #include "gpu/vulkan_context.h"
 #include "runtime/bvh.h"
 #include "runtime/error.h"
@@ -44,6 +45,32 @@ double expectedRaysPerSecond(const std::string& type, bool cpuBackend) {
   return 1e8;
 }
 
+const std::vector<KernelName>& kernelNames() {
+  static const std::vector<KernelName> names = {
+      {"auto", Kernel::Auto},
+      {"per-ray", Kernel::PerRay},
+      {"plain", Kernel::Plain},
+  };
+  return names;
+}
+
+Kernel parseKernel(const std::string& name) {
+  std::string known;
+  for (const KernelName& k : kernelNames()) {
+    if (name == k.name) return k.kernel;
+    known += std::string(known.empty() ? "" : ", ") + k.name;
+  }
+  throwUsage("--kernel: '" + name + "' is not one of " + known);
+}
+
+const char* kernelName(Kernel kernel) {
+  for (const KernelName& k : kernelNames())
+    if (k.kernel == kernel) return k.name;
+  return kernel == Kernel::Coherent ? "coherent" : "unknown";
+}
+
+Kernel resolveKernel(Kernel kernel) { return kernel == Kernel::Auto ? Kernel::PerRay : kernel; }
+
 namespace {
 
 std::string humanSeconds(double s) {
@@ -57,20 +84,27 @@ std::string humanSeconds(double s) {
 }
 
 void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb& bounds,
-                   const std::string& deviceName, const std::string& deviceType) {
+                   const std::string& deviceName, const std::string& deviceType,
+                   Kernel kernel = Kernel::PerRay) {
   const bool cpu = q.backend == Backend::Cpu;
-  // The CPU reference casts the whole strided fan; the Vulkan pass only the culled window.
+  const bool plain = !cpu && kernel == Kernel::Plain;
+  // The CPU reference and the plain kernel cast the whole strided fan; the per-ray pass only
+  // the culled window.
   uint64_t rays = 0;
-  if (cpu || bounds.empty()) {
+  if (cpu || plain || bounds.empty()) {
     const auto& s = q.settings;
     rays = uint64_t(s.width) * s.height *
            uint64_t((r.fan.n - 1 - s.offsetA) / s.stride + 1) *
            uint64_t((r.fan.n - 1 - s.offsetB) / s.stride + 1);
-    if (!cpu) rays = 0;  // an empty scene casts nothing
+    if (plain && q.sampleLimit > 0)
+      rays = rays / (uint64_t(s.width) * s.height) * std::min<uint64_t>(q.sampleLimit, uint64_t(s.width) * s.height);
+    if (!cpu && !plain && bounds.empty()) rays = 0;  // an empty scene casts nothing
   } else {
     rays = runtime::estimateRaysCast(bounds, q.settings, r.fan);
   }
-  const double rate = expectedRaysPerSecond(deviceType, cpu);
+  double rate = expectedRaysPerSecond(deviceType, cpu);
+  // The plain kernel tests every triangle per ray: ~16 float tests per exact ray's time.
+  if (plain) rate *= 16.0 / std::max<double>(1.0, double(r.triangles));
   r.raysEstimated = rays;
   r.secondsEstimated = double(rays) / rate;
   char line[256];
@@ -90,7 +124,7 @@ RenderResult runRender(const RenderRequest& request) {
   auto t0 = clock::now();
   RenderResult result;
   result.fan = runtime::makeFan(request.settings);
-  runtime::Scene scene = runtime::importGltf(request.scenePath);
+  runtime::Scene scene = request.scene ? *request.scene : runtime::importGltf(request.scenePath);
   runtime::PlacementOptions placement = request.placement;
   placement.fitHalfAngle = result.fan.thetaMax;
   // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
@@ -115,10 +149,17 @@ RenderResult runRender(const RenderRequest& request) {
                       " m from the hologram; the phase precision holds to 100 km (docs/precision.md)");
   }
   const runtime::HologramSettings& settings = request.settings;
+  if (request.geometryOnly) {
+    result.triangles = geometry.triangleCount();
+    result.width = settings.width;
+    result.height = settings.height;
+    return result;
+  }
   runtime::Bvh bvh = runtime::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
   result.height = request.settings.height;
+  result.samplesComputed = size_t(settings.width) * size_t(settings.height);
 
   runtime::ProgressBar bar("render", request.progress);
   auto progress = [&](double f) { bar.update(f); };
@@ -140,8 +181,26 @@ RenderResult runRender(const RenderRequest& request) {
     const bool validation = validationRequested();
     gpu::VulkanContext ctx(request.device, validation);
     result.deviceName = ctx.info().name;
-    checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type);
-    {
+    const Kernel kernel = resolveKernel(request.kernel);
+    result.kernel = kernelName(kernel);
+    if (kernel == Kernel::Coherent)
+      throwUsage("--kernel coherent: not in this build (holocast bench lists the kernels built)");
+    checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type, kernel);
+    if (kernel == Kernel::Plain) {
+      gpu::PlainPass pass(ctx, geometry);
+      result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+      auto t1 = clock::now();
+      gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.sampleLimit);
+      result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
+      result.samplesComputed =
+          request.sampleLimit > 0 ? std::min<size_t>(request.sampleLimit, size_t(settings.width) * settings.height)
+                                  : size_t(settings.width) * settings.height;
+      result.field = std::move(h.field);
+      result.raysCast = h.raysCast;
+      result.raysHit = h.raysHit;
+      result.raysNear = h.raysNear;
+      result.tiles = h.tiles;
+    } else {
       gpu::HologramPass pass(ctx, geometry, bvh);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
@@ -185,6 +244,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
   j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
+  if (!r.kernel.empty()) j["kernel"] = r.kernel;
   j["scene"] = q.scenePath;
   j["triangles"] = r.triangles;
   j["time_s"] = q.timeSeconds;

@@ -4,6 +4,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,8 +31,24 @@ enum class Backend { Vulkan, Cpu, FastCpu };
 // method written plainly, for the bench's baseline). Auto: the fastest exact one.
 enum class Kernel { Auto, PerRay, Coherent, Plain };
 
+// The --kernel names, one row per kernel: a kernel joins the CLI (and `holocast bench
+// --kernels`) by its row here.
+struct KernelName {
+  const char* name;
+  Kernel kernel;
+};
+const std::vector<KernelName>& kernelNames();
+// Error(Usage) naming --kernel and the accepted names for an unknown one.
+Kernel parseKernel(const std::string& name);
+const char* kernelName(Kernel kernel);
+// What Auto means on the Vulkan backend: the fastest exact kernel built.
+Kernel resolveKernel(Kernel kernel);
+
 struct RenderRequest {
   std::string scenePath;
+  // When set, the scene to render instead of importing scenePath (which then only names it):
+  // the bench's replicated scenes (holocast bench --scaling).
+  std::shared_ptr<const runtime::Scene> scene;
   runtime::HologramSettings settings;
   runtime::PlacementOptions placement;  // fitHalfAngle is filled from the fan
   Backend backend = Backend::Vulkan;
@@ -39,6 +56,13 @@ struct RenderRequest {
   std::string device;        // --device NAME|INDEX; empty = automatic
   bool progress = false;     // draw a progress bar on stderr
   int maxTileRows = 0;       // 0 = automatic
+  // Kernel::Plain only: > 0 computes just the first sampleLimit samples (row-major), the rest of
+  // the field stays 0; the bench times the plain kernel on big scenes that way (its cost per
+  // sample is the same for every sample).
+  size_t sampleLimit = 0;
+  // Stop once the geometry is built: result.triangles, width and height, no device, no hologram
+  // (the bench sizes its runs with it).
+  bool geometryOnly = false;
   std::string quality = "interactive";  // for the metadata only
   bool force = false;        // start even when the estimate says it would take hours
   double timeSeconds = 0.0;  // --time: the scene is posed at this time (glTF animation)
@@ -61,6 +85,8 @@ struct RenderResult {
   double seconds = 0;        // the hologram computation alone (upload excluded)
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
+  std::string kernel;        // kernelName() of the kernel that ran ("" for the CPU backends)
+  size_t samplesComputed = 0;  // width x height, or the sampleLimit
   runtime::Fan fan;
   size_t triangles = 0;
   int tiles = 0;

@@ -75,6 +75,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
                    const engine::FrameCallback& onFrame = {}) {
   RenderRequest q = makeRequest(options, scenePath);
   if (q.backend != Backend::Vulkan) throwUsage("--backend: streaming runs on a Vulkan device");
+  if (q.kernel == Kernel::Plain) throwUsage("--kernel plain: a bench baseline; streaming runs the exact kernels");
   engine::StreamSettings st;
   st.hologram = q.settings;
   const runtime::Fan fan = runtime::makeFan(st.hologram);
