@@ -97,8 +97,11 @@ PlainPass::PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& g) : ctx_
   materials_ = uploadStorageBuffer(ctx, materials.data(), materials.size() * sizeof(MaterialGpu));
   texels_ = uploadStorageBuffer(ctx, texels.data(), texels.size() * sizeof(float));
   lights_ = uploadStorageBuffer(ctx, lights.data(), lights.size() * sizeof(LightGpu));
+  const VkBool32 textures = sceneFeatures(g).textures ? VK_TRUE : VK_FALSE;
+  const VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  VkSpecializationInfo specialization{1, &entry, sizeof(textures), &textures};
   kernel_ = std::make_unique<ComputeKernel>(ctx, hologram_plain_comp_spv, sizeof(hologram_plain_comp_spv),
-                                            kBindings, uint32_t(sizeof(PlainPush)));
+                                            kBindings, uint32_t(sizeof(PlainPush)), &specialization);
 }
 
 PlainPass::~PlainPass() { vkDeviceWaitIdle(ctx_.device()); }

@@ -2,6 +2,7 @@
 // that time the kernels side by side (holocast bench --kernels, --scaling).
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -191,6 +192,30 @@ TEST(BenchKernels, ScalingCoversFourScenesAndCapsThePlainKernel) {
   EXPECT_TRUE(many["skipped"].get<bool>());
   EXPECT_NE(many["note"].get<std::string>().find("skipped"), std::string::npos);
   EXPECT_TRUE(many["seconds"].is_null());
+}
+
+// scripts/gpu-check --dry-run: on a machine with a GPU it names it; without one it refuses in
+// one line (exit 1), before building or running anything.
+TEST(GpuCheck, DryRunNamesTheGpuOrRefusesInOneLine) {
+  test::TempDir dir;
+  const std::string binary = HOLOCAST_CLI;
+  const std::string buildDir = binary.substr(0, binary.rfind('/'));
+  const std::string log = dir.file("gpu-check.txt");
+  const int raw = std::system(("env -u HOLOCAST_DEVICE '" + std::string(HOLOCAST_SOURCE_DIR) +
+                               "/scripts/gpu-check' --no-build --dry-run --build-dir '" + buildDir +
+                               "' >'" + log + "' 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  std::ifstream in(log);
+  const std::string out((std::istreambuf_iterator<char>(in)), {});
+  if (WEXITSTATUS(raw) == 0) {
+    const nlohmann::json j = nlohmann::json::parse(out);
+    EXPECT_NE(j["device"]["type"], "cpu");
+    EXPECT_EQ(j["steps"].size(), 4u);
+  } else {
+    EXPECT_EQ(WEXITSTATUS(raw), 1) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+    EXPECT_EQ(out.rfind("gpu-check: error: no non-CPU Vulkan device", 0), 0u) << out;
+  }
 }
 
 }  // namespace

@@ -15,6 +15,10 @@
 
 layout(local_size_x = HC_PLAIN_WORKGROUP) in;
 
+// The one variant (as hologram.comp's): a scene without textures does not pay for the texture
+// code, which lavapipe would otherwise run masked on every hit (integer modulo per lane).
+layout(constant_id = 0) const bool kTextures = true;
+
 layout(std430, set = 0, binding = 0) readonly buffer ParamsBlock { PlainParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer TrianglesBlock { PlainTriangle tris[]; };
 layout(std430, set = 0, binding = 2) readonly buffer NormalsBlock { TriangleNormals triNormals[]; };
@@ -63,7 +67,7 @@ float texelAt(MaterialGpu m, int x, int y) { return texels[m.texelOffset + uint(
 
 float materialLuminance(uint material, vec2 uv) {
   MaterialGpu m = materials[material];
-  if (m.texelOffset == HC_NO_TEXTURE) return m.luminance;
+  if (!kTextures || m.texelOffset == HC_NO_TEXTURE) return m.luminance;
   int w = int(m.width), h = int(m.height);
   if (m.nearest != 0u) {
     int x = int(floor(clamp(uv.x * float(w), -1e9, 1e9)));
