@@ -114,7 +114,10 @@ ImageQuality compareImages(std::span<const double> reconstruction, std::span<con
   if (n == 0) return q;
   const double N = double(n);
   const double cov = srt - sr * st / N, vr = srr - sr * sr / N, vt = stt - st * st / N;
-  q.correlation = (vr > 0 && vt > 0) ? cov / std::sqrt(vr * vt) : 0.0;
+  // A truth without contrast in the region (one flat face filling it) has no shape to match:
+  // the correlation is undefined there (NaN), not 0.
+  if (!(vt > 1e-300 * N)) q.correlation = std::numeric_limits<double>::quiet_NaN();
+  else q.correlation = vr > 0 ? cov / std::sqrt(vr * vt) : 0.0;
   if (srr > 0 && stt > 0) {
     const double a = srt / srr;  // least-squares scale of R onto T
     const double residual = std::max(0.0, stt - 2 * a * srt + a * a * srr);

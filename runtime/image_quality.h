@@ -46,7 +46,8 @@ std::vector<double> gaussianBlur(std::span<const double> image, int width, int h
                                  double fwhmPixels);
 
 struct ImageQuality {
-  double correlation = 0;  // Pearson ρ of the blurred images over the region
+  double correlation = 0;  // Pearson ρ of the blurred images over the region (NaN: the truth
+                           // has no contrast there, so there is no shape to match)
   double error = 1;        // ‖aR − T‖ / ‖T‖ with the best scale a
   double blurMetres = 0;   // FWHM of the Gaussian both images were blurred with
   size_t pixels = 0;       // in the region

@@ -94,8 +94,12 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
   for (const auto& d : j["densities"]) {
     SCOPED_TRACE("stride " + std::to_string(d["stride"].get<int>()) + ", source " +
                  d["source"].get<std::string>());
-    ASSERT_TRUE(d["image_correlation"].is_number()) << "the main axis: image quality";
-    EXPECT_LE(d["image_correlation"].get<double>(), 1.0);
+    // The main axis, image quality: a correlation (null where the true image has no contrast
+    // in the objects' images, as a face filling this tiny window may) and an error.
+    ASSERT_TRUE(d["image_correlation"].is_number() || d["image_correlation"].is_null());
+    if (d["image_correlation"].is_number()) EXPECT_LE(d["image_correlation"].get<double>(), 1.0);
+    ASSERT_TRUE(d["image_error"].is_number());
+    EXPECT_GE(d["image_error"].get<double>(), 0.0);
     ASSERT_EQ(d["image_correlation_per_object"].size(), 2u);
     EXPECT_GT(d["phase_cell_m"].get<double>(), 0.0);
     EXPECT_GT(d["rays_cast"].get<uint64_t>(), 0u);
