@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "gpu/shared_types.h"
+#include "hologram_coherent_comp.h"  // generated: hologram_coherent_comp_spv
 #include "hologram_comp.h"  // generated: hologram_comp_spv
 #include "hologram_resolve_comp.h"  // generated: hologram_resolve_comp_spv
 #include "runtime/error.h"
@@ -92,6 +93,15 @@ void checkDepth(const runtime::Bvh& bvh) {
 
 }  // namespace
 
+const char* kernelName(HologramKernel kernel) {
+  switch (kernel) {
+    case HologramKernel::PerRay: return "per-ray";
+    case HologramKernel::Coherent: return "coherent";
+    case HologramKernel::Plain: return "plain";
+  }
+  return "?";
+}
+
 SceneFeatures sceneFeatures(const SceneGeometry& g) {
   SceneFeatures f;
   for (const auto& l : g.lights) f.pointLights |= l.type == runtime::LightType::Point;
@@ -122,8 +132,10 @@ int bvhDepth(const runtime::Bvh& bvh) {
   return deepest;
 }
 
-HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const runtime::Bvh& bvh)
+HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const runtime::Bvh& bvh,
+                           HologramKernel kernel)
     : ctx_(ctx), features_(sceneFeatures(g)), bounds_(g.bounds) {
+  setKernel(kernel);
   triangleCount_ = uint32_t(g.triangleCount());
   nodeCount_ = uint32_t(bvh.nodes.size());
   checkDepth(bvh);
@@ -180,10 +192,6 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
   upload(lights_, lights.data(), lights.size() * sizeof(LightGpu));
 
   VkDevice dev = ctx.device();
-  VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  smci.codeSize = sizeof(hologram_comp_spv);
-  smci.pCode = hologram_comp_spv;
-  HC_VK_CHECK(vkCreateShaderModule(dev, &smci, nullptr, &module_));
 
   VkDescriptorSetLayoutBinding bindings[kBindings]{};
   for (uint32_t b = 0; b < kBindings; ++b) {
@@ -226,6 +234,25 @@ HologramPass::~HologramPass() {
   if (pipelineLayout_) vkDestroyPipelineLayout(dev, pipelineLayout_, nullptr);
   if (setLayout_) vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
   if (module_) vkDestroyShaderModule(dev, module_, nullptr);
+  if (coherentModule_) vkDestroyShaderModule(dev, coherentModule_, nullptr);
+}
+
+void HologramPass::setKernel(HologramKernel kernel) {
+  if (kernel == HologramKernel::Plain)
+    throw Error(ErrorKind::Usage, "--kernel plain: the plain seed-method kernel is not part of "
+                                  "this hologram pass");
+  kernel_ = kernel;
+}
+
+VkShaderModule HologramPass::module(HologramKernel kernel) {
+  const bool coherent = kernel == HologramKernel::Coherent;
+  VkShaderModule& m = coherent ? coherentModule_ : module_;
+  if (m) return m;
+  VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  smci.codeSize = coherent ? sizeof(hologram_coherent_comp_spv) : sizeof(hologram_comp_spv);
+  smci.pCode = coherent ? hologram_coherent_comp_spv : hologram_comp_spv;
+  HC_VK_CHECK(vkCreateShaderModule(ctx_.device(), &smci, nullptr, &m));
+  return m;
 }
 
 void HologramPass::destroyPipelines() {
@@ -380,7 +407,8 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
 }
 
 VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump) {
-  const int key = (phaseLattice ? 1 : 0) | (rayDump ? 2 : 0);
+  const int key = (phaseLattice ? 1 : 0) | (rayDump ? 2 : 0) |
+                  (kernel_ == HologramKernel::Coherent ? 4 : 0);
   auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return it->second;
   VkBool32 values[5] = {features_.textures, features_.pointLights, phaseLattice,
@@ -391,7 +419,7 @@ VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump) {
   VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cpci.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  cpci.stage.module = module_;
+  cpci.stage.module = module(kernel_);
   cpci.stage.pName = "main";
   cpci.stage.pSpecializationInfo = &spec;
   cpci.layout = pipelineLayout_;
@@ -513,8 +541,12 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   const VkDeviceSize rowBytes = VkDeviceSize(s.width) * sizeof(SampleAccum);
   const VkDeviceSize maxBytes = std::min<VkDeviceSize>(ctx_.info().maxStorageBufferRange, 256u << 20);
   int rowsByMemory = int(std::max<VkDeviceSize>(1, maxBytes / rowBytes));
-  rowsByMemory = std::min<int>(rowsByMemory, int(ctx_.info().maxComputeWorkGroupCount[1]) * HC_WORKGROUP_Y);
-  if (uint64_t(s.width) > uint64_t(ctx_.info().maxComputeWorkGroupCount[0]) * HC_WORKGROUP_X)
+  const bool coherent = kernel_ == HologramKernel::Coherent;
+  out.kernel = kernel_;
+  const int groupX = coherent ? HC_COHERENT_TILE : HC_WORKGROUP_X;
+  const int groupY = coherent ? HC_COHERENT_TILE : HC_WORKGROUP_Y;
+  rowsByMemory = std::min<int>(rowsByMemory, int(ctx_.info().maxComputeWorkGroupCount[1]) * groupY);
+  if (uint64_t(s.width) > uint64_t(ctx_.info().maxComputeWorkGroupCount[0]) * groupX)
     throw Error(ErrorKind::Device, "--size: width " + std::to_string(s.width) +
                                        " exceeds the device's dispatch limit");
   int capRows = std::min(rowsByMemory, s.height);
@@ -576,12 +608,15 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   // lavapipe stops a shader after 65535 loop iterations in all (gallivm's loop limiter, shared
   // by the lanes of one SIMD batch); 6000 per lane keeps 8 divergent lanes under it. Other
   // devices get a budget that only bounds one dispatch's length.
-  const uint32_t loopBudget = ctx_.info().type == "cpu" ? 6000u : (1u << 22);
+  // The coherent kernel's loops are uniform over the workgroup (its budget counts what a SIMD
+  // batch runs, invocation 0's traversal included), so it may spend more per dispatch.
+  const uint32_t loopBudget =
+      ctx_.info().type == "cpu" ? (coherent ? 30000u : 6000u) : (1u << 22);
   auto* accum = static_cast<SampleAccum*>(output.mapped());  // null on the streaming path
 
   int row = dump ? dump->row : 0;
   const int rowEnd = dump ? dump->row + 1 : s.height;
-  int rows = std::min(capRows, HC_WORKGROUP_Y);  // a small first band measures the speed
+  int rows = std::min(capRows, groupY);  // a small first band measures the speed
   const double targetSeconds = 0.3;
   while (row < rowEnd) {
     rows = std::min(rows, rowEnd - row);
@@ -619,8 +654,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineLayout_, 0, 1, &set_,
                                 0, nullptr);
         vkCmdPushConstants(cmd, pipelineLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-        vkCmdDispatch(cmd, (uint32_t(s.width) + HC_WORKGROUP_X - 1) / HC_WORKGROUP_X,
-                      (uint32_t(rows) + HC_WORKGROUP_Y - 1) / HC_WORKGROUP_Y, 1);
+        vkCmdDispatch(cmd, (uint32_t(s.width) + groupX - 1) / groupX,
+                      (uint32_t(rows) + groupY - 1) / groupY, 1);
         if (resident) {
           recordBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
@@ -657,6 +692,7 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
           out.raysCast += a.raysCast;
           out.raysHit += a.raysHit;
           out.raysNear += a.raysNear;
+          out.exactFallbacks += a.exactFallbacks;
         }
     row += rows;
     ++out.tiles;
@@ -668,8 +704,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     // Next band: as many rows as fit the target time per dispatch at the speed just measured.
     double perRowPass = seconds / (double(rows) * passes);
     int next = perRowPass > 0 ? int(targetSeconds / perRowPass) : capRows;
-    next = std::max(HC_WORKGROUP_Y, next / HC_WORKGROUP_Y * HC_WORKGROUP_Y);
-    rows = std::min({next, capRows, std::max(rows * 4, HC_WORKGROUP_Y)});
+    next = std::max(groupY, next / groupY * groupY);
+    rows = std::min({next, capRows, std::max(rows * 4, groupY)});
   }
   if (resolveStatus) {
     auto wide = [](uint32_t lo, uint32_t hi) { return (uint64_t(hi) << 32) | lo; };

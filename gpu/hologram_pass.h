@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "gpu/compute_kernel.h"
+#include "gpu/hologram_kernel.h"
 #include "gpu/vulkan_context.h"
 #include "runtime/bvh.h"
 #include "runtime/hologram_settings.h"
@@ -37,6 +38,10 @@ struct GpuHologram {
   int tiles = 0;
   int dispatches = 0;  // tiles times the passes their loop budget needed
   bool culled = false;  // rays outside the scene bounds' directions were skipped
+  HologramKernel kernel = HologramKernel::Coherent;  // the kernel that computed it
+  // Coherent kernel, compute() only (0 otherwise): ray/triangle edge decisions the float filter
+  // could not make and left to the exact double test (docs/precision.md).
+  uint64_t exactFallbacks = 0;
 };
 
 // Which shader features a scene uses (issue 2: leave out what a scene does not need).
@@ -95,7 +100,9 @@ class HologramPass {
  public:
   // Throws Error(Device) when the BVH is deeper than the shader's stack (HC_BVH_STACK).
   // `bvh` must be built over `geometry.position` (slot order = bvh.primIndex order).
-  HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh);
+  // `kernel`: see HologramKernel (Plain: Error(Usage)); setKernel() changes it later.
+  HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
+               HologramKernel kernel = HologramKernel::Coherent);
   ~HologramPass();
   HologramPass(const HologramPass&) = delete;
   HologramPass& operator=(const HologramPass&) = delete;
@@ -157,6 +164,8 @@ class HologramPass {
   uint64_t bytesUploaded() const { return bytesUploaded_; }
 
   const SceneFeatures& features() const { return features_; }
+  HologramKernel kernel() const { return kernel_; }
+  void setKernel(HologramKernel kernel);
   uint32_t triangleCount() const { return triangleCount_; }
   uint32_t nodeCount() const { return nodeCount_; }
 
@@ -169,6 +178,7 @@ class HologramPass {
                   const std::function<void(double)>& progress, int maxTileRows, const Dump* dump,
                   DeviceField* resident = nullptr, bool reset = false);
   VkPipeline pipeline(bool phaseLattice, bool rayDump);
+  VkShaderModule module(HologramKernel kernel);
   void destroyPipelines();
 
   VulkanContext& ctx_;
@@ -179,7 +189,8 @@ class HologramPass {
   Buffer nodes_, positions_, normals_, shading_, materials_, texels_, lights_;
   Buffer staging_;  // host-visible, persistent, for update(); grown on demand
   uint64_t bytesUploaded_ = 0;
-  VkShaderModule module_ = VK_NULL_HANDLE;
+  HologramKernel kernel_ = HologramKernel::Coherent;
+  VkShaderModule module_ = VK_NULL_HANDLE, coherentModule_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
   VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;

@@ -14,6 +14,11 @@ using uint = uint32_t;
 #define HC_WORKGROUP_X 8
 #define HC_WORKGROUP_Y 8
 #define HC_BVH_STACK 64
+// The coherent kernel (hologram_coherent.comp): a workgroup owns a tile of HC_COHERENT_TILE^2
+// samples and shares per direction a list of at most HC_COHERENT_CHUNK candidate triangles
+// at a time (a longer list is walked in several chunks).
+#define HC_COHERENT_TILE 16
+#define HC_COHERENT_CHUNK 64
 #define HC_NO_TEXTURE 0xFFFFFFFFu
 
 // BVH node: count == 0 -> inner node with children first, first + 1; else leaf over
@@ -122,7 +127,7 @@ struct SampleAccum {
   uint nextRay;   // index into the sample's (strided, culled) ray sequence
   uint status;    // HC_SAMPLE_*
   uint raysNear;  // nearest hits closer than nearLimit (dropped: docs/precision.md)
-  uint pad0;
+  uint exactFallbacks;  // coherent kernel: edge decisions the float filter left to the exact test
 };
 
 // Push constants of hologram_resolve.comp over one tile.

@@ -18,6 +18,14 @@ using runtime::PhaseField;
 using runtime::SceneGeometry;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
+// Every test runs on both exact kernels (issue 14): they must give the reference's answer.
+gpu::HologramKernel gKernel = gpu::HologramKernel::Coherent;
+
+class HologramGpu : public ::testing::TestWithParam<gpu::HologramKernel> {
+ protected:
+  void SetUp() override { gKernel = GetParam(); }
+};
+
 HologramSettings smallSettings() {
   HologramSettings s;
   s.width = 20;
@@ -43,7 +51,7 @@ Comparison compareWithReference(const SceneGeometry& g, const HologramSettings& 
   auto ctx = makeValidatedContext();
   Comparison c;
   {
-    gpu::HologramPass pass(*ctx, g, bvh);
+    gpu::HologramPass pass(*ctx, g, bvh, gKernel);
     auto gpuField = pass.compute(s, fan, {}, maxTileRows);
     c.error = relativeError(gpuField.field, cpu.field);
     c.gpuCast = gpuField.raysCast;
@@ -86,12 +94,12 @@ samples::GltfBuilder pyramids() {
   return b;
 }
 
-TEST(HologramGpu, PyramidsMatchReference) {
+TEST_P(HologramGpu, PyramidsMatchReference) {
   SceneGeometry g = geometryOf(pyramids());
   expectWithinSpec(g, smallSettings());
 }
 
-TEST(HologramGpu, SmallObjectCastsOnlyRaysThatCanReachIt) {
+TEST_P(HologramGpu, SmallObjectCastsOnlyRaysThatCanReachIt) {
   // A 2 mm sphere at 100 mm subtends about a quarter of the fan's width on each axis: the
   // window of directions toward its bounds skips most rays, and none that would hit.
   samples::GltfBuilder b;
@@ -104,7 +112,7 @@ TEST(HologramGpu, SmallObjectCastsOnlyRaysThatCanReachIt) {
   EXPECT_LE(c.error, 1e-4);
 }
 
-TEST(HologramGpu, StridesAndOffsetsMatchReference) {
+TEST_P(HologramGpu, StridesAndOffsetsMatchReference) {
   SceneGeometry g = geometryOf(pyramids());
   HologramSettings s = smallSettings();
   s.stride = 3;
@@ -116,7 +124,7 @@ TEST(HologramGpu, StridesAndOffsetsMatchReference) {
   }
 }
 
-TEST(HologramGpu, TilingDoesNotChangeTheField) {
+TEST_P(HologramGpu, TilingDoesNotChangeTheField) {
   SceneGeometry g = geometryOf(pyramids());
   HologramSettings s = smallSettings();
   s.stride = 2;
@@ -124,7 +132,7 @@ TEST(HologramGpu, TilingDoesNotChangeTheField) {
   runtime::Bvh bvh = runtime::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
-    gpu::HologramPass pass(*ctx, g, bvh);
+    gpu::HologramPass pass(*ctx, g, bvh, gKernel);
     auto whole = pass.compute(s, fan);
     auto tiled = pass.compute(s, fan, {}, 3);
     EXPECT_GT(tiled.tiles, 3);
@@ -135,7 +143,7 @@ TEST(HologramGpu, TilingDoesNotChangeTheField) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
-TEST(HologramGpu, SameInputsGiveIdenticalBytes) {
+TEST_P(HologramGpu, SameInputsGiveIdenticalBytes) {
   SceneGeometry g = geometryOf(pyramids());
   HologramSettings s = smallSettings();
   s.stride = 2;
@@ -143,9 +151,9 @@ TEST(HologramGpu, SameInputsGiveIdenticalBytes) {
   runtime::Bvh bvh = runtime::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
-    gpu::HologramPass first(*ctx, g, bvh);
+    gpu::HologramPass first(*ctx, g, bvh, gKernel);
     auto a = first.compute(s, fan);
-    gpu::HologramPass second(*ctx, g, bvh);
+    gpu::HologramPass second(*ctx, g, bvh, gKernel);
     auto b = second.compute(s, fan);
     ASSERT_EQ(a.field.size(), b.field.size());
     EXPECT_EQ(0, std::memcmp(a.field.data(), b.field.data(), a.field.size() * sizeof(a.field[0])));
@@ -153,7 +161,7 @@ TEST(HologramGpu, SameInputsGiveIdenticalBytes) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
-TEST(HologramGpu, TiltedPlaneMatchesReference) {
+TEST_P(HologramGpu, TiltedPlaneMatchesReference) {
   samples::GltfBuilder b;
   int mesh = b.addMesh(samples::makeQuad("plane", 0.04, 0.04));
   samples::NodeData node;
@@ -166,7 +174,7 @@ TEST(HologramGpu, TiltedPlaneMatchesReference) {
   expectWithinSpec(geometryOf(b), smallSettings());
 }
 
-TEST(HologramGpu, OccludingPairMatchesReference) {
+TEST_P(HologramGpu, OccludingPairMatchesReference) {
   samples::GltfBuilder b;
   int dark = b.addMaterial({"dark", {0.3, 0.3, 0.3, 1.0}, -1});
   int light = b.addMaterial({"light", {1.0, 0.9, 0.8, 1.0}, -1});
@@ -176,7 +184,7 @@ TEST(HologramGpu, OccludingPairMatchesReference) {
   expectWithinSpec(g, smallSettings());
 }
 
-TEST(HologramGpu, TexturedQuadMatchesReference) {
+TEST_P(HologramGpu, TexturedQuadMatchesReference) {
   samples::GltfBuilder b;
   samples::TextureData checker{"checker", 8, 8, {}, false, false};
   std::mt19937 rng(7);
@@ -198,7 +206,7 @@ TEST(HologramGpu, TexturedQuadMatchesReference) {
   expectWithinSpec(g, smallSettings());
 }
 
-TEST(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
+TEST_P(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
   samples::GltfBuilder b;
   auto sphere = samples::makeIcosphere("sphere", 0.003, 2);
   sphere.normals.clear();
@@ -235,7 +243,7 @@ std::complex<double> closedFormPlane(const HologramSettings& s, const runtime::F
   return sum;
 }
 
-TEST(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
+TEST_P(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
   const double D = 0.1;
   samples::GltfBuilder b;
   samples::NodeData plane{"plane", b.addMesh(samples::makeQuad("plane", 1.0, 1.0))};
@@ -254,7 +262,7 @@ TEST(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
     auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
     auto ctx = makeValidatedContext();
     {
-      gpu::HologramPass pass(*ctx, g, bvh);
+      gpu::HologramPass pass(*ctx, g, bvh, gKernel);
       auto gpuField = pass.compute(s, fan);
       for (size_t k = 0; k < cpu.field.size(); ++k) {
         ASSERT_LE(std::abs(cpu.field[k] - expected), 1e-9 * std::abs(expected)) << "sample " << k;
@@ -266,7 +274,7 @@ TEST(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
   }
 }
 
-TEST(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
+TEST_P(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   // A plane tilted 30° that crosses z = 0 at x = 3.5 µm: the samples at x = 4 µm see it
   // 0.29 µm away (within a wavelength: dropped and counted), samples further right see it as
   // usual, samples left of the line have it behind them; nothing is inf or NaN.
@@ -286,7 +294,7 @@ TEST(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   EXPECT_GT(cpu.raysNear, 0u);
   auto ctx = makeValidatedContext();
   {
-    gpu::HologramPass pass(*ctx, g, bvh);
+    gpu::HologramPass pass(*ctx, g, bvh, gKernel);
     auto h = pass.compute(s, fan);
     EXPECT_EQ(h.raysNear, cpu.raysNear);
     EXPECT_EQ(h.raysHit, cpu.raysHit);
@@ -296,7 +304,7 @@ TEST(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
-TEST(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
+TEST_P(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
   // 4096 x 1024 samples of 40-byte accumulators (168 MB) exceed lavapipe's 128 MiB storage
   // buffer range: the pass must band the rows, not refuse (and not trip the validation layer).
   samples::GltfBuilder b;
@@ -313,7 +321,7 @@ TEST(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
   auto ctx = makeValidatedContext();
   ASSERT_LT(ctx->info().maxStorageBufferRange, uint64_t(s.width) * s.height * 40);
   {
-    gpu::HologramPass pass(*ctx, g, bvh);
+    gpu::HologramPass pass(*ctx, g, bvh, gKernel);
     auto h = pass.compute(s, fan);
     EXPECT_GT(h.tiles, 1);
     EXPECT_GT(h.raysHit, 0u);
@@ -333,7 +341,7 @@ TEST(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
-TEST(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
+TEST_P(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
   samples::GltfBuilder b;
   samples::NodeData empty{"empty"};
   b.addNode(empty);
@@ -344,13 +352,20 @@ TEST(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
   runtime::Bvh bvh = runtime::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
-    gpu::HologramPass pass(*ctx, g, bvh);
+    gpu::HologramPass pass(*ctx, g, bvh, gKernel);
     auto h = pass.compute(s, fan);
     EXPECT_EQ(h.raysCast, 0u);
     for (auto& v : h.field) ASSERT_EQ(v, std::complex<float>(0, 0));
   }
   EXPECT_NO_VALIDATION(*ctx);
 }
+
+INSTANTIATE_TEST_SUITE_P(Kernels, HologramGpu,
+                         ::testing::Values(gpu::HologramKernel::PerRay, gpu::HologramKernel::Coherent),
+                         [](const ::testing::TestParamInfo<gpu::HologramKernel>& info) {
+                           return info.param == gpu::HologramKernel::PerRay ? std::string("PerRay")
+                                                                            : std::string("Coherent");
+                         });
 
 }  // namespace
 }  // namespace holocast::test

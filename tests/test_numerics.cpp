@@ -246,12 +246,12 @@ TEST(NumericsSuite, ReportsPerturbedNanAndEmptyFields) {
 
 TEST(NumericsSuite, RunsOneCaseByNameAndRefusesUnknownNames) {
   auto ctx = makeValidatedContext();
-  auto results = cli::runNumericsSuite(*ctx, NumericsSize::Quick, "distance-1mm");
+  auto results = cli::runNumericsSuite(*ctx, NumericsSize::Quick, gpu::HologramKernel::Coherent, "distance-1mm");
   ASSERT_EQ(results.size(), 1u);
   EXPECT_EQ(results[0].name, "distance-1mm");
   EXPECT_TRUE(results[0].passed()) << failuresOf(results[0]);
   try {
-    cli::runNumericsSuite(*ctx, NumericsSize::Quick, "no-such-case");
+    cli::runNumericsSuite(*ctx, NumericsSize::Quick, gpu::HologramKernel::Coherent, "no-such-case");
     ADD_FAILURE() << "an unknown case must be refused";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Usage);

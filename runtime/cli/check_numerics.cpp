@@ -566,7 +566,8 @@ std::vector<NumericsCase> numericsCases(NumericsSize size) {
   return cases;
 }
 
-NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase& c) {
+NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase& c,
+                                     gpu::HologramKernel kernel) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) {
     return std::chrono::duration<double>(clock::now() - t).count();
@@ -590,7 +591,7 @@ NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase
   const size_t messagesBefore = ctx.validationMessages().size();
   t0 = clock::now();
   {
-    gpu::HologramPass pass(ctx, g, bvh);
+    gpu::HologramPass pass(ctx, g, bvh, kernel);
     gpu::GpuHologram h = pass.compute(s, fan);
     f.vulkan = std::move(h.field);
     f.vulkanCast = h.raysCast;
@@ -692,6 +693,7 @@ NumericsResult evaluateNumericsCase(const NumericsCase& c, const NumericsFields&
 }
 
 std::vector<NumericsResult> runNumericsSuite(gpu::VulkanContext& ctx, NumericsSize size,
+                                             gpu::HologramKernel kernel,
                                              const std::string& only) {
   std::vector<NumericsCase> cases = numericsCases(size);
   if (!only.empty()) {
@@ -707,7 +709,7 @@ std::vector<NumericsResult> runNumericsSuite(gpu::VulkanContext& ctx, NumericsSi
   std::vector<NumericsResult> results;
   runtime::ProgressBar bar("check-numerics", runtime::stderrIsTerminal());
   for (size_t k = 0; k < cases.size(); ++k) {
-    results.push_back(evaluateNumericsCase(cases[k], computeNumericsFields(ctx, cases[k])));
+    results.push_back(evaluateNumericsCase(cases[k], computeNumericsFields(ctx, cases[k], kernel)));
     bar.update(double(k + 1) / double(cases.size()));
   }
   bar.finish();
@@ -725,6 +727,8 @@ CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& o) {
   cmd->add_option("--case", o.caseName, "Run only this case (see --list)");
   cmd->add_flag("--list", o.list, "List the cases and what each stresses");
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
+  cmd->add_option("--kernel", o.kernel, "Vulkan hologram kernel: auto (coherent) | coherent | per-ray")
+      ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   return cmd;
 }
 
@@ -806,7 +810,8 @@ int runCheckNumericsCommand(const CheckNumericsOptions& o) {
     }
   }
   gpu::VulkanContext ctx(o.device, validationRequested());
-  const std::vector<NumericsResult> results = runNumericsSuite(ctx, size, o.caseName);
+  const gpu::HologramKernel kernel = resolveKernel(parseKernel(o.kernel), ctx);
+  const std::vector<NumericsResult> results = runNumericsSuite(ctx, size, kernel, o.caseName);
   bool passed = true;
   for (const auto& r : results) passed = passed && r.passed();
   if (o.json) {
@@ -839,13 +844,15 @@ int runCheckNumericsCommand(const CheckNumericsOptions& o) {
                        {"passed", r.passed()},
                        {"failures", r.failures}});
     nlohmann::json j = {{"device", ctx.info().name},
+                        {"kernel", gpu::kernelName(kernel)},
                         {"quick", o.quick},
                         {"tolerance", kNumericsTolerance},
                         {"passed", passed},
                         {"cases", cases}};
     std::cout << j.dump(2) << "\n";
   } else {
-    printTable(results, ctx.info().name, o.quick);
+    printTable(results, ctx.info().name + std::string(" (") + gpu::kernelName(kernel) + " kernel)",
+               o.quick);
   }
   if (!passed) {
     std::fprintf(stderr, "holocast: error: check-numerics: %s\n",

@@ -27,6 +27,7 @@
 #include "gpu/shared_types.h"
 #include "gpu/vulkan_context.h"
 #include "runtime/hologram_settings.h"
+#include "gpu/hologram_kernel.h"
 #include "runtime/scene_geometry.h"
 
 namespace holocast::cli {
@@ -37,6 +38,7 @@ struct CheckNumericsOptions {
   bool list = false;     // print the case names and what each stresses
   std::string caseName;  // run only this case (empty: all)
   std::string device;    // Vulkan device by name substring or index
+  std::string kernel = "auto";  // the Vulkan hologram kernel (--kernel auto | coherent | per-ray)
 };
 
 CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& options);
@@ -105,11 +107,13 @@ struct NumericsResult {
 };
 
 // Computes the three paths for one case (validation messages are collected, not thrown).
-NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase& c);
+NumericsFields computeNumericsFields(gpu::VulkanContext& ctx, const NumericsCase& c,
+                                     gpu::HologramKernel kernel = gpu::HologramKernel::Coherent);
 // Compares them and decides pass/fail (the rules at the top of this file).
 NumericsResult evaluateNumericsCase(const NumericsCase& c, const NumericsFields& fields);
 // Both, for every case (or only `only`; Error(Usage) if no case has that name).
 std::vector<NumericsResult> runNumericsSuite(gpu::VulkanContext& ctx, NumericsSize size,
+                                             gpu::HologramKernel kernel,
                                              const std::string& only = "");
 
 // Ray-by-ray comparison of one traced sample, accumulated into `into` (worst phase, shares).

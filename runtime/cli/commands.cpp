@@ -56,6 +56,10 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
   cmd->add_option("--backend", o.backend, "vulkan (default) | cpu (double-precision reference)")
       ->check(CLI::IsMember({"vulkan", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
+  cmd->add_option("--kernel", o.kernel,
+                  "Vulkan hologram kernel: auto (default: the fastest exact one, coherent) | "
+                  "coherent (direction-major tiles) | per-ray (a BVH traversal per ray)")
+      ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   cmd->add_option("--fit", o.fit,
                   "Scale and move the scene so its bounds sit centred at this distance, a length, "
                   "and fit the fan's view");
@@ -156,6 +160,7 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   }
   q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
   q.device = o.device;
+  q.kernel = parseKernel(o.kernel);
   q.maxTileRows = o.maxTileRows;
   q.force = o.force;
   q.timeSeconds = runtime::parseDuration(o.time, "--time");
@@ -455,6 +460,8 @@ int runBenchCommand(const BenchOptions& o) {
   nlohmann::json j = {{"scene", scene},
                       {"device", r.deviceName},
                       {"backend", o.render.backend},
+                      {"kernel", r.kernel},
+                      {"exact_fallbacks", r.exactFallbacks},
                       {"width", s.width},
                       {"height", s.height},
                       {"stride", s.stride},
@@ -471,7 +478,8 @@ int runBenchCommand(const BenchOptions& o) {
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("bench: %s on %s\n", scene.c_str(), r.deviceName.c_str());
+    std::printf("bench: %s on %s (%s kernel)\n", scene.c_str(), r.deviceName.c_str(),
+                r.kernel.c_str());
     std::printf("  %dx%d samples, fan %d, stride %d (%s): %srays cast, %shit\n", s.width, s.height,
                 r.fan.n, s.stride, q.quality.c_str(), humanCount(double(r.raysCast)).c_str(),
                 humanCount(double(r.raysHit)).c_str());

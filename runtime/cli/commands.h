@@ -21,6 +21,7 @@ struct RenderOptions {
   std::string camera;
   double ka = 0.2, kd = 0.8;
   std::string backend = "vulkan", device;
+  std::string kernel = "auto";  // --kernel auto | per-ray | coherent
   std::string fit;
   std::string tMin;  // hidden
   int maxTileRows = 0;

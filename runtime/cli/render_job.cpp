@@ -142,7 +142,7 @@ RenderResult runRender(const RenderRequest& request) {
     result.deviceName = ctx.info().name;
     checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type);
     {
-      gpu::HologramPass pass(ctx, geometry, bvh);
+      gpu::HologramPass pass(ctx, geometry, bvh, resolveKernel(request.kernel, ctx));
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
       gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
@@ -153,11 +153,42 @@ RenderResult runRender(const RenderRequest& request) {
       result.raysNear = h.raysNear;
       result.tiles = h.tiles;
       result.culled = h.culled;
+      result.kernel = gpu::kernelName(h.kernel);
+      result.exactFallbacks = h.exactFallbacks;
     }
     throwOnValidationMessages(ctx);
   }
   bar.finish();
   return result;
+}
+
+Kernel parseKernel(const std::string& name) {
+  if (name == "auto") return Kernel::Auto;
+  if (name == "per-ray") return Kernel::PerRay;
+  if (name == "coherent") return Kernel::Coherent;
+  if (name == "plain") return Kernel::Plain;
+  throw Error(ErrorKind::Usage, "--kernel: '" + name + "' is not auto, coherent or per-ray");
+}
+
+const char* kernelOptionName(Kernel kernel) {
+  switch (kernel) {
+    case Kernel::Auto: return "auto";
+    case Kernel::PerRay: return "per-ray";
+    case Kernel::Coherent: return "coherent";
+    case Kernel::Plain: return "plain";
+  }
+  return "auto";
+}
+
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx) {
+  (void)ctx;
+  switch (kernel) {
+    case Kernel::PerRay: return gpu::HologramKernel::PerRay;
+    case Kernel::Plain: return gpu::HologramKernel::Plain;
+    case Kernel::Auto:
+    case Kernel::Coherent: break;
+  }
+  return gpu::HologramKernel::Coherent;
 }
 
 nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
@@ -185,6 +216,10 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
   j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
+  if (!r.kernel.empty()) {
+    j["kernel"] = r.kernel;
+    j["exact_fallbacks"] = r.exactFallbacks;
+  }
   j["scene"] = q.scenePath;
   j["triangles"] = r.triangles;
   j["time_s"] = q.timeSeconds;

@@ -15,6 +15,8 @@
 #include "runtime/hologram_settings.h"
 #include "runtime/scene_geometry.h"
 
+#include "gpu/hologram_kernel.h"
+
 namespace holocast::gpu {
 class VulkanContext;
 }
@@ -29,6 +31,14 @@ enum class Backend { Vulkan, Cpu, FastCpu };
 // the rays of a tile of samples along one direction share one candidate list), Plain (the seed
 // method written plainly, for the bench's baseline). Auto: the fastest exact one.
 enum class Kernel { Auto, PerRay, Coherent, Plain };
+
+// "auto" | "per-ray" | "coherent" | "plain" -> Kernel (else Error(Usage) naming --kernel).
+Kernel parseKernel(const std::string& name);
+const char* kernelOptionName(Kernel kernel);
+
+// The kernel a Vulkan hologram pass on `ctx` runs for `kernel`: Auto is Coherent (the faster
+// of the exact kernels); Plain passes through (HologramPass refuses it).
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx);
 
 struct RenderRequest {
   std::string scenePath;
@@ -61,6 +71,8 @@ struct RenderResult {
   double seconds = 0;        // the hologram computation alone (upload excluded)
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
+  std::string kernel;            // the Vulkan kernel that ran ("per-ray", "coherent"); empty: CPU
+  uint64_t exactFallbacks = 0;   // coherent kernel: edge decisions left to the exact test
   runtime::Fan fan;
   size_t triangles = 0;
   int tiles = 0;

@@ -94,6 +94,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   st.cyclePlanes = q.cyclePlanes;
 
   gpu::VulkanContext ctx(q.device, validationRequested());
+  st.kernel = resolveKernel(q.kernel, ctx);
   gInterrupted = false;
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
@@ -152,7 +153,7 @@ json optionsJson(const RenderOptions& o) {
           {"loop", o.loop},         {"device", o.device},   {"slm", o.slm},
           {"lut", o.lut},           {"correction", o.correction}, {"correction_2pi", o.correction2pi},
           {"blaze", o.blaze},       {"lens", o.lens},       {"packing", o.packing},
-          {"planes", o.planes}};
+          {"planes", o.planes},     {"kernel", o.kernel}};
 }
 
 RenderOptions optionsFrom(const json& j) {
@@ -182,6 +183,8 @@ RenderOptions optionsFrom(const json& j) {
   o.lens = j.value("lens", "");
   o.packing = j.value("packing", "");
   o.planes = j.value("planes", "cycle");  // recordings from before --planes cycled
+  // Recordings from before --kernel ran the per-ray kernel: replay them with it, bit for bit.
+  o.kernel = j.value("kernel", "per-ray");
   return o;
 }
 
@@ -302,6 +305,7 @@ int runRecordCommand(const RecordOptions& o) {
                       {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated}, {"xxh3", f.hash}});
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
+  recorded.kernel = r.kernel;  // and with the same kernel (auto resolved)
   const json j = {{"scene", std::filesystem::absolute(o.scene).string()},
                   {"fps", o.fps},
                   {"frames", o.frames},

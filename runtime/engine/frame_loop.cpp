@@ -65,6 +65,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
 
   StreamSummary summary;
   summary.device = ctx.info().name;
+  summary.kernel = gpu::kernelName(st.kernel);
   summary.width = settings.width;
   summary.height = settings.height;
 
@@ -78,7 +79,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     scene.advance(st.t0);
     posed.seconds = since(t);
   }
-  gpu::HologramPass pass(ctx, scene.geometry(), scene.bvh());
+  gpu::HologramPass pass(ctx, scene.geometry(), scene.bvh(), st.kernel);
   // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
   const bool slm = st.encoding && !(st.encoding->plainKinoform() &&
                                     st.encoding->packing.kind == device::PackingKind::Gray8);

@@ -36,6 +36,7 @@
 #include "anim/animated_scene.h"
 #include "device/sink.h"
 #include "device/slm_encoding.h"
+#include "gpu/hologram_kernel.h"
 #include "gpu/vulkan_context.h"
 #include "runtime/engine/stride_controller.h"
 #include "runtime/hologram_settings.h"
@@ -44,6 +45,7 @@ namespace holocast::engine {
 
 struct StreamSettings {
   runtime::HologramSettings hologram;  // its stride is the starting stride (offsets are the loop's)
+  gpu::HologramKernel kernel = gpu::HologramKernel::Coherent;  // the hologram pass's kernel
   double t0 = 0;                       // scene time of frame 0, seconds
   double fps = 0;                      // fixed-step clock; 0: the wall clock
   uint64_t frames = 0;                 // 0: until `duration`, a stop or a sink's end
@@ -87,6 +89,7 @@ struct FrameInfo {
 struct StreamSummary {
   std::vector<FrameInfo> frames;
   std::string device;
+  std::string kernel;  // gpu::kernelName of StreamSettings::kernel
   int width = 0, height = 0;
   double seconds = 0;
   uint64_t late = 0;

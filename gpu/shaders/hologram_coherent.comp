@@ -1,0 +1,273 @@
+// The direction-coherent hologram kernel (issue 14): the same hologram as hologram.comp (the
+// per-ray kernel) and the CPU reference, computed direction-major.
+//
+// A workgroup owns a tile of HC_COHERENT_TILE x HC_COHERENT_TILE samples and walks the union of
+// its samples' culling windows in the reference order (n outer, m inner); every sample takes the
+// directions of its own window only, so each sample still sums its own rays in its own order
+// (bit-identical sums, the same rays cast). For one direction d all rays of the tile are
+// parallel, so "which triangles can a ray of this tile hit along d" is one question per
+// (tile, direction): invocation 0 answers it with a beam traversal of the BVH (each node box and
+// then each triangle projected along d onto z = 0, x' = x − z·dx/dz, compared with the tile's
+// rectangle of sample positions, padded so that it can only keep extra triangles), writes the
+// candidates to shared memory, and the workgroup forms per candidate, in double on the uniform
+// path, the three watertight edge functions at the tile's first sample and their gradients in
+// the sample position (for a fixed d they are affine in it), with an error bound. Every sample
+// then evaluates them in float with two FMAs each: a sign certain beyond the bound rejects the
+// triangle (most candidates); what is not certainly rejected takes the reference's own double
+// test (runtime/ray_triangle.cpp, the same function as the per-ray kernel), so hit decisions,
+// t, ties and barycentrics are the reference's bit for bit. Decisions the float filter could not
+// make (a sign within its bound) are counted in SampleAccum::exactFallbacks. docs/precision.md
+// gives the bound and why it is one.
+//
+// Resumable: the tile's position in its direction sequence is every sample's nextRay; a
+// dispatch stops at a direction boundary when the (workgroup-uniform) loop budget is spent.
+#version 460
+#extension GL_GOOGLE_include_directive : require
+
+#include "gpu/shared_types.h"
+
+layout(local_size_x = HC_COHERENT_TILE, local_size_y = HC_COHERENT_TILE) in;
+
+#include "gpu/shaders/hologram_common.glsl"
+
+shared uint sTri[HC_COHERENT_CHUNK];  // candidates of the current chunk (slot indices)
+shared vec4 sE0[HC_COHERENT_CHUNK];   // U, V, W at the tile's first sample
+shared vec4 sG1[HC_COHERENT_CHUNK];   // dU/dq1, dV/dq1, dW/dq1
+shared vec4 sG2[HC_COHERENT_CHUNK];   // dU/dq2, dV/dq2, dW/dq2
+shared vec4 sBound[HC_COHERENT_CHUNK];  // error bounds of U, V, W over the tile
+shared uint sCount, sMore, sSpent;
+shared uint sWindow[4];  // union of the samples' windows: m first, m last, n first, n last
+
+const double kUnitFloat = 5.9604644775390625e-8lf;    // 2^-24
+const double kUnitDouble = 1.1102230246251565e-16lf;  // 2^-53
+
+// The projection along d (ratios r = (dx/dz, dy/dz)) of a point onto z = 0: the origin of the
+// ray along d through it.
+vec2 project(vec3 p, vec2 r) { return p.xy - p.z * r; }
+
+// Can a ray along d from a sample in the tile's rectangle meet the box [lo, hi]? Float, padded
+// by 1e-6 of the magnitudes involved (float rounding here is below 1e-6 of them; the reference
+// accepts rays at most ~1e-15 of them outside a triangle).
+bool boxInBeam(vec3 lo, vec3 hi, vec2 r, vec4 rect) {
+  vec2 zr0 = lo.z * r, zr1 = hi.z * r;
+  vec2 pLo = lo.xy - max(zr0, zr1), pHi = hi.xy - min(zr0, zr1);
+  vec2 pad = 1e-6 * (max(abs(lo.xy), abs(hi.xy)) + max(abs(lo.z), abs(hi.z)) * abs(r) +
+                     max(abs(rect.xy), abs(rect.zw))) + 1e-12;
+  return all(lessThanEqual(pLo - pad, rect.zw)) && all(greaterThanEqual(pHi + pad, rect.xy));
+}
+
+bool triangleInBeam(uint t, vec2 r, vec4 rect) {
+  vec3 a = vec3(vertex(t, 0)), b = vec3(vertex(t, 1)), c = vec3(vertex(t, 2));
+  vec3 lo = min(min(a, b), c), hi = max(max(a, b), c);
+  vec2 pa = project(a, r), pb = project(b, r), pc = project(c, r);
+  vec2 pLo = min(min(pa, pb), pc), pHi = max(max(pa, pb), pc);
+  vec2 pad = 1e-6 * (max(abs(lo.xy), abs(hi.xy)) + max(abs(lo.z), abs(hi.z)) * abs(r) +
+                     max(abs(rect.xy), abs(rect.zw))) + 1e-12;
+  return all(lessThanEqual(pLo - pad, rect.zw)) && all(greaterThanEqual(pHi + pad, rect.xy));
+}
+
+void main() {
+  const uint lane = gl_LocalInvocationIndex;
+  const uint i0 = gl_WorkGroupID.x * HC_COHERENT_TILE;
+  const uint localRow0 = gl_WorkGroupID.y * HC_COHERENT_TILE;
+  const uint i = i0 + gl_LocalInvocationID.x;
+  const uint localRow = localRow0 + gl_LocalInvocationID.y;
+  // Invocations outside the hologram take part in the barriers and do nothing else.
+  const bool valid = i < P.width && localRow < tile.rows;
+  const uint slot = localRow * P.width + i;
+  const uint j = tile.row0 + localRow;
+  const uint iLast = min(i0 + HC_COHERENT_TILE - 1u, P.width - 1u);
+  const uint jFirst = tile.row0 + localRow0;
+  const uint jLast = tile.row0 + min(localRow0 + HC_COHERENT_TILE - 1u, tile.rows - 1u);
+
+  SampleAccum state;
+  if (valid) state = samples[slot];
+  // The tile's position in its sequence: the first sample's (all samples of a tile hold the
+  // same). Read before the first barrier, so before any invocation writes it back.
+  uint k = samples[localRow0 * P.width + i0].nextRay;
+  const bool running = valid && state.status == HC_SAMPLE_RUNNING;
+
+  dvec3 origin = dvec3((double(i) - 0.5lf * double(P.width - 1u)) * P.pitch,
+                       (0.5lf * double(P.height - 1u) - double(j)) * P.pitch, 0.0lf);
+  const dvec3 tileOrigin = dvec3((double(i0) - 0.5lf * double(P.width - 1u)) * P.pitch,
+                                 (0.5lf * double(P.height - 1u) - double(jFirst)) * P.pitch, 0.0lf);
+  // The tile's rectangle of sample positions (x lo, y lo, x hi, y hi).
+  const vec4 rect = vec4(float(tileOrigin.x),
+                         float((0.5lf * double(P.height - 1u) - double(jLast)) * P.pitch),
+                         float((double(iLast) - 0.5lf * double(P.width - 1u)) * P.pitch),
+                         float(tileOrigin.y));
+  const double tileSpan = double(HC_COHERENT_TILE - 1u) * P.pitch;
+
+  uvec2 mWindow = uvec2(P.offsetA, P.fanN - 1u);
+  uvec2 nWindow = uvec2(P.offsetB, P.fanN - 1u);
+  if (P.cull != 0u && !kRayDump) {
+    double x0 = P.boundsMinX - origin.x, x1 = P.boundsMaxX - origin.x;
+    double y0 = P.boundsMinY - origin.y, y1 = P.boundsMaxY - origin.y;
+    double near2 = P.boundsMaxZ * P.boundsMaxZ, far2 = P.boundsMinZ * P.boundsMinZ;
+    dvec2 ux = cosineRange(x0, x1, minSquare(y0, y1), maxSquare(y0, y1), near2, far2);
+    dvec2 uy = cosineRange(y0, y1, minSquare(x0, x1), maxSquare(x0, x1), near2, far2);
+    mWindow = window(ux.x, ux.y, P.offsetA);
+    nWindow = window(uy.x, uy.y, P.offsetB);
+  }
+  if (lane == 0u) {
+    sWindow[0] = 0xFFFFFFFFu;
+    sWindow[1] = 0u;
+    sWindow[2] = 0xFFFFFFFFu;
+    sWindow[3] = 0u;
+  }
+  barrier();
+  // Integer min/max: the union does not depend on the order of the atomics.
+  if (valid && mWindow.x <= mWindow.y && nWindow.x <= nWindow.y) {
+    atomicMin(sWindow[0], mWindow.x);
+    atomicMax(sWindow[1], mWindow.y);
+    atomicMin(sWindow[2], nWindow.x);
+    atomicMax(sWindow[3], nWindow.y);
+  }
+  barrier();
+  const uvec2 mUnion = uvec2(sWindow[0], sWindow[1]);
+  const uvec2 nUnion = uvec2(sWindow[2], sWindow[3]);
+  const uint mCount = windowCount(mUnion);
+  const uint total = mCount * windowCount(nUnion);
+
+  uint spent = 0u;
+  dvec2 sum = running ? dvec2(state.re, state.im) : dvec2(0.0lf);
+  dvec2 compensation = running ? dvec2(state.errorRe, state.errorIm) : dvec2(0.0lf);
+  uint stack[HC_BVH_STACK];  // invocation 0's traversal
+  while (k < total && spent < tile.loopBudget) {  // uniform
+    const uint n = nUnion.x + (k / mCount) * P.stride;
+    const uint m = mUnion.x + (k % mCount) * P.stride;
+    ++k;
+    ++spent;
+    const bool mine = running && m >= mWindow.x && m <= mWindow.y && n >= nWindow.x &&
+                      n <= nWindow.y;
+    const bool dumping = kRayDump && mine && i == tile.dumpColumn;
+    if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, 0.0lf, 0.0lf);
+    const double sx = sines[m], sy = sines[n];
+    const double q = 1.0lf - sx * sx - sy * sy;
+    if (q <= 0.0lf) continue;  // evanescent (SPEC §2), for the whole tile
+    const dvec3 d = dvec3(sx, sy, -sqrt(q));
+    if (mine) ++state.raysCast;
+    if (dumping) dump[k - 1u].wasCast = 1u;
+    const Ray ray = prepareRay(origin, d);  // the same for every sample but the origin
+    const vec2 ratio = vec2(d.xy / d.z);
+    // The sample's offset from the tile's first sample in the sheared frame of the watertight
+    // test: A_x(sample) = A_x(tile origin) − dq.x, A_y likewise (exact algebra).
+    const dvec3 dOrigin = origin - tileOrigin;
+    const vec2 dq = vec2(float(dOrigin[ray.kx] - ray.sx * dOrigin[ray.kz]),
+                         float(dOrigin[ray.ky] - ray.sy * dOrigin[ray.kz]));
+    const double reach = tileSpan * (1.0lf + max(abs(ray.sx), abs(ray.sy))) * 1.001lf;
+
+    double tBest = 1.0e300lf;
+    uint bestTri = 0xFFFFFFFFu, bestOriginal = 0xFFFFFFFFu;
+    dvec3 bestB = dvec3(0.0lf);
+    // Invocation 0's traversal state: the stack and the rest of the current leaf.
+    int sp = 0;
+    uint leafNext = 0u, leafEnd = 0u;
+    if (lane == 0u) stack[sp++] = 0u;
+    bool more = true;
+    while (more) {  // uniform: one chunk of candidates per iteration
+      if (lane == 0u) {
+        uint found = 0u, iterations = 0u;
+        while (found < HC_COHERENT_CHUNK && iterations < 512u) {
+          ++iterations;
+          if (leafNext < leafEnd) {
+            uint t = leafNext++;
+            if (triangleInBeam(t, ratio, rect)) sTri[found++] = t;
+            continue;
+          }
+          if (sp == 0) break;
+          BvhNode node = nodes[stack[--sp]];
+          if (!boxInBeam(vec3(node.minX, node.minY, node.minZ),
+                         vec3(node.maxX, node.maxY, node.maxZ), ratio, rect))
+            continue;
+          if (node.count > 0u) {
+            leafNext = node.first;
+            leafEnd = node.first + node.count;
+          } else {
+            stack[sp++] = node.first + 1u;
+            stack[sp++] = node.first;
+          }
+        }
+        sCount = found;
+        sMore = (leafNext < leafEnd || sp > 0) ? 1u : 0u;
+        sSpent = iterations;
+      }
+      barrier();
+      const uint count = sCount;
+      more = sMore != 0u;
+      spent += sSpent + count + 1u;
+      if (lane < count) {
+        // The candidate's edge functions at the tile's first sample and their gradients, in
+        // double, with the bound of docs/precision.md.
+        const uint t = sTri[lane];
+        const dvec3 A = vertex(t, 0) - tileOrigin, B = vertex(t, 1) - tileOrigin,
+                    C = vertex(t, 2) - tileOrigin;
+        const double Xa = A[ray.kx] - ray.sx * A[ray.kz], Ya = A[ray.ky] - ray.sy * A[ray.kz];
+        const double Xb = B[ray.kx] - ray.sx * B[ray.kz], Yb = B[ray.ky] - ray.sy * B[ray.kz];
+        const double Xc = C[ray.kx] - ray.sx * C[ray.kz], Yc = C[ray.ky] - ray.sy * C[ray.kz];
+        const dvec3 e0 = dvec3(Xc * Yb - Yc * Xb, Xa * Yc - Ya * Xc, Xb * Ya - Yb * Xa);
+        const dvec3 g1 = dvec3(Yc - Yb, Ya - Yc, Yb - Ya);
+        const dvec3 g2 = dvec3(Xb - Xc, Xc - Xa, Xa - Xb);
+        const dvec3 ax = abs(dvec3(A[ray.kx], B[ray.kx], C[ray.kx])) +
+                         abs(ray.sx) * abs(dvec3(A[ray.kz], B[ray.kz], C[ray.kz]));
+        const dvec3 ay = abs(dvec3(A[ray.ky], B[ray.ky], C[ray.ky])) +
+                         abs(ray.sy) * abs(dvec3(A[ray.kz], B[ray.kz], C[ray.kz]));
+        const double L = max(max(max(ax.x, ax.y), ax.z), max(max(ay.x, ay.y), ay.z)) + 2.0lf * reach;
+        const dvec3 bound = 8.0lf * kUnitFloat * (abs(e0) + (abs(g1) + abs(g2)) * reach) +
+                            64.0lf * kUnitDouble * L * L;
+        sE0[lane] = vec4(vec3(e0), 0.0);
+        sG1[lane] = vec4(vec3(g1), 0.0);
+        sG2[lane] = vec4(vec3(g2), 0.0);
+        // Rounded to float and then raised by 2^-17 relative: still a bound.
+        sBound[lane] = vec4(vec3(bound) * 1.0000076, 0.0);
+      }
+      barrier();
+      if (mine) {
+        for (uint c = 0u; c < count; ++c) {
+          const vec3 e = sE0[c].xyz + sG1[c].xyz * dq.x + sG2[c].xyz * dq.y;
+          const vec3 bound = sBound[c].xyz;
+          const bvec3 positive = greaterThan(e, bound), negative = lessThan(e, -bound);
+          if (any(positive) && any(negative)) continue;  // certainly outside
+          if (!all(positive) && !all(negative)) ++state.exactFallbacks;
+          const uint t = sTri[c];
+          double tHit;
+          dvec3 b;
+          if (!intersectTriangle(ray, t, P.tMin, 1.0e300lf, tHit, b)) continue;
+          const uint original = shading[t].originalIndex;
+          if (tHit < tBest || (tHit == tBest && original < bestOriginal)) {
+            tBest = tHit;
+            bestTri = t;
+            bestOriginal = original;
+            bestB = b;
+          }
+        }
+      }
+    }
+    if (bestTri == 0xFFFFFFFFu) continue;
+    if (tBest < P.nearLimit) {  // within a wavelength of the sample: no point source there
+      ++state.raysNear;
+      continue;
+    }
+    ++state.raysHit;
+    double cycles;
+    precise dvec2 y = contribution(bestTri, origin, d, tBest, bestB, cycles) - compensation;
+    precise dvec2 next = sum + y;
+    compensation = (next - sum) - y;
+    sum = next;
+    if (dumping) dump[k - 1u] = RayRecord(bestOriginal, 1u, tBest, cycles);
+  }
+  if (!valid) return;
+  if (running) {
+    state.re = sum.x;
+    state.im = sum.y;
+    state.errorRe = compensation.x;
+    state.errorIm = compensation.y;
+  }
+  state.nextRay = k;
+  if (state.status == HC_SAMPLE_RUNNING) {
+    if (k >= total) state.status = HC_SAMPLE_DONE;
+    // Stopped early without spending the budget: the driver cut the loop (lavapipe's limit).
+    else if (spent < tile.loopBudget) state.status = HC_SAMPLE_TRUNCATED;
+  }
+  samples[slot] = state;
+}

@@ -1,0 +1,283 @@
+// What both hologram kernels share (gpu/shaders/hologram.comp: per ray; hologram_coherent.comp:
+// direction-coherent): bindings, the phase lattice, cis, the watertight double ray/triangle test
+// of runtime/ray_triangle.cpp, the box test, shading and a ray's contribution (SPEC §3–§5), and
+// the culling windows. Included after `#version`, the extensions and gpu/shared_types.h.
+// Precision: docs/precision.md.
+#ifndef HOLOCAST_HOLOGRAM_COMMON_GLSL
+#define HOLOCAST_HOLOGRAM_COMMON_GLSL
+
+// Variants: a scene pays only for what it uses.
+layout(constant_id = 0) const bool kTextures = true;      // any material has a texture
+layout(constant_id = 1) const bool kPointLights = true;   // any light is a point light
+layout(constant_id = 2) const bool kPhaseLattice = true;  // false: --phase-field zero
+layout(constant_id = 3) const bool kVertexNormals = true; // any triangle has vertex normals
+layout(constant_id = 4) const bool kRayDump = false;      // record every ray of one column
+
+layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
+layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
+layout(std430, set = 0, binding = 2) readonly buffer PositionsBlock { double positions[]; };
+layout(std430, set = 0, binding = 3) readonly buffer ShadingBlock { TriangleShading shading[]; };
+layout(std430, set = 0, binding = 4) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
+layout(std430, set = 0, binding = 5) readonly buffer TexelsBlock { float texels[]; };
+layout(std430, set = 0, binding = 6) readonly buffer LightsBlock { LightGpu lights[]; };
+layout(std430, set = 0, binding = 7) readonly buffer SinesBlock { double sines[]; };
+layout(std430, set = 0, binding = 8) buffer AccumBlock { SampleAccum samples[]; };
+
+layout(std430, set = 0, binding = 9) writeonly buffer DumpBlock { RayRecord dump[]; };
+layout(std430, set = 0, binding = 10) readonly buffer NormalsBlock {
+  TriangleNormals triNormals[];
+};
+
+layout(push_constant) uniform TileBlock { TilePush tile; };
+
+const float kPi = 3.14159265358979;
+
+// ---- SPEC §5: the phase lattice (runtime/phase_field.h, same constants) ------------------------
+uint lowbias32(uint x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+
+uint phaseCellIndex(double p, double cell) {
+  double c = floor(p / cell);
+  if (!(c > -2147483648.0lf)) c = -2147483648.0lf;
+  if (c > 2147483647.0lf) c = 2147483647.0lf;
+  return uint(int(c));
+}
+
+double phaseCycles(uint phaseId, dvec3 rest) {
+  uint h = lowbias32(P.seed ^ 0x9e3779b9u);
+  h = lowbias32(h ^ phaseId);
+  h = lowbias32(h ^ phaseCellIndex(rest.x, P.phaseCell));
+  h = lowbias32(h ^ phaseCellIndex(rest.y, P.phaseCell));
+  h = lowbias32(h ^ phaseCellIndex(rest.z, P.phaseCell));
+  return double(h >> 8) * (1.0lf / 16777216.0lf);
+}
+
+// (cos 2πx, sin 2πx) to ~1e-7, independent of the driver's sin/cos (Vulkan only promises
+// 2^-11 absolute for those). The argument is reduced exactly in double first.
+vec2 cisCycles(double cycles) {
+  double f = cycles - floor(cycles);  // [0, 1)
+  double y = f * 4.0lf;
+  double q = floor(y + 0.5lf);        // quadrant 0..4
+  float r = float((y - q) * 1.5707963267948966lf);  // [-π/4, π/4]
+  float r2 = r * r;
+  float s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0)))));
+  float c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 - r2 / 3628800.0))));
+  int quadrant = int(q) & 3;
+  if (quadrant == 0) return vec2(c, s);
+  if (quadrant == 1) return vec2(-s, c);
+  if (quadrant == 2) return vec2(-c, -s);
+  return vec2(s, -c);
+}
+
+// ---- Watertight ray/triangle test (runtime/ray_triangle.cpp, same order of operations) ---------
+struct Ray {
+  dvec3 origin;
+  int kx, ky, kz;
+  double sx, sy, sz;
+};
+
+Ray prepareRay(dvec3 origin, dvec3 d) {
+  Ray ray;
+  ray.origin = origin;
+  dvec3 a = abs(d);
+  ray.kz = (a.x > a.y) ? ((a.x > a.z) ? 0 : 2) : ((a.y > a.z) ? 1 : 2);
+  ray.kx = (ray.kz + 1) % 3;
+  ray.ky = (ray.kx + 1) % 3;
+  if (d[ray.kz] < 0.0lf) {
+    int swap = ray.kx;
+    ray.kx = ray.ky;
+    ray.ky = swap;
+  }
+  ray.sx = d[ray.kx] / d[ray.kz];
+  ray.sy = d[ray.ky] / d[ray.kz];
+  ray.sz = 1.0lf / d[ray.kz];
+  return ray;
+}
+
+dvec3 vertex(uint tri, int v) {
+  uint base = tri * 9u + uint(v) * 3u;
+  return dvec3(positions[base], positions[base + 1u], positions[base + 2u]);
+}
+
+// Returns true and sets t, b (barycentrics) when tMin < t < tMax.
+bool intersectTriangle(Ray ray, uint tri, double tMin, double tMax, out double t, out dvec3 b) {
+  precise dvec3 A = vertex(tri, 0) - ray.origin;
+  precise dvec3 B = vertex(tri, 1) - ray.origin;
+  precise dvec3 C = vertex(tri, 2) - ray.origin;
+  precise double Ax = A[ray.kx] - ray.sx * A[ray.kz];
+  precise double Ay = A[ray.ky] - ray.sy * A[ray.kz];
+  precise double Bx = B[ray.kx] - ray.sx * B[ray.kz];
+  precise double By = B[ray.ky] - ray.sy * B[ray.kz];
+  precise double Cx = C[ray.kx] - ray.sx * C[ray.kz];
+  precise double Cy = C[ray.ky] - ray.sy * C[ray.kz];
+  precise double U = Cx * By - Cy * Bx;
+  precise double V = Ax * Cy - Ay * Cx;
+  precise double W = Bx * Ay - By * Ax;
+  t = 0.0lf;
+  b = dvec3(0.0lf);
+  if ((U < 0.0lf || V < 0.0lf || W < 0.0lf) && (U > 0.0lf || V > 0.0lf || W > 0.0lf)) return false;
+  precise double det = U + V + W;
+  if (det == 0.0lf) return false;
+  precise double Az = ray.sz * A[ray.kz];
+  precise double Bz = ray.sz * B[ray.kz];
+  precise double Cz = ray.sz * C[ray.kz];
+  precise double T = U * Az + V * Bz + W * Cz;
+  precise double tt = T / det;
+  if (!(tt > tMin && tt < tMax)) return false;
+  t = tt;
+  b = dvec3(U / det, V / det, W / det);
+  return true;
+}
+
+// ---- Float slab test against a padded node box (runtime/bvh.cpp hitBox, same rule) ----------
+// The ray's line must meet the box (any t), and the box's slab along the watertight test's kz
+// axis must meet [tMin, tMax]: a degenerate triangle's t can lie anywhere within its kz slab,
+// so clipping the usual three-slab interval could skip a triangle the reference keeps.
+// Offsets box − origin are formed in double and rounded once; intervals are widened by 2^-21.
+float widenTowardPlus(float t) { return t * (t >= 0.0 ? 1.000000476837158 : 0.999999523162842); }
+float widenTowardMinus(float t) { return t * (t >= 0.0 ? 0.999999523162842 : 1.000000476837158); }
+
+bool hitBox(BvhNode n, dvec3 o, vec3 inv, int kz, double tMin, double tMax) {
+  vec3 lo = vec3(dvec3(n.minX, n.minY, n.minZ) - o);
+  vec3 hi = vec3(dvec3(n.maxX, n.maxY, n.maxZ) - o);
+  vec3 t0 = lo * inv, t1 = hi * inv;
+  vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+  float lineEnter = widenTowardMinus(max(max(tNear.x, tNear.y), tNear.z));
+  float lineLeave = widenTowardPlus(min(min(tFar.x, tFar.y), tFar.z));
+  float enter = widenTowardMinus(tNear[kz]);
+  float leave = widenTowardPlus(tFar[kz]);
+  return lineEnter <= lineLeave && double(enter) <= tMax && double(leave) >= tMin;
+}
+
+// ---- Texture and shading (SPEC §3) ----------------------------------------------------------
+int wrapIndex(int i, int size, uint mode) {
+  if (mode == 1u) return clamp(i, 0, size - 1);
+  if (mode == 2u) {
+    int period = 2 * size;
+    int k = ((i % period) + period) % period;
+    return k < size ? k : period - 1 - k;
+  }
+  return ((i % size) + size) % size;
+}
+
+float texelAt(MaterialGpu m, int x, int y) {
+  return texels[m.texelOffset + uint(y) * m.width + uint(x)];
+}
+
+float materialLuminance(uint material, vec2 uv) {
+  MaterialGpu m = materials[material];
+  if (!kTextures || m.texelOffset == HC_NO_TEXTURE) return m.luminance;
+  int w = int(m.width), h = int(m.height);
+  if (m.nearest != 0u) {
+    int x = int(floor(clamp(uv.x * float(w), -1e9, 1e9)));
+    int y = int(floor(clamp(uv.y * float(h), -1e9, 1e9)));
+    return texelAt(m, wrapIndex(x, w, m.wrapS), wrapIndex(y, h, m.wrapT));
+  }
+  float fx = clamp(uv.x * float(w) - 0.5, -1e9, 1e9);
+  float fy = clamp(uv.y * float(h) - 0.5, -1e9, 1e9);
+  float x0 = floor(fx), y0 = floor(fy);
+  float ax = fx - x0, ay = fy - y0;
+  int xa = wrapIndex(int(x0), w, m.wrapS), xb = wrapIndex(int(x0) + 1, w, m.wrapS);
+  int ya = wrapIndex(int(y0), h, m.wrapT), yb = wrapIndex(int(y0) + 1, h, m.wrapT);
+  return (1.0 - ay) * ((1.0 - ax) * texelAt(m, xa, ya) + ax * texelAt(m, xb, ya)) +
+         ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
+}
+
+// The contribution of one ray that hit triangle `tri` at distance t with barycentrics b.
+dvec2 contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out double cyclesOut) {
+  TriangleShading s = shading[tri];
+  TriangleNormals tn = triNormals[tri];
+  vec3 fb = vec3(b);
+  vec3 normal = vec3(0.0);
+  if (kVertexNormals && (tn.flags & 1u) != 0u)
+    normal = fb.x * vec3(tn.n0x, tn.n0y, tn.n0z) + fb.y * vec3(tn.n1x, tn.n1y, tn.n1z) +
+             fb.z * vec3(tn.n2x, tn.n2y, tn.n2z);
+  if (dot(normal, normal) == 0.0) {
+    dvec3 p0 = vertex(tri, 0);
+    normal = vec3(cross(vertex(tri, 1) - p0, vertex(tri, 2) - p0));
+  }
+  float len = length(normal);
+  vec3 fd = vec3(d);
+  normal = len > 0.0 ? normal / len : -fd;
+  if (dot(normal, fd) > 0.0) normal = -normal;
+
+  vec2 uv = vec2(0.0);
+  if (kTextures && (tn.flags & 2u) != 0u)
+    uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
+  float rho = materialLuminance(s.material, uv);
+
+  vec3 point = vec3(origin + t * d);
+  float direct = 0.0;
+  for (uint l = 0u; l < P.lightCount; ++l) {
+    LightGpu light = lights[l];
+    vec3 v = vec3(light.x, light.y, light.z);
+    if (kPointLights && light.type == 1u) {
+      vec3 toLight = v - point;
+      float distance = length(toLight);
+      if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
+      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
+    } else if (light.type == 0u) {
+      direct += light.intensity * max(dot(v, normal), 0.0);
+    }
+  }
+  float intensity = rho * (P.ka * P.ambient + P.kd * direct);
+  float amplitude = sqrt(max(intensity, 0.0));
+
+  double cycles = t * P.invWavelength;
+  if (kPhaseLattice) {
+    dvec3 rest = b.x * dvec3(s.r0x, s.r0y, s.r0z) + b.y * dvec3(s.r1x, s.r1y, s.r1z) +
+                 b.z * dvec3(s.r2x, s.r2y, s.r2z);
+    cycles += phaseCycles(s.phaseId, rest);
+  }
+  cyclesOut = cycles;
+  vec2 wave = cisCycles(cycles);
+  double scale = P.weight * double(amplitude) / t;
+  return scale * dvec2(wave);
+}
+
+// ---- Culling: the fan's rays that can meet the scene bounds --------------------------------
+// A unit direction's x component is the ray's sin θ_m (SPEC §2), so a ray can meet the box only
+// if sin θ_m lies in the range of x/|q − o| over the box, which is exact per axis because
+// x/sqrt(x² + B) is monotonic in x and in B.
+double minSquare(double lo, double hi) { return (lo <= 0.0lf && hi >= 0.0lf) ? 0.0lf : min(lo * lo, hi * hi); }
+double maxSquare(double lo, double hi) { return max(lo * lo, hi * hi); }
+
+dvec2 cosineRange(double lo, double hi, double otherMin2, double otherMax2, double near2, double far2) {
+  double bMin = otherMin2 + near2, bMax = otherMax2 + far2;
+  double low = lo >= 0.0lf ? lo / sqrt(lo * lo + bMax) : lo / sqrt(lo * lo + bMin);
+  double high = hi >= 0.0lf ? hi / sqrt(hi * hi + bMin) : hi / sqrt(hi * hi + bMax);
+  return dvec2(low, high);
+}
+
+// First fan index m with sines[m] >= value (N if none).
+uint lowerBound(double value) {
+  uint lo = 0u, hi = P.fanN;
+  while (lo < hi) {
+    uint mid = (lo + hi) / 2u;
+    if (sines[mid] < value) lo = mid + 1u; else hi = mid;
+  }
+  return lo;
+}
+
+// Fan index window [first, last] (inclusive; first > last = empty) aligned to the stride.
+uvec2 window(double lo, double hi, uint offset) {
+  const double margin = 1e-12lf;
+  uint first = lowerBound(lo - margin);
+  uint past = lowerBound(hi + margin);
+  while (past < P.fanN && sines[past] <= hi + margin) ++past;
+  uint s = P.stride;
+  first += (offset + s - first % s) % s;
+  if (first >= past) return uvec2(1u, 0u);
+  return uvec2(first, past - 1u);
+}
+
+// Number of fan indices in the inclusive window w that the stride visits.
+uint windowCount(uvec2 w) { return w.x > w.y ? 0u : (w.y - w.x) / P.stride + 1u; }
+
+#endif
