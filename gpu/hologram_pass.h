@@ -102,7 +102,7 @@ class HologramPass {
   // `bvh` must be built over `geometry.position` (slot order = bvh.primIndex order).
   // `kernel`: see HologramKernel (Plain: Error(Usage)); setKernel() changes it later.
   HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
-               HologramKernel kernel = HologramKernel::Coherent);
+               HologramKernel kernel = HologramKernel::PerRay);
   ~HologramPass();
   HologramPass(const HologramPass&) = delete;
   HologramPass& operator=(const HologramPass&) = delete;
@@ -189,7 +189,7 @@ class HologramPass {
   Buffer nodes_, positions_, normals_, shading_, materials_, texels_, lights_;
   Buffer staging_;  // host-visible, persistent, for update(); grown on demand
   uint64_t bytesUploaded_ = 0;
-  HologramKernel kernel_ = HologramKernel::Coherent;
+  HologramKernel kernel_ = HologramKernel::PerRay;
   VkShaderModule module_ = VK_NULL_HANDLE, coherentModule_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
   VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;

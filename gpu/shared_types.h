@@ -17,7 +17,7 @@ using uint = uint32_t;
 // The coherent kernel (hologram_coherent.comp): a workgroup owns a tile of HC_COHERENT_TILE^2
 // samples and shares per direction a list of at most HC_COHERENT_CHUNK candidate triangles
 // at a time (a longer list is walked in several chunks).
-#define HC_COHERENT_TILE 16
+#define HC_COHERENT_TILE 8
 #define HC_COHERENT_CHUNK 64
 #define HC_NO_TEXTURE 0xFFFFFFFFu
 

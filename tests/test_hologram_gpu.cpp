@@ -360,6 +360,57 @@ TEST_P(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
+// The two exact kernels give the same field (the same double terms in the same order per
+// sample), the same counts, and the coherent kernel runs the streaming path (accumulate over a
+// stride's offsets, update() of moved geometry) like the per-ray one.
+TEST(HologramKernels, CoherentEqualsPerRayInComputeAccumulateAndUpdate) {
+  SceneGeometry g = geometryOf(pyramids());
+  HologramSettings s = smallSettings();
+  s.width = 40;  // several 8x8 tiles, a partial one at the edge
+  s.height = 20;
+  s.stride = 2;
+  auto fan = runtime::makeFan(s);
+  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto ctx = makeValidatedContext();
+  {
+    gpu::HologramPass perRay(*ctx, g, bvh, gpu::HologramKernel::PerRay);
+    gpu::HologramPass coherent(*ctx, g, bvh, gpu::HologramKernel::Coherent);
+    auto a = perRay.compute(s, fan);
+    auto b = coherent.compute(s, fan, {}, 9);  // bands that cut tiles
+    EXPECT_EQ(b.kernel, gpu::HologramKernel::Coherent);
+    EXPECT_EQ(a.raysCast, b.raysCast);
+    EXPECT_EQ(a.raysHit, b.raysHit);
+    EXPECT_EQ(a.raysNear, b.raysNear);
+    EXPECT_LE(test::relativeError(b.field, a.field), 1e-6);
+
+    // Streaming: the mean of the 4 offsets, on both kernels.
+    gpu::DeviceField fa(*ctx, s.width, s.height), fb(*ctx, s.width, s.height);
+    for (int o = 0; o < 4; ++o) {
+      HologramSettings so = s;
+      so.offsetA = o % 2;
+      so.offsetB = o / 2;
+      perRay.accumulate(so, fan, fa, o == 0);
+      coherent.accumulate(so, fan, fb, o == 0);
+    }
+    EXPECT_LE(test::relativeError(fb.download(), fa.download()), 1e-6);
+
+    // update(): the geometry moved 1 mm; the coherent pass equals a fresh per-ray pass.
+    for (auto& p : g.position) p.x += 1e-3;
+    g.bounds.min.x += 1e-3;
+    g.bounds.max.x += 1e-3;
+    runtime::refitBvh(bvh, g.position);
+    gpu::GeometryChange change;
+    change.positions = change.nodes = true;
+    coherent.update(g, bvh, change);
+    gpu::HologramPass fresh(*ctx, g, bvh, gpu::HologramKernel::PerRay);
+    auto c = coherent.compute(s, fan);
+    auto d = fresh.compute(s, fan);
+    EXPECT_EQ(c.raysHit, d.raysHit);
+    EXPECT_LE(test::relativeError(c.field, d.field), 1e-6);
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
 INSTANTIATE_TEST_SUITE_P(Kernels, HologramGpu,
                          ::testing::Values(gpu::HologramKernel::PerRay, gpu::HologramKernel::Coherent),
                          [](const ::testing::TestParamInfo<gpu::HologramKernel>& info) {

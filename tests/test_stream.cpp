@@ -80,6 +80,22 @@ TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
   EXPECT_EQ(cli(dir, "replay '" + dir.file("nothing") + "'").status, 1);
 }
 
+// Issue 14: the streaming engine on the coherent kernel. The recording stores the kernel, so
+// the replay runs it again and every frame matches bit for bit.
+TEST(Stream, CoherentKernelRecordsAndReplaysBitForBit) {
+  test::TempDir dir;
+  const std::string rec = dir.file("rec");
+  CliRun r = cli(dir, "record '" + kBox + "' --frames 6 --fps 30 " + kSmall +
+                          " --quality balanced --kernel coherent --out '" + rec + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json record = nlohmann::json::parse(slurp(rec + "/record.json"));
+  EXPECT_EQ(record["options"]["kernel"], "coherent");
+  ASSERT_EQ(record["frame_log"].size(), 6u);
+  r = cli(dir, "replay '" + rec + "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("all 6 frames match"), std::string::npos) << r.out;
+}
+
 TEST(Stream, AStillSceneConvergesToFullQualityAfterStrideSquaredFrames) {
   test::TempDir dir;
   const std::string frames = dir.file("frames");

@@ -31,8 +31,10 @@ layout(local_size_x = HC_COHERENT_TILE, local_size_y = HC_COHERENT_TILE) in;
 #include "gpu/shaders/hologram_common.glsl"
 
 shared uint sTri[HC_COHERENT_CHUNK];  // candidates of the current chunk (slot indices)
-shared vec4 sE0[HC_COHERENT_CHUNK];   // U, V, W at the tile's first sample
+shared float sNear[HC_COHERENT_CHUNK];  // a lower bound on the t of any hit of the candidate
+shared vec4 sE0[HC_COHERENT_CHUNK];   // U, V, W at the tile's first sample; near bound
 shared vec4 sG1[HC_COHERENT_CHUNK];   // dU/dq1, dV/dq1, dW/dq1
+shared uint sCandidate[HC_COHERENT_CHUNK];  // the slot index, copied from sTri for the tests
 shared vec4 sG2[HC_COHERENT_CHUNK];   // dU/dq2, dV/dq2, dW/dq2
 shared vec4 sBound[HC_COHERENT_CHUNK];  // error bounds of U, V, W over the tile
 shared uint sCount, sMore, sSpent;
@@ -56,8 +58,12 @@ bool boxInBeam(vec3 lo, vec3 hi, vec2 r, vec4 rect) {
   return all(lessThanEqual(pLo - pad, rect.zw)) && all(greaterThanEqual(pHi + pad, rect.xy));
 }
 
-bool triangleInBeam(uint t, vec2 r, vec4 rect) {
+// Also returns a lower bound on the hit distance of any ray along d (dz < 0) that meets the
+// triangle: t = z/dz at the hit point, z ≤ the largest vertex z (rounded up).
+bool triangleInBeam(uint t, vec2 r, vec4 rect, float dz, out float near) {
   vec3 a = vec3(vertex(t, 0)), b = vec3(vertex(t, 1)), c = vec3(vertex(t, 2));
+  double zTop = max(max(positions[9u * t + 2u], positions[9u * t + 5u]), positions[9u * t + 8u]);
+  near = zTop >= 0.0lf ? 0.0 : float(zTop / double(dz)) * 0.99999;
   vec3 lo = min(min(a, b), c), hi = max(max(a, b), c);
   vec2 pa = project(a, r), pb = project(b, r), pc = project(c, r);
   vec2 pLo = min(min(pa, pb), pc), pHi = max(max(pa, pb), pc);
@@ -172,7 +178,21 @@ void main() {
           ++iterations;
           if (leafNext < leafEnd) {
             uint t = leafNext++;
-            if (triangleInBeam(t, ratio, rect)) sTri[found++] = t;
+            float near;
+            if (triangleInBeam(t, ratio, rect, float(d.z), near)) {
+              // Kept sorted by the near bound (short lists), so near hits come first and the
+              // samples skip what lies behind their nearest hit.
+              uint at = found++;
+              if (found <= 16u)
+                while (at > 0u && sNear[at - 1u] > near) {
+                  sTri[at] = sTri[at - 1u];
+                  sNear[at] = sNear[at - 1u];
+                  --at;
+                  ++iterations;
+                }
+              sTri[at] = t;
+              sNear[at] = near;
+            }
             continue;
           }
           if (sp == 0) break;
@@ -196,6 +216,7 @@ void main() {
       const uint count = sCount;
       more = sMore != 0u;
       spent += sSpent + count + 1u;
+      if (count == 0u) continue;  // uniform: nothing in this chunk's part of the beam
       if (lane < count) {
         // The candidate's edge functions at the tile's first sample and their gradients, in
         // double, with the bound of docs/precision.md.
@@ -215,8 +236,11 @@ void main() {
         const double L = max(max(max(ax.x, ax.y), ax.z), max(max(ay.x, ay.y), ay.z)) + 2.0lf * reach;
         const dvec3 bound = 8.0lf * kUnitFloat * (abs(e0) + (abs(g1) + abs(g2)) * reach) +
                             64.0lf * kUnitDouble * L * L;
-        sE0[lane] = vec4(vec3(e0), 0.0);
+        // The test phase reads the candidate from here, not from sTri/sNear, which invocation 0
+        // refills for the next chunk while the others are still testing this one.
+        sE0[lane] = vec4(vec3(e0), sNear[lane]);
         sG1[lane] = vec4(vec3(g1), 0.0);
+        sCandidate[lane] = t;
         sG2[lane] = vec4(vec3(g2), 0.0);
         // Rounded to float and then raised by 2^-17 relative: still a bound.
         sBound[lane] = vec4(vec3(bound) * 1.0000076, 0.0);
@@ -224,12 +248,16 @@ void main() {
       barrier();
       if (mine) {
         for (uint c = 0u; c < count; ++c) {
+          // Behind the nearest hit so far: cannot be nearer, nor tie (strictly behind).
+          // (kz = z only: then t is a convex combination of the vertices' z/dz even for a
+          // degenerate triangle, so the bound holds for the reference's t too.)
+          if (ray.kz == 2 && double(sE0[c].w) > tBest) continue;
           const vec3 e = sE0[c].xyz + sG1[c].xyz * dq.x + sG2[c].xyz * dq.y;
           const vec3 bound = sBound[c].xyz;
           const bvec3 positive = greaterThan(e, bound), negative = lessThan(e, -bound);
           if (any(positive) && any(negative)) continue;  // certainly outside
           if (!all(positive) && !all(negative)) ++state.exactFallbacks;
-          const uint t = sTri[c];
+          const uint t = sCandidate[c];
           double tHit;
           dvec3 b;
           if (!intersectTriangle(ray, t, P.tMin, 1.0e300lf, tHit, b)) continue;

@@ -727,7 +727,7 @@ CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& o) {
   cmd->add_option("--case", o.caseName, "Run only this case (see --list)");
   cmd->add_flag("--list", o.list, "List the cases and what each stresses");
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
-  cmd->add_option("--kernel", o.kernel, "Vulkan hologram kernel: auto (coherent) | coherent | per-ray")
+  cmd->add_option("--kernel", o.kernel, "Vulkan hologram kernel: auto (per-ray) | coherent | per-ray")
       ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   return cmd;
 }

@@ -57,7 +57,7 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
       ->check(CLI::IsMember({"vulkan", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
   cmd->add_option("--kernel", o.kernel,
-                  "Vulkan hologram kernel: auto (default: the fastest exact one, coherent) | "
+                  "Vulkan hologram kernel: auto (default: the faster exact one, per-ray on lavapipe) | "
                   "coherent (direction-major tiles) | per-ray (a BVH traversal per ray)")
       ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   cmd->add_option("--fit", o.fit,

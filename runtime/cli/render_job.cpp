@@ -183,12 +183,12 @@ const char* kernelOptionName(Kernel kernel) {
 gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx) {
   (void)ctx;
   switch (kernel) {
-    case Kernel::PerRay: return gpu::HologramKernel::PerRay;
+    case Kernel::Coherent: return gpu::HologramKernel::Coherent;
     case Kernel::Plain: return gpu::HologramKernel::Plain;
-    case Kernel::Auto:
-    case Kernel::Coherent: break;
+    case Kernel::Auto:  // measured: per-ray is still the faster of the two on lavapipe (README)
+    case Kernel::PerRay: break;
   }
-  return gpu::HologramKernel::Coherent;
+  return gpu::HologramKernel::PerRay;
 }
 
 nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {

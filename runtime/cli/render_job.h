@@ -36,8 +36,9 @@ enum class Kernel { Auto, PerRay, Coherent, Plain };
 Kernel parseKernel(const std::string& name);
 const char* kernelOptionName(Kernel kernel);
 
-// The kernel a Vulkan hologram pass on `ctx` runs for `kernel`: Auto is Coherent (the faster
-// of the exact kernels); Plain passes through (HologramPass refuses it).
+// The kernel a Vulkan hologram pass on `ctx` runs for `kernel`: Auto is the faster of the exact
+// kernels as measured, today PerRay on lavapipe (the coherent kernel is slower there, see
+// docs/precision.md); Plain passes through (HologramPass refuses it).
 gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx);
 
 struct RenderRequest {

@@ -45,7 +45,7 @@ namespace holocast::engine {
 
 struct StreamSettings {
   runtime::HologramSettings hologram;  // its stride is the starting stride (offsets are the loop's)
-  gpu::HologramKernel kernel = gpu::HologramKernel::Coherent;  // the hologram pass's kernel
+  gpu::HologramKernel kernel = gpu::HologramKernel::PerRay;  // the hologram pass's kernel
   double t0 = 0;                       // scene time of frame 0, seconds
   double fps = 0;                      // fixed-step clock; 0: the wall clock
   uint64_t frames = 0;                 // 0: until `duration`, a stop or a sink's end
