@@ -611,7 +611,7 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   // The coherent kernel's loops are uniform over the workgroup (its budget counts what a SIMD
   // batch runs, invocation 0's traversal included), so it may spend more per dispatch.
   const uint32_t loopBudget =
-      ctx_.info().type == "cpu" ? (coherent ? 30000u : 6000u) : (1u << 22);
+      ctx_.info().type == "cpu" ? (coherent ? 16000u : 6000u) : (1u << 22);
   auto* accum = static_cast<SampleAccum*>(output.mapped());  // null on the streaming path
 
   int row = dump ? dump->row : 0;

@@ -37,7 +37,7 @@ shared vec4 sG1[HC_COHERENT_CHUNK];   // dU/dq1, dV/dq1, dW/dq1
 shared uint sCandidate[HC_COHERENT_CHUNK];  // the slot index, copied from sTri for the tests
 shared vec4 sG2[HC_COHERENT_CHUNK];   // dU/dq2, dV/dq2, dW/dq2
 shared vec4 sBound[HC_COHERENT_CHUNK];  // error bounds of U, V, W over the tile
-shared uint sCount, sMore, sSpent;
+shared uint sCount, sMore, sSpent, sAloneSpent;
 shared uint sWindow[4];  // union of the samples' windows: m first, m last, n first, n last
 
 const double kUnitFloat = 5.9604644775390625e-8lf;    // 2^-24
@@ -70,6 +70,49 @@ bool triangleInBeam(uint t, vec2 r, vec4 rect, float dz, out float near) {
   vec2 pad = 1e-6 * (max(abs(lo.xy), abs(hi.xy)) + max(abs(lo.z), abs(hi.z)) * abs(r) +
                      max(abs(rect.xy), abs(rect.zw))) + 1e-12;
   return all(lessThanEqual(pLo - pad, rect.zw)) && all(greaterThanEqual(pHi + pad, rect.xy));
+}
+
+// The per-ray kernel's traversal for one sample, from its nearest hit so far: what a direction
+// falls back to when its beam holds too many candidates for one dispatch's loop budget
+// (thousands of tiny triangles). Testing a triangle twice changes nothing (the nearest hit is a
+// minimum over (t, original index)), so it may restart from the root. Returns the iterations.
+uint traceAlone(Ray ray, dvec3 origin, dvec3 d, inout double tBest, inout uint bestTri,
+                inout uint bestOriginal, inout dvec3 bestB) {
+  vec3 fd = vec3(d);
+  vec3 inv = vec3(1.0) / vec3(abs(fd.x) < 1e-30 ? 1e-30 : fd.x, abs(fd.y) < 1e-30 ? 1e-30 : fd.y,
+                              abs(fd.z) < 1e-30 ? 1e-30 : fd.z);
+  uint stack[HC_BVH_STACK];
+  uint spent = 0u;
+  int sp = 0;
+  stack[sp++] = 0u;
+  while (sp > 0) {
+    ++spent;
+    BvhNode node = nodes[stack[--sp]];
+    if (!hitBox(node, origin, inv, ray.kz, P.tMin, tBest)) continue;
+    if (node.count > 0u) {
+      for (uint t = node.first; t < node.first + node.count; ++t) {
+        ++spent;
+        double tHit;
+        dvec3 b;
+        if (!intersectTriangle(ray, t, P.tMin, 1.0e300lf, tHit, b)) continue;
+        uint original = shading[t].originalIndex;
+        if (tHit < tBest || (tHit == tBest && original < bestOriginal)) {
+          tBest = tHit;
+          bestTri = t;
+          bestOriginal = original;
+          bestB = b;
+        }
+      }
+    } else {
+      BvhNode a = nodes[node.first], c = nodes[node.first + 1u];
+      vec3 delta = vec3(c.minX + c.maxX - a.minX - a.maxX, c.minY + c.maxY - a.minY - a.maxY,
+                        c.minZ + c.maxZ - a.minZ - a.maxZ);
+      bool aFirst = dot(delta, fd) > 0.0;
+      stack[sp++] = aFirst ? node.first + 1u : node.first;
+      stack[sp++] = aFirst ? node.first : node.first + 1u;
+    }
+  }
+  return spent;
 }
 
 void main() {
@@ -170,7 +213,8 @@ void main() {
     int sp = 0;
     uint leafNext = 0u, leafEnd = 0u;
     if (lane == 0u) stack[sp++] = 0u;
-    bool more = true;
+    bool more = true, alone = false;
+    uint directionSpent = 0u;
     while (more) {  // uniform: one chunk of candidates per iteration
       if (lane == 0u) {
         uint found = 0u, iterations = 0u;
@@ -216,6 +260,11 @@ void main() {
       const uint count = sCount;
       more = sMore != 0u;
       spent += sSpent + count + 1u;
+      directionSpent += sSpent + count + 1u;
+      if (more && directionSpent > 2048u) {  // uniform: a long list, see traceAlone
+        more = false;
+        alone = true;
+      }
       if (count == 0u) continue;  // uniform: nothing in this chunk's part of the beam
       if (lane < count) {
         // The candidate's edge functions at the tile's first sample and their gradients, in
@@ -270,6 +319,16 @@ void main() {
           }
         }
       }
+    }
+    if (alone) {  // uniform
+      // Every sample finishes the direction on its own; the dispatch's budget counts the
+      // slowest (integer max: order-independent).
+      if (lane == 0u) sAloneSpent = 0u;
+      barrier();
+      if (mine) atomicMax(sAloneSpent, traceAlone(ray, origin, d, tBest, bestTri, bestOriginal, bestB));
+      barrier();
+      spent += sAloneSpent;
+      barrier();  // everyone has read it before invocation 0 resets it
     }
     if (bestTri == 0xFFFFFFFFu) continue;
     if (tBest < P.nearLimit) {  // within a wavelength of the sample: no point source there
