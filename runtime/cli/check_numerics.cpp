@@ -727,7 +727,7 @@ CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& o) {
   cmd->add_option("--case", o.caseName, "Run only this case (see --list)");
   cmd->add_flag("--list", o.list, "List the cases and what each stresses");
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
-  cmd->add_option("--kernel", o.kernel, "Vulkan hologram kernel: auto (per-ray) | coherent | per-ray")
+  cmd->add_option("--kernel", o.kernel, "Vulkan hologram kernel: auto (per-ray for these small scenes) | coherent | per-ray")
       ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   return cmd;
 }
@@ -810,7 +810,8 @@ int runCheckNumericsCommand(const CheckNumericsOptions& o) {
     }
   }
   gpu::VulkanContext ctx(o.device, validationRequested());
-  const gpu::HologramKernel kernel = resolveKernel(parseKernel(o.kernel), ctx);
+  // The cases are small scenes: auto is the per-ray kernel there.
+  const gpu::HologramKernel kernel = resolveKernel(parseKernel(o.kernel), ctx, 0);
   const std::vector<NumericsResult> results = runNumericsSuite(ctx, size, kernel, o.caseName);
   bool passed = true;
   for (const auto& r : results) passed = passed && r.passed();

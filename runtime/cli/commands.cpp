@@ -57,7 +57,8 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
       ->check(CLI::IsMember({"vulkan", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
   cmd->add_option("--kernel", o.kernel,
-                  "Vulkan hologram kernel: auto (default: the faster exact one, per-ray on lavapipe) | "
+                  "Vulkan hologram kernel: auto (default: the faster exact one as measured, coherent from "
+                  "1000 triangles) | "
                   "coherent (direction-major tiles) | per-ray (a BVH traversal per ray)")
       ->check(CLI::IsMember({"auto", "coherent", "per-ray"}));
   cmd->add_option("--fit", o.fit,

@@ -142,7 +142,8 @@ RenderResult runRender(const RenderRequest& request) {
     result.deviceName = ctx.info().name;
     checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type);
     {
-      gpu::HologramPass pass(ctx, geometry, bvh, resolveKernel(request.kernel, ctx));
+      gpu::HologramPass pass(ctx, geometry, bvh,
+                            resolveKernel(request.kernel, ctx, geometry.triangleCount()));
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
       gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
@@ -180,15 +181,18 @@ const char* kernelOptionName(Kernel kernel) {
   return "auto";
 }
 
-gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx) {
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx, size_t triangles) {
   (void)ctx;
   switch (kernel) {
     case Kernel::Coherent: return gpu::HologramKernel::Coherent;
+    case Kernel::PerRay: return gpu::HologramKernel::PerRay;
     case Kernel::Plain: return gpu::HologramKernel::Plain;
-    case Kernel::Auto:  // measured: per-ray is still the faster of the two on lavapipe (README)
-    case Kernel::PerRay: break;
+    case Kernel::Auto: break;
   }
-  return gpu::HologramKernel::PerRay;
+  // Measured on lavapipe (docs/precision.md): per-ray is faster on the 12-triangle pyramids,
+  // coherent on CesiumMan's 4,672 triangles.
+  return triangles >= kCoherentAutoTriangles ? gpu::HologramKernel::Coherent
+                                             : gpu::HologramKernel::PerRay;
 }
 
 nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {

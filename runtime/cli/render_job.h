@@ -36,10 +36,12 @@ enum class Kernel { Auto, PerRay, Coherent, Plain };
 Kernel parseKernel(const std::string& name);
 const char* kernelOptionName(Kernel kernel);
 
-// The kernel a Vulkan hologram pass on `ctx` runs for `kernel`: Auto is the faster of the exact
-// kernels as measured, today PerRay on lavapipe (the coherent kernel is slower there, see
-// docs/precision.md); Plain passes through (HologramPass refuses it).
-gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx);
+// The kernel a Vulkan hologram pass on `ctx` runs for `kernel` over a scene of `triangles`:
+// Auto is the faster of the exact kernels as measured on lavapipe, the coherent one from
+// kCoherentAutoTriangles triangles up and the per-ray one below (docs/precision.md); Plain
+// passes through (HologramPass refuses it).
+constexpr size_t kCoherentAutoTriangles = 1000;
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx, size_t triangles);
 
 struct RenderRequest {
   std::string scenePath;

@@ -94,7 +94,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   st.cyclePlanes = q.cyclePlanes;
 
   gpu::VulkanContext ctx(q.device, validationRequested());
-  st.kernel = resolveKernel(q.kernel, ctx);
+  st.kernel = resolveKernel(q.kernel, ctx, scene.geometry().triangleCount());
   gInterrupted = false;
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
