@@ -36,6 +36,7 @@ const std::vector<BenchKernel>& benchKernels() {
   static const std::vector<BenchKernel> kernels = {
       {"plain", Backend::Vulkan, Kernel::Plain, false, true},
       {"per-ray", Backend::Vulkan, Kernel::PerRay, true, true},
+      {"coherent", Backend::Vulkan, Kernel::Coherent, true, true},
       {"cpu", Backend::Cpu, Kernel::Auto, true, false},  // the double reference
   };
   return kernels;

@@ -183,6 +183,7 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
   q.kernel = parseKernel(o.kernel);
   q.device = o.device;
+  q.kernel = parseKernel(o.kernel);
   q.maxTileRows = o.maxTileRows;
   q.force = o.force;
   q.timeSeconds = runtime::parseDuration(o.time, "--time");

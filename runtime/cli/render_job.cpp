@@ -49,6 +49,7 @@ const std::vector<KernelName>& kernelNames() {
   static const std::vector<KernelName> names = {
       {"auto", Kernel::Auto},
       {"per-ray", Kernel::PerRay},
+      {"coherent", Kernel::Coherent},
       {"plain", Kernel::Plain},
   };
   return names;
@@ -66,9 +67,11 @@ Kernel parseKernel(const std::string& name) {
 const char* kernelName(Kernel kernel) {
   for (const KernelName& k : kernelNames())
     if (k.kernel == kernel) return k.name;
-  return kernel == Kernel::Coherent ? "coherent" : "unknown";
+  return "unknown";
 }
 
+// Without a scene at hand (the bench's list): what Auto means for a scene below
+// kCoherentAutoTriangles, the README's pyramids.
 Kernel resolveKernel(Kernel kernel) { return kernel == Kernel::Auto ? Kernel::PerRay : kernel; }
 
 namespace {
@@ -193,12 +196,10 @@ RenderResult runRender(const RenderRequest& request) {
     const bool validation = validationRequested();
     gpu::VulkanContext ctx(request.device, validation);
     result.deviceName = ctx.info().name;
-    const Kernel kernel = resolveKernel(request.kernel);
-    result.kernel = kernelName(kernel);
-    if (kernel == Kernel::Coherent)
-      throwUsage("--kernel coherent: not in this build (holocast bench lists the kernels built)");
-    checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type, kernel);
-    if (kernel == Kernel::Plain) {
+    checkEstimate(request, result, geometry.bounds, ctx.info().name, ctx.info().type,
+                  request.kernel == Kernel::Plain ? Kernel::Plain : Kernel::PerRay);
+    if (request.kernel == Kernel::Plain) {
+      result.kernel = kernelName(Kernel::Plain);
       // The seed method knows the paper's model only (SPEC §5b hit).
       if (settings.source != runtime::SourceModel::Hit)
         throwUsage("--kernel plain: computes the paper's --source hit only (give --source hit)");
@@ -216,7 +217,8 @@ RenderResult runRender(const RenderRequest& request) {
       result.raysNear = h.raysNear;
       result.tiles = h.tiles;
     } else {
-      gpu::HologramPass pass(ctx, geometry, bvh);
+      gpu::HologramPass pass(ctx, geometry, bvh,
+                            resolveKernel(request.kernel, ctx, geometry.triangleCount()));
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
       gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
@@ -227,11 +229,27 @@ RenderResult runRender(const RenderRequest& request) {
       result.raysNear = h.raysNear;
       result.tiles = h.tiles;
       result.culled = h.culled;
+      result.kernel = gpu::kernelName(h.kernel);
+      result.exactFallbacks = h.exactFallbacks;
     }
     throwOnValidationMessages(ctx);
   }
   bar.finish();
   return result;
+}
+
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx, size_t triangles) {
+  (void)ctx;
+  switch (kernel) {
+    case Kernel::Coherent: return gpu::HologramKernel::Coherent;
+    case Kernel::PerRay: return gpu::HologramKernel::PerRay;
+    case Kernel::Plain: return gpu::HologramKernel::Plain;
+    case Kernel::Auto: break;
+  }
+  // Measured on lavapipe (docs/precision.md): per-ray is faster on the 12-triangle pyramids,
+  // coherent on CesiumMan's 4,672 triangles.
+  return triangles >= kCoherentAutoTriangles ? gpu::HologramKernel::Coherent
+                                             : gpu::HologramKernel::PerRay;
 }
 
 nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
@@ -259,7 +277,10 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
   j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
-  if (!r.kernel.empty()) j["kernel"] = r.kernel;
+  if (!r.kernel.empty()) {
+    j["kernel"] = r.kernel;
+    j["exact_fallbacks"] = r.exactFallbacks;
+  }
   j["scene"] = q.scenePath;
   // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.
   j["fit_m"] = q.placement.fitDistance;

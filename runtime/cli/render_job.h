@@ -16,6 +16,8 @@
 #include "runtime/hologram_settings.h"
 #include "runtime/scene_geometry.h"
 
+#include "gpu/hologram_kernel.h"
+
 namespace holocast::gpu {
 class VulkanContext;
 }
@@ -43,6 +45,11 @@ Kernel parseKernel(const std::string& name);
 const char* kernelName(Kernel kernel);
 // What Auto means on the Vulkan backend: the fastest exact kernel built.
 Kernel resolveKernel(Kernel kernel);
+// The kernel a Vulkan hologram pass runs for `kernel` over a scene of `triangles`: Auto is the
+// faster of the exact kernels as measured on lavapipe, the coherent one from
+// kCoherentAutoTriangles triangles up and the per-ray one below (docs/precision.md).
+constexpr size_t kCoherentAutoTriangles = 1000;
+gpu::HologramKernel resolveKernel(Kernel kernel, const gpu::VulkanContext& ctx, size_t triangles);
 
 struct RenderRequest {
   std::string scenePath;
@@ -86,8 +93,9 @@ struct RenderResult {
   double seconds = 0;        // the hologram computation alone (upload excluded)
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
-  std::string kernel;        // kernelName() of the kernel that ran ("" for the CPU backends)
-  size_t samplesComputed = 0;  // width x height, or the sampleLimit
+  std::string kernel;            // kernelName() of the kernel that ran ("" for the CPU backends)
+  size_t samplesComputed = 0;    // width x height, or the sampleLimit
+  uint64_t exactFallbacks = 0;   // coherent kernel: edge decisions left to the exact test
   runtime::Fan fan;
   double cellDistance = 0;   // the distance --phase-cell auto sized the cells at (SPEC §5b)
   size_t triangles = 0;

@@ -95,6 +95,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   st.cyclePlanes = q.cyclePlanes;
 
   gpu::VulkanContext ctx(q.device, validationRequested());
+  st.kernel = resolveKernel(q.kernel, ctx, scene.geometry().triangleCount());
   gInterrupted = false;
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
@@ -153,7 +154,7 @@ json optionsJson(const RenderOptions& o) {
           {"loop", o.loop},         {"device", o.device},   {"slm", o.slm},
           {"lut", o.lut},           {"correction", o.correction}, {"correction_2pi", o.correction2pi},
           {"blaze", o.blaze},       {"lens", o.lens},       {"packing", o.packing},
-          {"planes", o.planes},     {"source", o.source}};
+          {"planes", o.planes},     {"source", o.source},   {"kernel", o.kernel}};
 }
 
 RenderOptions optionsFrom(const json& j) {
@@ -185,6 +186,8 @@ RenderOptions optionsFrom(const json& j) {
   o.lens = j.value("lens", "");
   o.packing = j.value("packing", "");
   o.planes = j.value("planes", "cycle");  // recordings from before --planes cycled
+  // Recordings from before --kernel ran the per-ray kernel: replay them with it, bit for bit.
+  o.kernel = j.value("kernel", "per-ray");
   return o;
 }
 
@@ -305,6 +308,7 @@ int runRecordCommand(const RecordOptions& o) {
                       {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated}, {"xxh3", f.hash}});
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
+  recorded.kernel = r.kernel;  // and with the same kernel (auto resolved)
   const json j = {{"scene", std::filesystem::absolute(o.scene).string()},
                   {"fps", o.fps},
                   {"frames", o.frames},
