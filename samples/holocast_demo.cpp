@@ -337,6 +337,7 @@ void printKeys(bool autoPath) {
 
 int run(const DemoOptions& o) {
   cli::RenderRequest q = cli::makeRequest(o.render, o.scene);
+  if (q.backend == cli::Backend::Auto) q.backend = cli::Backend::Vulkan;  // only Vulkan streams
   if (q.backend != cli::Backend::Vulkan)
     throwUsage("--backend: the demo streams on a Vulkan device");
   const double step = runtime::parseLength(o.step, "--step");

@@ -87,7 +87,7 @@ TEST(Stream, AStillSceneConvergesToFullQualityAfterStrideSquaredFrames) {
                        kSmall + " --stride 2");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("6 frames"), std::string::npos) << r.out;
-  r = cli(dir, "render '" + kPyramids + "' " + kSmall + " --quality full --out '" + dir.file("full") + "'");
+  r = cli(dir, "render '" + kPyramids + "' --backend vulkan " + kSmall + " --quality full --out '" + dir.file("full") + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   // The kinoform of the running mean after 2² = 4 frames (and after, held) against the
   // full-quality render's: the same levels, up to a level where float rounding of the two sums
@@ -149,7 +149,7 @@ TEST(Stream, APlmStreamsItsMemoryCellImageWithTheHologramInEveryBitplane) {
   r = cli(dir, "stream '" + kPyramids + "' --sink files:'" + dir.file("cycle") +
                    "' --frames 2 --fps 10 --quality full --planes cycle" + plm);
   ASSERT_EQ(r.status, 0) << r.out;
-  r = cli(dir, "render '" + kPyramids + "' --quality full --out '" + dir.file("full") + "'" + plm);
+  r = cli(dir, "render '" + kPyramids + "' --backend vulkan --quality full --out '" + dir.file("full") + "'" + plm);
   ASSERT_EQ(r.status, 0) << r.out;
   const runtime::ComplexField field = runtime::loadHologram(dir.file("full.npy"));
   const device::SlmEncoding e =
@@ -205,7 +205,7 @@ TEST(Stream, AnSlmEncodingReachesTheSinksPackedAsTheDeviceTakesIt) {
   CliRun r = cli(dir, "stream '" + kPyramids + "' --sink files:'" + frames + "' --frames 1 --fps 10 " + kSmall +
                        " --quality full" + encoding);
   ASSERT_EQ(r.status, 0) << r.out;
-  r = cli(dir, "render '" + kPyramids + "' " + kSmall + " --quality full --out '" + dir.file("full") + "'");
+  r = cli(dir, "render '" + kPyramids + "' --backend vulkan " + kSmall + " --quality full --out '" + dir.file("full") + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const runtime::ComplexField field = runtime::loadHologram(dir.file("full.npy"));
   device::SlmEncoding e;

@@ -53,8 +53,10 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
                   "Camera node whose frame is the hologram's (default: the scene's only camera)");
   cmd->add_option("--ka", o.ka, "Ambient reflection constant (default 0.2)");
   cmd->add_option("--kd", o.kd, "Diffuse reflection constant (default 0.8)");
-  cmd->add_option("--backend", o.backend, "vulkan (default) | cpu (double-precision reference)")
-      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  cmd->add_option("--backend", o.backend,
+                  "auto (default: vulkan on a GPU, else fast-cpu) | vulkan | fast-cpu (exact CPU fast "
+                  "path) | cpu (double-precision reference)")
+      ->check(CLI::IsMember({"auto", "vulkan", "fast-cpu", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
   cmd->add_option("--fit", o.fit,
                   "Scale and move the scene so its bounds sit centred at this distance, a length, "
@@ -154,7 +156,10 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
     q.placement.fitDistance = runtime::parseLength(o.fit, "--fit");
     if (!(q.placement.fitDistance > 0)) throwUsage("--fit: must be a positive distance");
   }
-  q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
+  q.backend = o.backend == "cpu"        ? Backend::Cpu
+              : o.backend == "fast-cpu" ? Backend::FastCpu
+              : o.backend == "vulkan"   ? Backend::Vulkan
+                                        : Backend::Auto;
   q.device = o.device;
   q.maxTileRows = o.maxTileRows;
   q.force = o.force;
@@ -454,7 +459,7 @@ int runBenchCommand(const BenchOptions& o) {
   const auto& s = q.settings;
   nlohmann::json j = {{"scene", scene},
                       {"device", r.deviceName},
-                      {"backend", o.render.backend},
+                      {"backend", backendName(r.backend)},
                       {"width", s.width},
                       {"height", s.height},
                       {"stride", s.stride},

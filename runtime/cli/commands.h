@@ -20,7 +20,7 @@ struct RenderOptions {
   unsigned seed = 1;
   std::string camera;
   double ka = 0.2, kd = 0.8;
-  std::string backend = "vulkan", device;
+  std::string backend = "auto", device;
   std::string fit;
   std::string tMin;  // hidden
   int maxTileRows = 0;

@@ -17,6 +17,7 @@
 #include "runtime/geometry_filter.h"
 #include "runtime/gltf_import.h"
 #include "runtime/hologram_cpu.h"
+#include "runtime/hologram_fast_cpu.h"
 #include "runtime/progress.h"
 
 namespace holocast::cli {
@@ -33,11 +34,34 @@ void throwOnValidationMessages(const gpu::VulkanContext& ctx) {
                                        " Vulkan validation message(s); first: " + messages[0]);
 }
 
-double expectedRaysPerSecond(const std::string& type, bool cpuBackend) {
+Backend resolveBackend(Backend backend, const std::string& device) {
+  if (backend != Backend::Auto) return backend;
+  if (!device.empty()) return Backend::Vulkan;
+  try {
+    for (const gpu::DeviceInfo& d : gpu::listDevices())
+      if (d.type != "cpu" && d.shaderFloat64 && d.hasComputeQueue) return Backend::Vulkan;
+  } catch (const std::exception&) {
+    // No Vulkan loader or driver: the CPU it is.
+  }
+  return Backend::FastCpu;
+}
+
+const char* backendName(Backend backend) {
+  switch (backend) {
+    case Backend::Vulkan: return "vulkan";
+    case Backend::Cpu: return "cpu";
+    case Backend::FastCpu: return "fast-cpu";
+    case Backend::Auto: break;
+  }
+  return "auto";
+}
+
+double expectedRaysPerSecond(const std::string& type, Backend backend) {
   // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
-  // reference ~9e6; GPUs are taken at a conservative guess.
+  // reference ~9e6; GPUs are taken at a conservative guess. fast-cpu: provisional.
   const double cores = std::max(1u, std::thread::hardware_concurrency());
-  if (cpuBackend) return 8e6 * cores;
+  if (backend == Backend::Cpu) return 8e6 * cores;
+  if (backend == Backend::FastCpu) return 5e7 * cores;
   if (type == "cpu") return 4e6 * cores;
   if (type == "integrated") return 2e8;
   if (type == "discrete") return 2e9;
@@ -58,8 +82,8 @@ std::string humanSeconds(double s) {
 
 void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb& bounds,
                    const std::string& deviceName, const std::string& deviceType) {
-  const bool cpu = q.backend == Backend::Cpu;
-  // The CPU reference casts the whole strided fan; the Vulkan pass only the culled window.
+  // The CPU paths count the whole strided fan as cast; the Vulkan pass only the culled window.
+  const bool cpu = r.backend == Backend::Cpu || r.backend == Backend::FastCpu;
   uint64_t rays = 0;
   if (cpu || bounds.empty()) {
     const auto& s = q.settings;
@@ -70,7 +94,7 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
   } else {
     rays = runtime::estimateRaysCast(bounds, q.settings, r.fan);
   }
-  const double rate = expectedRaysPerSecond(deviceType, cpu);
+  const double rate = expectedRaysPerSecond(deviceType, r.backend);
   r.raysEstimated = rays;
   r.secondsEstimated = double(rays) / rate;
   char line[256];
@@ -122,7 +146,27 @@ RenderResult runRender(const RenderRequest& request) {
 
   runtime::ProgressBar bar("render", request.progress);
   auto progress = [&](double f) { bar.update(f); };
-  if (request.backend == Backend::Cpu) {
+  result.backend = resolveBackend(request.backend, request.device);
+  if (result.backend == Backend::FastCpu) {
+    runtime::FastCpuOptions options;
+    const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 64u);
+    result.deviceName = "cpu-fast (" + std::to_string(threads) + " threads)";
+    checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
+    result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+    auto t1 = clock::now();
+    options.threads = threads;
+    runtime::FastCpuHologram h =
+        runtime::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
+    result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
+    result.field.resize(h.field.size());
+    for (size_t k = 0; k < h.field.size(); ++k)
+      result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
+    result.raysCast = h.raysCast;
+    result.raysHit = h.raysHit;
+    result.raysNear = h.raysNear;
+    result.exactFallbacks = h.exactFallbacks;
+    result.tiles = h.tiles;
+  } else if (result.backend == Backend::Cpu) {
     result.deviceName = "cpu-reference (double)";
     checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -184,7 +228,8 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["seconds"] = r.seconds;
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
-  j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
+  j["backend"] = backendName(r.backend);
+  if (r.backend == Backend::FastCpu) j["exact_fallbacks"] = r.exactFallbacks;
   j["scene"] = q.scenePath;
   j["triangles"] = r.triangles;
   j["time_s"] = q.timeSeconds;

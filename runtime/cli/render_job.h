@@ -22,8 +22,10 @@ class VulkanContext;
 namespace holocast::cli {
 
 // Vulkan: the hologram pass on a Vulkan device. Cpu: the double-precision reference.
-// FastCpu: the direction-coherent CPU path (threads and SIMD), for machines without a GPU.
-enum class Backend { Vulkan, Cpu, FastCpu };
+// FastCpu: the direction-coherent CPU path (runtime/hologram_fast_cpu.h), for machines without
+// a GPU. Auto (the CLI's default): resolveBackend picks Vulkan when a non-CPU Vulkan device
+// exists (or --device names one), else FastCpu.
+enum class Backend { Vulkan, Cpu, FastCpu, Auto };
 
 // The Vulkan hologram kernel: PerRay (a BVH traversal per ray), Coherent (direction-major:
 // the rays of a tile of samples along one direction share one candidate list), Plain (the seed
@@ -55,12 +57,14 @@ struct RenderResult {
   std::vector<std::complex<float>> field;  // complex64, row-major, row 0 at the top
   uint64_t raysCast = 0, raysHit = 0;
   uint64_t raysNear = 0;            // nearest hits within one wavelength, dropped
+  uint64_t exactFallbacks = 0;      // fast-cpu: (ray, triangle) tests by the scalar reference test
   uint64_t raysEstimated = 0;       // the estimate made before starting
   double secondsEstimated = 0;
   size_t trianglesBehindPlane = 0;  // removed: they can never be hit
   double seconds = 0;        // the hologram computation alone (upload excluded)
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
+  Backend backend = Backend::Vulkan;  // the one that ran (Auto resolved)
   runtime::Fan fan;
   size_t triangles = 0;
   int tiles = 0;
@@ -79,12 +83,20 @@ nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& 
 
 bool validationRequested();
 
+// Auto -> Vulkan when `device` is given or gpu::listDevices() has a device whose type is not
+// "cpu" (lavapipe is "cpu"), else FastCpu (also when there is no Vulkan loader or driver at all).
+// Other backends are returned unchanged.
+Backend resolveBackend(Backend backend, const std::string& device);
+
+// "vulkan", "cpu", "fast-cpu", "auto": the names of --backend and of the JSON's "backend".
+const char* backendName(Backend backend);
+
 // Throws Error(Device) naming the first of the context's validation messages, if it has any
 // (with validation on, any message fails the command).
 void throwOnValidationMessages(const gpu::VulkanContext& ctx);
 
 // Rough throughput (rays per second) of a device type ("cpu", "integrated", "discrete", ...) or
-// of the CPU reference, for the estimate.
-double expectedRaysPerSecond(const std::string& deviceType, bool cpuBackend);
+// of the CPU reference or fast path, for the estimate.
+double expectedRaysPerSecond(const std::string& deviceType, Backend backend);
 
 }  // namespace holocast::cli

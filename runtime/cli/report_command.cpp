@@ -451,6 +451,10 @@ int runReportCommand(const ReportOptions& o) {
 
   RenderRequest base = makeRequest(o.render, o.scene);
   base.progress = false;
+  // The report compares the Vulkan pass with the reference: auto means Vulkan here.
+  if (base.backend == Backend::Auto) base.backend = Backend::Vulkan;
+  if (base.backend == Backend::FastCpu)
+    throwUsage("--backend: report runs on vulkan or cpu (fast-cpu is not supported by report yet)");
   const runtime::HologramSettings& bs = base.settings;
   const bool cpuBackend = base.backend == Backend::Cpu;
   const bool numerical = !cpuBackend && !o.noNumerical;
@@ -557,7 +561,7 @@ int runReportCommand(const ReportOptions& o) {
                  .first;
       rays = it->second;
     }
-    return 0.3 + rays / expectedRaysPerSecond(deviceType, cpu);
+    return 0.3 + rays / expectedRaysPerSecond(deviceType, cpu ? Backend::Cpu : Backend::Vulkan);
   };
   SweepProgress progress(runtime::stderrIsTerminal());
   std::vector<size_t> order{refIndex};

@@ -74,6 +74,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
                    const std::vector<device::FrameSink*>& sinks,
                    const engine::FrameCallback& onFrame = {}) {
   RenderRequest q = makeRequest(options, scenePath);
+  if (q.backend == Backend::Auto) q.backend = Backend::Vulkan;  // only Vulkan streams
   if (q.backend != Backend::Vulkan) throwUsage("--backend: streaming runs on a Vulkan device");
   engine::StreamSettings st;
   st.hologram = q.settings;

@@ -1,0 +1,78 @@
+// The fast CPU hologram pass (issue 14 item 7, `--backend fast-cpu`): the same answer as the
+// double reference (runtime/hologram_cpu.h), evaluated direction-major over tiles of samples.
+//
+// For one fan direction d the rays of all samples are parallel, so a thread takes a tile of
+// samples and, for each direction of the strided fan in the reference's order (n outer, m inner),
+// collects the triangles whose projection along d onto z = 0 can cover a sample of the tile
+// (one traversal of the BVH with the tile's bundle of parallel rays), then tests every sample of
+// the tile against that short list only.
+//
+// Exactness. The watertight test (runtime/ray_triangle.cpp) is evaluated with the very same
+// IEEE double operations as the reference, in the same order, so every (ray, triangle) decision,
+// t and barycentric weight is bit-identical to the reference's; the saving comes from the
+// structure of those operations, not from approximating them. For a direction whose dominant
+// axis is z (every fan with λ/2p ≤ 0.7), with a sample at o = (x, y, 0):
+//   A[kz] = a.z − 0 = a.z exactly, so the sheared coordinates are
+//   Ax = fl(fl(a.y − y) − fl(sx·a.z)),  Ay = fl(fl(a.x − x) − fl(sy·a.z)),
+// each a function of the sample's row alone (Ax) or its column alone (Ay). They are computed
+// once per (tile, direction, triangle) for the tile's rows and columns, and a sample then costs
+// U = Cx·By − Cy·Bx (and V, W): three products and a subtraction per edge, exactly the
+// reference's. Directions with another dominant axis (wide fans, λ/2p > 0.7) call the
+// reference's intersectWatertight per (sample, candidate): counted as exact_fallbacks.
+// docs/precision.md ("The fast CPU path") gives the argument in full, and why the candidate
+// lists lose no triangle that the reference can hit.
+//
+// The wave: the reference's amplitude, t/λ + φ and weight·A/t in double (bit-identical), then
+// exp(2πi·cycles) by a double polynomial on the reduced phase (error below 1e-15 against
+// std::polar's) instead of std::polar; Kahan sums per sample in the reference's order.
+// Amplitudes that are constant per (triangle, direction) (no vertex normals, no texcoords, no
+// point lights) are computed once per tile and direction.
+//
+// Threads: tiles are handed out to std::thread workers; each sample is computed by one thread
+// with a fixed order of operations, so the field is bit-identical for any thread count and
+// tiling. progress(fraction) is called from the calling thread only.
+#pragma once
+
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "runtime/bvh.h"
+#include "runtime/hologram_settings.h"
+#include "runtime/scene_geometry.h"
+
+namespace holocast::runtime {
+
+struct FastCpuOptions {
+  unsigned threads = 0;           // 0 = std::thread::hardware_concurrency()
+  int tileWidth = 32, tileHeight = 8;  // samples; at most kFastCpuMaxTile each
+  // std::polar for the wave, as the reference: then the field is bit-identical to
+  // computeHologramCpu's (tests use it to check every decision and sum; slower).
+  bool referenceCis = false;
+};
+
+inline constexpr int kFastCpuMaxTile = 64;
+
+struct FastCpuHologram {
+  int width = 0, height = 0;
+  std::vector<std::complex<double>> field;  // row-major, row 0 at the top
+  uint64_t raysCast = 0, raysHit = 0, raysNear = 0;  // as CpuHologram counts them
+  // (ray, triangle) tests that went through the reference's scalar intersectWatertight
+  // (directions whose dominant axis is not z); every other test is the separable evaluation.
+  uint64_t exactFallbacks = 0;
+  uint64_t candidateTests = 0;  // (ray, triangle) pairs tested in all, both paths
+  unsigned threads = 0;
+  int tiles = 0;
+};
+
+FastCpuHologram computeHologramFastCpu(const SceneGeometry& geometry, const Bvh& bvh,
+                                       const HologramSettings& settings, const Fan& fan,
+                                       const std::function<void(double)>& progress = {},
+                                       const FastCpuOptions& options = {});
+
+// exp(2πi·f) for f in [0, 1): quadrant reduction and double Taylor polynomials on
+// [−π/4, π/4]; |error| < 4e-16 against the exact value.
+std::complex<double> cisFraction(double f);
+
+}  // namespace holocast::runtime
