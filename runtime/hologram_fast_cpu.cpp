@@ -11,6 +11,7 @@
 #include <memory>
 #include <thread>
 
+#include "runtime/error.h"
 #include "runtime/hologram_cpu.h"
 #include "runtime/phase_field.h"
 #include "runtime/ray_triangle.h"
@@ -542,6 +543,8 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
                                        const HologramSettings& s, const Fan& fan,
                                        const std::function<void(double)>& progress,
                                        const FastCpuOptions& options) {
+  if (s.source != SourceModel::Hit)
+    throwUsage("--source cell: not implemented by --backend fast-cpu yet (use --backend cpu or vulkan)");
   FastCpuHologram out;
   out.width = s.width;
   out.height = s.height;

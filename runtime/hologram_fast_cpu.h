@@ -72,7 +72,7 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& geometry, const Bvh&
                                        const FastCpuOptions& options = {});
 
 // exp(2πi·f) for f in [0, 1): quadrant reduction and double Taylor polynomials on
-// [−π/4, π/4]; |error| < 4e-16 against the exact value.
+// [−π/4, π/4] (degrees 13 and 14); |error| < 1e-13 against the exact value.
 std::complex<double> cisFraction(double f);
 
 }  // namespace holocast::runtime

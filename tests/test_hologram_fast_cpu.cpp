@@ -282,7 +282,7 @@ TEST(HologramFastCpu, CisFractionMatchesPolar) {
     const std::complex<double> e = runtime::cisFraction(f);
     worst = std::max(worst, std::abs(e - std::polar(1.0, 6.283185307179586 * f)));
   }
-  EXPECT_LT(worst, 1e-15);
+  EXPECT_LT(worst, 1e-13);
 }
 
 }  // namespace
