@@ -65,6 +65,11 @@ add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
 # --- libraries -------------------------------------------------------------------------------------
 file(GLOB HOLOCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*.cpp)
 add_library(holocast_core STATIC ${HOLOCAST_CORE_SOURCES})
+# The fast CPU pass's batched loops vectorize only without errno from sqrt and without the
+# assumption that a division may trap: neither changes an IEEE result (no contraction, no
+# reassociation; -ffp-contract=off stays), docs/precision.md.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/hologram_fast_cpu.cpp PROPERTIES
+                            COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(holocast_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(holocast_core PUBLIC glm::glm nlohmann_json::nlohmann_json
   PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH PkgConfig::KISSFFT Threads::Threads)

@@ -24,41 +24,6 @@ constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr double kHalfPi = 1.5707963267948966192313216916398;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// SPEC §3 shading of a hit, written exactly as the reference's castRay (hologram_cpu.cpp) so
-// that the amplitude is bit-identical: keep the two in step.
-double shadeAmplitude(const SceneGeometry& g, const HologramSettings& s, uint32_t tri,
-                      const double b[3], const glm::dvec3& point, const glm::dvec3& d) {
-  glm::dvec3 normal(0.0);
-  if (g.flags[tri] & kTriangleHasNormals)
-    for (int v = 0; v < 3; ++v) normal += b[v] * glm::dvec3(g.normal[3 * tri + v]);
-  if (glm::length(normal) == 0.0)
-    normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
-                        g.position[3 * tri + 2] - g.position[3 * tri]);
-  double len = glm::length(normal);
-  normal = len > 0 ? normal / len : -d;
-  if (glm::dot(normal, d) > 0) normal = -normal;
-
-  glm::dvec2 uv(0.0);
-  if (g.flags[tri] & kTriangleHasTexcoords)
-    for (int v = 0; v < 3; ++v) uv += b[v] * glm::dvec2(g.texcoord[3 * tri + v]);
-  const double rho = materialLuminance(g, g.material[tri], uv);
-
-  double direct = 0;
-  for (const FrameLight& light : g.lights) {
-    if (light.type == LightType::Directional) {
-      direct += light.intensity * std::max(glm::dot(light.towardLight, normal), 0.0);
-    } else {
-      glm::dvec3 toLight = light.position - point;
-      double distance = glm::length(toLight);
-      if (distance == 0 || (light.range > 0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) *
-                std::max(glm::dot(toLight / distance, normal), 0.0);
-    }
-  }
-  const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
-  return std::sqrt(std::max(intensity, 0.0));
-}
-
 // One direction of the strided fan, prepared once for all tiles.
 struct Direction {
   glm::dvec3 d;
@@ -91,40 +56,53 @@ struct RowArgs {
   int32_t* bestK;
 };
 
-[[gnu::always_inline]] inline void testRowBody(const RowArgs& a, int i0, int i1) {
-  const double Ax = a.Ax, Bx = a.Bx, Cx = a.Cx, Az = a.Az, Bz = a.Bz, Cz = a.Cz, tMin = a.tMin;
-  const int32_t k = a.k;
-  double* __restrict bestT = a.bestT;
-  double* __restrict bestU = a.bestU;
-  double* __restrict bestV = a.bestV;
-  double* __restrict bestW = a.bestW;
-  double* __restrict bestDet = a.bestDet;
-  int32_t* __restrict bestK = a.bestK;
-  const double* __restrict colA = a.colA;
-  const double* __restrict colB = a.colB;
-  const double* __restrict colC = a.colC;
-  for (int i = i0; i < i1; ++i) {
-    const double Ay = colA[i], By = colB[i], Cy = colC[i];
-    const double U = Cx * By - Cy * Bx;
-    const double V = Ax * Cy - Ay * Cx;
-    const double W = Bx * Ay - By * Ax;
-    const bool negative = (U < 0.0) | (V < 0.0) | (W < 0.0);
-    const bool positive = (U > 0.0) | (V > 0.0) | (W > 0.0);
-    const double det = U + V + W;
-    const double T = U * Az + V * Bz + W * Cz;
-    const double t = T / det;  // inf or NaN where det == 0: rejected below, never trapped
-    const bool take = !(negative & positive) & (det != 0.0) & (t > tMin) & (t < bestT[i]);
-    bestT[i] = take ? t : bestT[i];
-    bestU[i] = take ? U : bestU[i];
-    bestV[i] = take ? V : bestV[i];
-    bestW[i] = take ? W : bestW[i];
-    bestDet[i] = take ? det : bestDet[i];
-    bestK[i] = take ? k : bestK[i];
-  }
+// The arrays as restrict parameters (GCC honours restrict on parameters, not on local copies):
+// then the loop vectorizes without run-time alias checks.
+// (A macro, not an inline function: GCC 12 vectorizes the loop only with the target attribute
+// on the function that holds it.)
+#define HOLOCAST_TEST_ROW_LOOP(NAME, ATTR) \
+ATTR void NAME(double Ax, double Bx, double Cx, double Az, double Bz, \
+                                               double Cz, double tMin, int32_t k, \
+                                               const double* __restrict colA, \
+                                               const double* __restrict colB, \
+                                               const double* __restrict colC, \
+                                               double* __restrict bestT, double* __restrict bestU, \
+                                               double* __restrict bestV, double* __restrict bestW, \
+                                               double* __restrict bestDet, \
+                                               int32_t* __restrict bestK, int n) { \
+  /* from 0: GCC 12 does not vectorize this loop from a variable start */ \
+  for (int i = 0; i < n; ++i) { \
+    const double Ay = colA[i], By = colB[i], Cy = colC[i]; \
+    const double U = Cx * By - Cy * Bx; \
+    const double V = Ax * Cy - Ay * Cx; \
+    const double W = Bx * Ay - By * Ax; \
+    const bool negative = (U < 0.0) | (V < 0.0) | (W < 0.0); \
+    const bool positive = (U > 0.0) | (V > 0.0) | (W > 0.0); \
+    const double det = U + V + W; \
+    const double T = U * Az + V * Bz + W * Cz; \
+    const double t = T / det;  /* inf or NaN where det == 0: rejected below, never trapped */ \
+    const double bt = bestT[i], bu = bestU[i], bv = bestV[i], bw = bestW[i], bd = bestDet[i]; \
+    const int32_t bk = bestK[i]; \
+    const bool take = !(negative & positive) & (det != 0.0) & (t > tMin) & (t < bt); \
+    bestT[i] = take ? t : bt; \
+    bestU[i] = take ? U : bu; \
+    bestV[i] = take ? V : bv; \
+    bestW[i] = take ? W : bw; \
+    bestDet[i] = take ? det : bd; \
+    bestK[i] = take ? k : bk; \
+  } \
 }
 
-[[gnu::target("avx2")]] void testRowAvx2(const RowArgs& a, int i0, int i1) { testRowBody(a, i0, i1); }
-void testRowDefault(const RowArgs& a, int i0, int i1) { testRowBody(a, i0, i1); }
+HOLOCAST_TEST_ROW_LOOP(testRowLoopAvx2, [[gnu::target("avx2")]])
+HOLOCAST_TEST_ROW_LOOP(testRowLoopDefault, )
+#undef HOLOCAST_TEST_ROW_LOOP
+
+#define HOLOCAST_TEST_ROW_ARGS                                                                   \
+  a.Ax, a.Bx, a.Cx, a.Az, a.Bz, a.Cz, a.tMin, a.k, a.colA + i0, a.colB + i0, a.colC + i0,        \
+      a.bestT + i0, a.bestU + i0, a.bestV + i0, a.bestW + i0, a.bestDet + i0, a.bestK + i0, i1 - i0
+void testRowAvx2(const RowArgs& a, int i0, int i1) { testRowLoopAvx2(HOLOCAST_TEST_ROW_ARGS); }
+void testRowDefault(const RowArgs& a, int i0, int i1) { testRowLoopDefault(HOLOCAST_TEST_ROW_ARGS); }
+#undef HOLOCAST_TEST_ROW_ARGS
 
 bool hasAvx2() {
   static const bool yes = [] {
@@ -140,20 +118,34 @@ inline void testRow(const RowArgs& a, int i0, int i1) {
 }
 
 // The waves of a batch of hits (structure of arrays, one entry per hit of one direction in one
-// tile), branch-free so that it vectorizes (AVX2 clone where available). Every expression up to
-// `fraction` and `scale` is the reference's castRay, operation for operation, so they are its
-// bits; then exp(2πi·fraction) by cisFraction's polynomial.
+// tile), branch-free so that it vectorizes (AVX2 clone where available; no FMA, so both clones
+// give the same bits).
+//
+// kExact (FastCpuOptions::referenceArithmetic): every expression is the reference's castRay /
+// sourcePoint, operation for operation (t/λ, weight·A/t), so the result is its bits once
+// std::polar replaces cisFraction. Otherwise the wave's divisions are replaced by products with
+// reciprocals: t·(1/λ) (1/λ per pass) is within 2 ulp of t/λ, i.e. about 1e-11 cycles at
+// t/λ = 1e5; weight·A/t by r = 1/(t·det), 1/t = det·r, within 4 ulp. The phase cell and the
+// weights stay exact (cellBody). No decision depends on these.
 struct WaveBatch {
   static constexpr int kMax = kFastCpuMaxTile * kFastCpuMaxTile;
-  std::array<int32_t, kMax> sample;
-  std::array<double, kMax> t, U, V, W, det, amplitude;
-  std::array<double, kMax> r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z;  // rest pose, double
-  std::array<uint32_t, kMax> hashPrefix;  // phaseHash's first two rounds (seed, phase id)
-  std::array<double, kMax> fraction, scale, re, im;
+  // Each array one cache line longer than kMax: arrays of exactly 4096 doubles would put the
+  // h-th entries of all of them on the same L1 set (4K aliasing), which cost half the time.
+  static constexpr size_t kLen = kMax + 8;
+  std::array<int32_t, kLen> sample, entry, degenerate;
+  std::array<double, kLen> t, U, V, W, det, amplitude;
+  std::array<double, kLen> r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z;  // rest pose, double
+  std::array<uint32_t, kLen> hashPrefix;  // phaseHash's first two rounds (seed, phase id)
+  std::array<uint32_t, kLen> cx, cy, cz;  // the rest point's phase cell
+  std::array<double, kLen> phi;           // φ/2π of that cell (0 for --phase-field zero)
+  // --source cell: the sample, the cell's point source q, its oriented unit normal, amplitudes
+  // for the normal as is (front) and reversed (back).
+  std::array<double, kLen> ox, oy, qx, qy, qz, nx, ny, nz, front, back;
+  std::array<double, kLen> distance, fraction, scale, re, im;
 };
 
 struct WaveArgs {
-  double lambda, cell, weight;
+  double lambda, cell, weight, invLambda, invCell;
 };
 
 [[gnu::always_inline]] inline uint32_t cellIndexOf(double v) {  // phaseCellIndex(p, cell), v = p / cell
@@ -172,34 +164,62 @@ struct WaveArgs {
                     r2 * (1.0 / 362880 + r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800.0)))))));
   const double cs = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
                     r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0)))))));
-  const int quadrant = static_cast<int>(q) & 3;
-  // 0: (c, s)  1: (−s, c)  2: (−c, −s)  3: (s, −c)
-  const bool odd = (quadrant & 1) != 0;
-  const double a = odd ? sn : cs, b = odd ? cs : sn;
-  re = ((quadrant + 1) & 2) ? -a : a;
-  im = (quadrant & 2) ? -b : b;
+  // Quadrant 0: (c, s)  1: (−s, c)  2: (−c, −s)  3: (s, −c), selected by arithmetic on the
+  // quadrant as a double (0..4; 4 is quadrant 0), so the loop stays in vector registers.
+  const double q4 = q - 4.0 * std::floor(q * 0.25);  // 0..3, exact
+  const double half = std::floor(q4 * 0.5);          // 0 for quadrants 0, 1; 1 for 2, 3
+  const double odd = q4 - 2.0 * half;                // 1 for quadrants 1, 3
+  const double a = odd != 0.0 ? sn : cs, b = odd != 0.0 ? cs : sn;
+  const bool negRe = (q4 == 1.0) | (q4 == 2.0);
+  re = negRe ? -a : a;
+  im = half != 0.0 ? -b : b;
 }
 
-template <bool kLattice>
-[[gnu::always_inline]] inline void waveBody(WaveBatch& w, int n, const WaveArgs& a) {
-  const double lambda = a.lambda, cell = a.cell, weight = a.weight;
+// The rest point of each hit and its phase cell (both source models need the cell when the
+// phase field is the lattice; --source cell needs it always). Exact: the reference's b = U/det
+// and floor(p/cell), divisions and all. With reciprocals the rest point of geometry that lies on
+// cell walls (a plane at z = k·cell, vertices on multiples of the cell) falls on the other side
+// of the wall for many rays, not only for a few within 1e-16 of it (measured: ‖ΔH‖/‖H‖ up to
+// 0.28 on the tests' scenes), so these six divisions stay.
+template <bool kExact>
+[[gnu::always_inline]] inline void cellBody(WaveBatch& w, int n, const WaveArgs& a) {
+  const double cell = a.cell;
+  for (int h = 0; h < n; ++h) {
+    const double det = w.det[h];
+    const double b0 = w.U[h] / det, b1 = w.V[h] / det, b2 = w.W[h] / det;
+    const double x = ((0.0 + b0 * w.r0x[h]) + b1 * w.r1x[h]) + b2 * w.r2x[h];
+    const double y = ((0.0 + b0 * w.r0y[h]) + b1 * w.r1y[h]) + b2 * w.r2y[h];
+    const double z = ((0.0 + b0 * w.r0z[h]) + b1 * w.r1z[h]) + b2 * w.r2z[h];
+    w.cx[h] = cellIndexOf(x / cell), w.cy[h] = cellIndexOf(y / cell), w.cz[h] = cellIndexOf(z / cell);
+  }
+}
+
+// φ/2π of each hit's cell: phaseHash's last three rounds.
+[[gnu::always_inline]] inline void phaseBody(WaveBatch& w, int n) {
+  for (int h = 0; h < n; ++h) {
+    uint32_t k = lowbias32(w.hashPrefix[h] ^ w.cx[h]);
+    k = lowbias32(k ^ w.cy[h]);
+    k = lowbias32(k ^ w.cz[h]);
+    w.phi[h] = static_cast<double>(static_cast<int32_t>(k >> 8)) * (1.0 / 16777216.0);
+  }
+}
+
+// --source hit: the wave of the hit point at distance t.
+template <bool kExact>
+[[gnu::always_inline]] inline void hitWaveBody(WaveBatch& w, int n, const WaveArgs& a) {
+  const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda;
   for (int h = 0; h < n; ++h) {
     const double t = w.t[h];
-    double phi = 0;
-    if constexpr (kLattice) {
-      const double det = w.det[h];
-      const double b0 = w.U[h] / det, b1 = w.V[h] / det, b2 = w.W[h] / det;
-      const double x = ((0.0 + b0 * w.r0x[h]) + b1 * w.r1x[h]) + b2 * w.r2x[h];
-      const double y = ((0.0 + b0 * w.r0y[h]) + b1 * w.r1y[h]) + b2 * w.r2y[h];
-      const double z = ((0.0 + b0 * w.r0z[h]) + b1 * w.r1z[h]) + b2 * w.r2z[h];
-      uint32_t k = lowbias32(w.hashPrefix[h] ^ cellIndexOf(x / cell));
-      k = lowbias32(k ^ cellIndexOf(y / cell));
-      k = lowbias32(k ^ cellIndexOf(z / cell));
-      phi = static_cast<double>(static_cast<int32_t>(k >> 8)) * (1.0 / 16777216.0);
+    double cycles, scale;
+    if constexpr (kExact) {
+      cycles = t / lambda + w.phi[h];
+      scale = weight * w.amplitude[h] / t;
+    } else {
+      const double r = 1.0 / (t * w.det[h]);
+      cycles = t * invLambda + w.phi[h];
+      scale = weight * w.amplitude[h] * (w.det[h] * r);
     }
-    const double cycles = t / lambda + phi;
     const double fraction = cycles - std::floor(cycles);
-    const double scale = weight * w.amplitude[h] / t;
     w.fraction[h] = fraction;
     w.scale[h] = scale;
     double re, im;
@@ -209,14 +229,81 @@ template <bool kLattice>
   }
 }
 
-[[gnu::target("avx2")]] void waveAvx2(WaveBatch& w, int n, const WaveArgs& a, bool lattice) {
-  if (lattice) waveBody<true>(w, n, a);
-  else waveBody<false>(w, n, a);
+// --source cell: the wave of the cell's point q at |q − x| (sourcePoint, shadingAmplitude): the
+// distance is the reference's bits (glm::length of q − x, the same operations), so "near"
+// (|q − x| < λ) is decided as the reference decides it. The normal faces the sample: reversed
+// where n·(q − x) > 0 (the reference tests n·(q − x)/|q − x|: the same sign but for a sample
+// within rounding of the triangle's plane, docs/precision.md).
+template <bool kExact>
+[[gnu::always_inline]] inline void cellWaveBody(WaveBatch& w, int n, const WaveArgs& a) {
+  const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda;
+  for (int h = 0; h < n; ++h) {
+    const double tx = w.qx[h] - w.ox[h], ty = w.qy[h] - w.oy[h], tz = w.qz[h];  // sample z = 0
+    const double d2 = (tx * tx + ty * ty) + tz * tz;
+    const double distance = std::sqrt(d2);
+    const bool flip = ((w.nx[h] * tx + w.ny[h] * ty) + w.nz[h] * tz) > 0.0;
+    const double amplitude = flip ? w.back[h] : w.front[h];
+    double cycles, scale;
+    if constexpr (kExact) {
+      cycles = distance / lambda + w.phi[h];
+      scale = weight * amplitude / distance;
+    } else {
+      cycles = distance * invLambda + w.phi[h];
+      scale = weight * amplitude / distance;
+    }
+    const double fraction = cycles - std::floor(cycles);
+    w.distance[h] = distance;
+    w.fraction[h] = fraction;
+    w.scale[h] = scale;
+    double re, im;
+    cisBody(fraction, re, im);
+    w.re[h] = scale * re;
+    w.im[h] = scale * im;
+  }
 }
-void waveDefault(WaveBatch& w, int n, const WaveArgs& a, bool lattice) {
-  if (lattice) waveBody<true>(w, n, a);
-  else waveBody<false>(w, n, a);
+
+enum class WaveStage { Cell, Phase, HitWave, CellWave };
+
+template <bool kExact>
+[[gnu::always_inline]] inline void stageBody(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a) {
+  switch (stage) {
+    case WaveStage::Cell: cellBody<kExact>(w, n, a); break;
+    case WaveStage::Phase: phaseBody(w, n); break;
+    case WaveStage::HitWave: hitWaveBody<kExact>(w, n, a); break;
+    case WaveStage::CellWave: cellWaveBody<kExact>(w, n, a); break;
+  }
 }
+
+[[gnu::target("avx2")]] void stageAvx2(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a,
+                                       bool exact) {
+  if (exact) stageBody<true>(stage, w, n, a);
+  else stageBody<false>(stage, w, n, a);
+}
+void stageDefault(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a, bool exact) {
+  if (exact) stageBody<true>(stage, w, n, a);
+  else stageBody<false>(stage, w, n, a);
+}
+
+// SPEC §5b's cell source of (triangle, cell), without the sample: q, its weights, the unit
+// normal (before it is turned toward a sample) and the amplitudes for both orientations. The
+// arithmetic is sourcePoint's and shadingAmplitude's (hologram_cpu.cpp): keep them in step.
+struct CellSource {
+  uint32_t tri = 0, cx = 0, cy = 0, cz = 0;
+  glm::dvec3 q{0.0}, normal{0.0};
+  double front = 0, back = 0;
+  bool degenerate = false;  // no normal: the reference turns −view into the normal, per sample
+};
+
+// The per-thread cache of cell sources: open addressing on (tri, cx, cy, cz), emptied when
+// half full. Its entries are functions of their key alone, so the cache changes no bit.
+struct CellCache {
+  static constexpr uint32_t kSlots = 1u << 15;
+  std::vector<int32_t> slot = std::vector<int32_t>(kSlots, -1);
+  std::vector<CellSource> entries;
+  static uint32_t hash(uint32_t tri, uint32_t cx, uint32_t cy, uint32_t cz) {
+    return lowbias32(lowbias32(lowbias32(tri * 0x9e3779b9U ^ cx) ^ cy) ^ cz);
+  }
+};
 
 // The per-thread work space of one tile.
 struct Scratch {
@@ -229,8 +316,11 @@ struct Scratch {
   std::vector<int32_t> bestK;
   std::vector<double> sumRe, sumIm, compRe, compIm;
   std::unique_ptr<WaveBatch> batch = std::make_unique<WaveBatch>();
+  CellCache cells;
   Scratch() {
-    const size_t n = size_t(kMax) * kMax;
+    // One cache line beyond the tile's kMax² samples: the arrays then do not start at the same
+    // offset modulo 4 KiB (4K aliasing in the row loop's six streams).
+    const size_t n = size_t(kMax) * kMax + 8;
     for (auto* v : {&bestT, &bestU, &bestV, &bestW, &bestDet, &sumRe, &sumIm, &compRe, &compIm})
       v->assign(n, 0.0);
     bestK.assign(n, -1);
@@ -278,6 +368,10 @@ class FastPass {
       constantAmplitude_[t] =
           !pointLights && !(g.flags[t] & (kTriangleHasNormals | kTriangleHasTexcoords));
     }
+    exact_ = o.referenceArithmetic;
+    lattice_ = s.phaseField == PhaseField::Lattice;
+    cell_ = s.source == SourceModel::Cell;
+    args_ = {s.wavelength, fan.phaseCell, fan.weight, 1.0 / s.wavelength, 1.0 / fan.phaseCell};
   }
 
   void tile(int i0, int j0, int tw, int th, Scratch& sc, std::vector<std::complex<double>>& field,
@@ -289,6 +383,9 @@ class FastPass {
   void exactTests(const Direction& dir, int i0, int j0, Scratch& sc, TileCounts& c) const;
   void resolve(const Direction& dir, int i0, int j0, int tw, int th, Scratch& sc,
                TileCounts& c) const;
+  void stage(WaveStage st, WaveBatch& w, int n) const;
+  int32_t cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32_t cy, uint32_t cz) const;
+  void kahan(Scratch& sc, size_t idx, double wr, double wi) const;
 
   const SceneGeometry& g_;
   const Bvh& bvh_;
@@ -300,6 +397,8 @@ class FastPass {
   std::vector<double> rest_;  // 9 per triangle: the rest-pose vertices in double
   std::vector<uint32_t> hashPrefix_;
   std::vector<uint8_t> constantAmplitude_;
+  WaveArgs args_{};
+  bool exact_ = false, lattice_ = false, cell_ = false;
 };
 
 // The triangles whose projection along d, padded, meets the tile's samples, in increasing
@@ -431,13 +530,92 @@ void FastPass::exactTests(const Direction& dir, int i0, int j0, Scratch& sc,
   }
 }
 
-// The wave of each sample's nearest hit (SPEC §3–§5, source model `hit`), Kahan-summed:
-// collect the hits (scalar), their waves (WaveBatch, vectorized), then the sums (scalar, one
-// hit per sample per direction, so each sample's order is the reference's).
+void FastPass::stage(WaveStage st, WaveBatch& w, int n) const {
+  if (hasAvx2()) stageAvx2(st, w, n, args_, exact_);
+  else stageDefault(st, w, n, args_, exact_);
+}
+
+// Kahan summation, as hologramSampleCpu.
+inline void FastPass::kahan(Scratch& sc, size_t idx, double wr, double wi) const {
+  const double yr = wr - sc.compRe[idx], yi = wi - sc.compIm[idx];
+  const double nr = sc.sumRe[idx] + yr, ni = sc.sumIm[idx] + yi;
+  sc.compRe[idx] = (nr - sc.sumRe[idx]) - yr;
+  sc.compIm[idx] = (ni - sc.sumIm[idx]) - yi;
+  sc.sumRe[idx] = nr;
+  sc.sumIm[idx] = ni;
+}
+
+// The cache entry of (tri, cell), made on first use: sourcePoint's cell branch and
+// shadingAmplitude (hologram_cpu.cpp), written with the same operations in the same order.
+int32_t FastPass::cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32_t cy,
+                             uint32_t cz) const {
+  uint32_t h = CellCache::hash(tri, cx, cy, cz) & (CellCache::kSlots - 1);
+  for (;; h = (h + 1) & (CellCache::kSlots - 1)) {
+    const int32_t e = cache.slot[h];
+    if (e < 0) break;
+    const CellSource& c = cache.entries[size_t(e)];
+    if (c.tri == tri && c.cx == cx && c.cy == cy && c.cz == cz) return e;
+  }
+  if (cache.entries.size() >= CellCache::kSlots / 2) {  // half full: start again
+    std::fill(cache.slot.begin(), cache.slot.end(), -1);
+    cache.entries.clear();
+    h = CellCache::hash(tri, cx, cy, cz) & (CellCache::kSlots - 1);
+  }
+  CellSource c;
+  c.tri = tri, c.cx = cx, c.cy = cy, c.cz = cz;
+  const SceneGeometry& g = g_;
+  const double cell = fan_.phaseCell;
+  double weights[3] = {0, 0, 0};
+  const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
+                          (double(int32_t(cz)) + 0.5) * cell);
+  const glm::dvec3 r0(g.restPosition[3 * tri]), r1(g.restPosition[3 * tri + 1]),
+      r2(g.restPosition[3 * tri + 2]);
+  const glm::dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
+  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
+  const double den = d11 * d22 - d12 * d12;
+  bool weightsKnown = false;
+  if (den > 1e-12 * d11 * d22) {
+    const double w1 = glm::dot(w, e1), w2 = glm::dot(w, e2);
+    const double beta1 = (d22 * w1 - d12 * w2) / den, beta2 = (d11 * w2 - d12 * w1) / den;
+    weights[0] = 1.0 - beta1 - beta2;
+    weights[1] = beta1;
+    weights[2] = beta2;
+    weightsKnown = true;
+  }
+  // A rest triangle without a plane: the reference's source is the hit point (per sample).
+  c.degenerate = !weightsKnown;
+  if (weightsKnown) {
+    c.q = weights[0] * g.position[3 * tri] + weights[1] * g.position[3 * tri + 1] +
+          weights[2] * g.position[3 * tri + 2];
+    glm::dvec3 normal(0.0);
+    if (g.flags[tri] & kTriangleHasNormals)
+      for (int v = 0; v < 3; ++v) normal += weights[v] * glm::dvec3(g.normal[3 * tri + v]);
+    if (glm::length(normal) == 0.0)
+      normal = glm::cross(g.position[3 * tri + 1] - g.position[3 * tri],
+                          g.position[3 * tri + 2] - g.position[3 * tri]);
+    const double len = glm::length(normal);
+    if (len > 0) {
+      c.normal = normal / len;
+      // shadingAmplitude turns the normal toward −view: view = −n keeps it, view = n reverses it.
+      c.front = shadingAmplitude(g, s_, tri, weights, c.q, -c.normal);
+      c.back = shadingAmplitude(g, s_, tri, weights, c.q, c.normal);
+    } else {
+      c.degenerate = true;  // the normal is −view: per sample
+    }
+  }
+  const int32_t e = int32_t(cache.entries.size());
+  cache.entries.push_back(c);
+  for (; cache.slot[h] >= 0; h = (h + 1) & (CellCache::kSlots - 1)) {}
+  cache.slot[h] = e;
+  return e;
+}
+
+// The wave of each sample's nearest hit (SPEC §3–§5b), Kahan-summed: collect the hits
+// (scalar), their cells, phases and waves (WaveBatch stages, vectorized), then the sums
+// (scalar, one hit per sample per direction, so each sample's order is the reference's).
 void FastPass::resolve(const Direction& dir, int i0, int j0, int tw, int th, Scratch& sc,
                        TileCounts& counts) const {
   const double lambda = s_.wavelength;
-  const bool lattice = s_.phaseField == PhaseField::Lattice;
   WaveBatch& w = *sc.batch;
   int n = 0;
   for (int j = 0; j < th; ++j)
@@ -452,27 +630,15 @@ void FastPass::resolve(const Direction& dir, int i0, int j0, int tw, int th, Scr
         ++counts.near;
         continue;
       }
-      Candidate& c = sc.candidates[size_t(k)];
-      const uint32_t tri = c.tri;
-      const double det = sc.bestDet[idx];
-      double amplitude;
-      if (constantAmplitude_[tri] && c.amplitude >= 0) {
-        amplitude = c.amplitude;
-      } else {
-        const double b[3] = {sc.bestU[idx] / det, sc.bestV[idx] / det, sc.bestW[idx] / det};
-        const glm::dvec3 origin = samplePosition(s_, i0 + i, j0 + j);
-        const glm::dvec3 point = origin + t * dir.d;
-        amplitude = shadeAmplitude(g_, s_, tri, b, point, dir.d);
-        if (constantAmplitude_[tri]) c.amplitude = amplitude;
-      }
+      const uint32_t tri = sc.candidates[size_t(k)].tri;
       w.sample[n] = int32_t(idx);
+      w.entry[n] = k;
       w.t[n] = t;
       w.U[n] = sc.bestU[idx];
       w.V[n] = sc.bestV[idx];
       w.W[n] = sc.bestW[idx];
-      w.det[n] = det;
-      w.amplitude[n] = amplitude;
-      if (lattice) {
+      w.det[n] = sc.bestDet[idx];
+      if (lattice_ || cell_) {
         const double* r = &rest_[9 * size_t(tri)];
         w.r0x[n] = r[0], w.r0y[n] = r[1], w.r0z[n] = r[2];
         w.r1x[n] = r[3], w.r1y[n] = r[4], w.r1z[n] = r[5];
@@ -481,26 +647,113 @@ void FastPass::resolve(const Direction& dir, int i0, int j0, int tw, int th, Scr
       }
       ++n;
     }
-  counts.hit += uint64_t(n);
   if (n == 0) return;
-  const WaveArgs args{lambda, fan_.phaseCell, fan_.weight};
-  if (hasAvx2()) waveAvx2(w, n, args, lattice);
-  else waveDefault(w, n, args, lattice);
+
+  if (cell_ && exact_) {
+    // The reference itself, hit by hit (FastCpuOptions::referenceArithmetic).
+    for (int h = 0; h < n; ++h) {
+      const size_t idx = size_t(w.sample[h]);
+      const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
+      const double det = w.det[h];
+      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
+      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
+      const SourcePoint src = sourcePoint(g_, s_, fan_, tri, b, origin, dir.d, w.t[h]);
+      if (src.distance < lambda) {
+        ++counts.near;
+        continue;
+      }
+      ++counts.hit;
+      const double amplitude = shadingAmplitude(g_, s_, tri, src.weights, src.point, src.view);
+      const double cycles = src.distance / lambda + src.phiCycles;
+      const std::complex<double> wave =
+          std::polar(fan_.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
+      kahan(sc, idx, wave.real(), wave.imag());
+    }
+    return;
+  }
+
+  if (lattice_ || cell_) stage(WaveStage::Cell, w, n);
+  if (lattice_) stage(WaveStage::Phase, w, n);
+  else std::fill(w.phi.begin(), w.phi.begin() + n, 0.0);
+
+  if (!cell_) {
+    for (int h = 0; h < n; ++h) {
+      Candidate& c = sc.candidates[size_t(w.entry[h])];
+      const uint32_t tri = c.tri;
+      if (constantAmplitude_[tri] && c.amplitude >= 0) {
+        w.amplitude[h] = c.amplitude;
+        continue;
+      }
+      const size_t idx = size_t(w.sample[h]);
+      const double det = w.det[h];
+      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
+      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
+      const glm::dvec3 point = origin + w.t[h] * dir.d;
+      const double amplitude = shadingAmplitude(g_, s_, tri, b, point, dir.d);
+      if (constantAmplitude_[tri]) c.amplitude = amplitude;
+      w.amplitude[h] = amplitude;
+    }
+    counts.hit += uint64_t(n);
+    stage(WaveStage::HitWave, w, n);
+    for (int h = 0; h < n; ++h) {
+      const size_t idx = size_t(w.sample[h]);
+      double wr = w.re[h], wi = w.im[h];
+      if (exact_) {
+        const std::complex<double> wave = std::polar(w.scale[h], kTwoPi * w.fraction[h]);
+        wr = wave.real();
+        wi = wave.imag();
+      }
+      kahan(sc, idx, wr, wi);
+    }
+    return;
+  }
+
+  // --source cell: the cell sources from the cache, then the per-sample distance and wave.
+  int32_t last = -1;
+  uint32_t lastTri = UINT32_MAX, lastX = 0, lastY = 0, lastZ = 0;
+  for (int h = 0; h < n; ++h) {
+    const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
+    if (tri != lastTri || w.cx[h] != lastX || w.cy[h] != lastY || w.cz[h] != lastZ) {
+      last = cellSource(sc.cells, tri, w.cx[h], w.cy[h], w.cz[h]);
+      lastTri = tri, lastX = w.cx[h], lastY = w.cy[h], lastZ = w.cz[h];
+    }
+    const CellSource& c = sc.cells.entries[size_t(last)];
+    const size_t idx = size_t(w.sample[h]);
+    w.ox[h] = sc.colX[idx % Scratch::kMax];
+    w.oy[h] = sc.rowY[idx / Scratch::kMax];
+    w.qx[h] = c.q.x, w.qy[h] = c.q.y, w.qz[h] = c.q.z;
+    w.nx[h] = c.normal.x, w.ny[h] = c.normal.y, w.nz[h] = c.normal.z;
+    w.front[h] = c.front, w.back[h] = c.back;
+    w.degenerate[h] = c.degenerate;
+  }
+  stage(WaveStage::CellWave, w, n);
   for (int h = 0; h < n; ++h) {
     const size_t idx = size_t(w.sample[h]);
-    double wr = w.re[h], wi = w.im[h];
-    if (o_.referenceCis) {
-      const std::complex<double> wave = std::polar(w.scale[h], kTwoPi * w.fraction[h]);
-      wr = wave.real();
-      wi = wave.imag();
+    if (w.degenerate[h]) {
+      // No plane or no normal: the reference's own evaluation for this hit (rare).
+      const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
+      const double det = w.det[h];
+      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
+      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
+      const SourcePoint src = sourcePoint(g_, s_, fan_, tri, b, origin, dir.d, w.t[h]);
+      if (src.distance < lambda) {
+        ++counts.near;
+        continue;
+      }
+      ++counts.hit;
+      const double amplitude = shadingAmplitude(g_, s_, tri, src.weights, src.point, src.view);
+      const double cycles = src.distance / lambda + src.phiCycles;
+      const std::complex<double> wave =
+          std::polar(fan_.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
+      kahan(sc, idx, wave.real(), wave.imag());
+      continue;
     }
-    // Kahan summation, as hologramSampleCpu.
-    const double yr = wr - sc.compRe[idx], yi = wi - sc.compIm[idx];
-    const double nr = sc.sumRe[idx] + yr, ni = sc.sumIm[idx] + yi;
-    sc.compRe[idx] = (nr - sc.sumRe[idx]) - yr;
-    sc.compIm[idx] = (ni - sc.sumIm[idx]) - yi;
-    sc.sumRe[idx] = nr;
-    sc.sumIm[idx] = ni;
+    if (w.distance[h] < lambda) {
+      ++counts.near;
+      continue;
+    }
+    ++counts.hit;
+    kahan(sc, idx, w.re[h], w.im[h]);
   }
 }
 
@@ -534,6 +787,7 @@ void FastPass::tile(int i0, int j0, int tw, int th, Scratch& sc,
 }  // namespace
 
 std::complex<double> cisFraction(double f) {
+  // (the vectorized stages' cis, one value)
   double re, im;
   cisBody(f, re, im);
   return {re, im};
@@ -543,8 +797,6 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
                                        const HologramSettings& s, const Fan& fan,
                                        const std::function<void(double)>& progress,
                                        const FastCpuOptions& options) {
-  if (s.source != SourceModel::Hit)
-    throwUsage("--source cell: not implemented by --backend fast-cpu yet (use --backend cpu or vulkan)");
   FastCpuHologram out;
   out.width = s.width;
   out.height = s.height;

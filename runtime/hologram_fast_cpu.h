@@ -47,9 +47,10 @@ namespace holocast::runtime {
 struct FastCpuOptions {
   unsigned threads = 0;           // 0 = std::thread::hardware_concurrency()
   int tileWidth = 32, tileHeight = 8;  // samples; at most kFastCpuMaxTile each
-  // std::polar for the wave, as the reference: then the field is bit-identical to
+  // The reference's arithmetic for the wave (its divisions, std::polar; for --source cell its
+  // sourcePoint and shadingAmplitude per hit): then the field is bit-identical to
   // computeHologramCpu's (tests use it to check every decision and sum; slower).
-  bool referenceCis = false;
+  bool referenceArithmetic = false;
 };
 
 inline constexpr int kFastCpuMaxTile = 64;

@@ -1,7 +1,8 @@
-// The fast CPU path (runtime/hologram_fast_cpu.h) against the double reference: the same rays
-// cast, hit and dropped as near, ‖ΔH‖/‖H‖ ≤ 1e-4 with its polynomial cis (SPEC §9), and, with
-// std::polar (FastCpuOptions::referenceCis), the reference's field bit for bit: every hit
-// decision, t, weight, amplitude, phase and Kahan sum is the reference's.
+// The fast CPU path (runtime/hologram_fast_cpu.h) against the double reference, for both source
+// models of SPEC §5b: the same rays cast, hit and dropped as near, ‖ΔH‖/‖H‖ ≤ 1e-4 with its
+// reciprocals and polynomial cis (SPEC §9), and, with the reference's arithmetic
+// (FastCpuOptions::referenceArithmetic), the reference's field bit for bit: every hit decision,
+// t, weight, amplitude, phase and Kahan sum is the reference's.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -43,9 +44,10 @@ struct Outcome {
   double error = 0;
 };
 
-// Fast (polynomial cis) and fast (std::polar) against the reference; returns the first.
-Outcome expectMatchesReference(const SceneGeometry& g, const HologramSettings& s,
-                               FastCpuOptions options = {}) {
+// Fast (reciprocals, polynomial cis) and fast (the reference's arithmetic) against the
+// reference, for the source model of s; returns the first.
+Outcome expectMatchesReferenceFor(const SceneGeometry& g, const HologramSettings& s,
+                                  FastCpuOptions options = {}) {
   const auto fan = runtime::makeFan(s);
   const runtime::Bvh bvh = runtime::buildBvh(g.position);
   const auto ref = runtime::computeHologramCpu(g, bvh, s, fan);
@@ -56,15 +58,31 @@ Outcome expectMatchesReference(const SceneGeometry& g, const HologramSettings& s
   EXPECT_EQ(o.fast.raysNear, ref.raysNear);
   o.error = relativeError(o.fast.field, ref.field);
   EXPECT_LE(o.error, 1e-4);
-  std::printf("    [fast-cpu] %dx%d stride %d offset %d,%d phase %s: rays hit %llu, "
+  std::printf("    [fast-cpu] %dx%d stride %d offset %d,%d phase %s source %s: rays hit %llu, "
               "||dH||/||H|| = %.3g, exact fallbacks %llu of %llu tests\n",
               s.width, s.height, s.stride, s.offsetA, s.offsetB,
               s.phaseField == PhaseField::Zero ? "zero" : "lattice",
-              (unsigned long long)ref.raysHit, o.error, (unsigned long long)o.fast.exactFallbacks,
+              s.source == runtime::SourceModel::Cell ? "cell" : "hit", (unsigned long long)ref.raysHit, o.error, (unsigned long long)o.fast.exactFallbacks,
               (unsigned long long)o.fast.candidateTests);
-  options.referenceCis = true;
+  options.referenceArithmetic = true;
   const auto exact = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, options);
-  EXPECT_TRUE(sameBytes(exact.field, ref.field)) << "with std::polar the field is the reference's";
+  EXPECT_TRUE(sameBytes(exact.field, ref.field)) << "with the reference's arithmetic the field is the reference's";
+  EXPECT_EQ(exact.raysHit, ref.raysHit);
+  EXPECT_EQ(exact.raysNear, ref.raysNear);
+  return o;
+}
+
+// Both source models (SPEC §5b); for `cell`, cells of several pitches (a cell distance of
+// 5 cm: about 11 pitches at Δθ = 0.1°), so that many samples and directions share a cell.
+// Returns the outcome of the last (cell).
+Outcome expectMatchesReference(const SceneGeometry& g, HologramSettings s, FastCpuOptions options = {}) {
+  Outcome o;
+  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+    s.source = model;
+    s.cellDistance = model == runtime::SourceModel::Cell ? 0.05 : 0.0;
+    SCOPED_TRACE(model == runtime::SourceModel::Cell ? "source cell" : "source hit");
+    o = expectMatchesReferenceFor(g, s, options);
+  }
   return o;
 }
 
@@ -247,19 +265,25 @@ TEST(HologramFastCpu, ThreadsAndTilesDoNotChangeABit) {
   s.height = 21;
   s.stride = 2;
   s.offsetA = 1;
-  const auto fan = runtime::makeFan(s);
   const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  FastCpuOptions one;
-  one.threads = 1;
-  const auto a = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, one);
-  for (auto [threads, tw, th] : {std::tuple{3u, 32, 8}, {2u, 7, 5}, {4u, 64, 64}, {2u, 1, 1}}) {
-    FastCpuOptions o;
-    o.threads = threads;
-    o.tileWidth = tw;
-    o.tileHeight = th;
-    const auto c = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, o);
-    EXPECT_TRUE(sameBytes(a.field, c.field)) << threads << " threads, tile " << tw << "x" << th;
-    EXPECT_EQ(a.raysHit, c.raysHit);
+  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+    s.source = model;
+    s.cellDistance = model == runtime::SourceModel::Cell ? 0.05 : 0.0;
+    const auto fanOfModel = runtime::makeFan(s);
+    FastCpuOptions one;
+    one.threads = 1;
+    const auto a = runtime::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, one);
+    for (auto [threads, tw, th] : {std::tuple{3u, 32, 8}, {2u, 7, 5}, {4u, 64, 64}, {2u, 1, 1}}) {
+      FastCpuOptions o;
+      o.threads = threads;
+      o.tileWidth = tw;
+      o.tileHeight = th;
+      const auto c = runtime::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, o);
+      EXPECT_TRUE(sameBytes(a.field, c.field))
+          << (model == runtime::SourceModel::Cell ? "cell, " : "hit, ") << threads << " threads, tile " << tw << "x" << th;
+      EXPECT_EQ(a.raysHit, c.raysHit);
+      EXPECT_EQ(a.raysNear, c.raysNear);
+    }
   }
 }
 
