@@ -22,11 +22,16 @@
 // docs/precision.md ("The fast CPU path") gives the argument in full, and why the candidate
 // lists lose no triangle that the reference can hit.
 //
-// The wave: the reference's amplitude, t/λ + φ and weight·A/t in double (bit-identical), then
-// exp(2πi·cycles) by a double polynomial on the reduced phase (error below 1e-15 against
-// std::polar's) instead of std::polar; Kahan sums per sample in the reference's order.
-// Amplitudes that are constant per (triangle, direction) (no vertex normals, no texcoords, no
-// point lights) are computed once per tile and direction.
+// The wave: the reference's amplitude (shadingAmplitude), rest-pose weights U/det and phase cell
+// floor(p/cell) in double (bit-identical); then t·(1/λ) + φ, weight·A/t by one reciprocal, and
+// exp(2πi·cycles) by a double polynomial (error below 1e-13) instead of std::polar, in
+// branch-free structure-of-arrays batches that GCC vectorizes (an AVX2 version chosen at run
+// time); ‖ΔH‖/‖H‖ ≈ 1e-10. --source cell (SPEC §5b): the cell's point source, weights, normal,
+// amplitudes and φ are computed once per (triangle, cell) into a per-thread cache; per hit only
+// |q − x| (the reference's bits, so the same "near" decisions), the phase and the scale remain.
+// Kahan sums per sample in the reference's order. Amplitudes that are constant per (triangle,
+// direction) (no vertex normals, no texcoords, no point lights) are computed once per tile and
+// direction.
 //
 // Threads: tiles are handed out to std::thread workers; each sample is computed by one thread
 // with a fixed order of operations, so the field is bit-identical for any thread count and
