@@ -51,7 +51,7 @@ namespace holocast::runtime {
 
 struct FastCpuOptions {
   unsigned threads = 0;           // 0 = std::thread::hardware_concurrency()
-  int tileWidth = 32, tileHeight = 8;  // samples; at most kFastCpuMaxTile each
+  int tileWidth = 64, tileHeight = 32;  // samples; at most kFastCpuMaxTile each
   // The reference's arithmetic for the wave (its divisions, std::polar; for --source cell its
   // sourcePoint and shadingAmplitude per hit): then the field is bit-identical to
   // computeHologramCpu's (tests use it to check every decision and sum; slower).
