@@ -59,8 +59,8 @@ const char* backendName(Backend backend) {
 double expectedRaysPerSecond(const std::string& type, Backend backend) {
   // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
   // reference ~9e6; GPUs are taken at a conservative guess. fast-cpu: 3.5e7 rays per CPU-second
-  // (measured 2026-12-21 on the README render, 1920x1080 interactive: 36e6 with --source cell,
-  // the default there; README, Speed).
+  // (measured 2026-12-21 on the README render, 1920x1080 interactive: 3.6e7 with --source cell,
+  // the default there, 5.6e7 with hit; README, Speed).
   const double cores = std::max(1u, std::thread::hardware_concurrency());
   if (backend == Backend::Cpu) return 8e6 * cores;
   if (backend == Backend::FastCpu) return 3.5e7 * cores;
