@@ -110,9 +110,11 @@ TEST(BenchKernels, TimesEveryKernelOnTheSameSceneWithRatiosAndAccuracy) {
   EXPECT_EQ(j["kernel"], "per-ray");
   EXPECT_EQ(j["width"], 16);
   EXPECT_EQ(j["triangles"], 12);
-  ASSERT_EQ(j["kernels"].size(), 2u);
+  ASSERT_EQ(j["kernels"].size(), 4u);
   EXPECT_EQ(j["kernels"][0]["name"], "plain");
   EXPECT_EQ(j["kernels"][1]["name"], "per-ray");
+  EXPECT_EQ(j["kernels"][2]["name"], "coherent");
+  EXPECT_EQ(j["kernels"][3]["name"], "fast-cpu");
   for (const nlohmann::json& k : j["kernels"]) {
     for (const char* key : kKernelFields) EXPECT_TRUE(k.contains(key)) << k["name"] << " " << key;
     EXPECT_FALSE(k["skipped"].get<bool>());
@@ -169,7 +171,7 @@ TEST(BenchKernels, ScalingCoversFourScenesAndCapsThePlainKernel) {
     const nlohmann::json& sc = j["scenes"][n];
     EXPECT_EQ(sc["name"], names[n]);
     EXPECT_GE(sc["triangles"].get<size_t>(), minTriangles[n]) << names[n];
-    ASSERT_EQ(sc["kernels"].size(), 2u);
+    ASSERT_EQ(sc["kernels"].size(), 4u);
     for (const nlohmann::json& k : sc["kernels"]) {
       for (const char* key : kKernelFields) EXPECT_TRUE(k.contains(key)) << names[n] << " " << key;
       EXPECT_TRUE(k.contains("ratio_vs_12_triangles"));

@@ -37,6 +37,7 @@ const std::vector<BenchKernel>& benchKernels() {
       {"plain", Backend::Vulkan, Kernel::Plain, false, true},
       {"per-ray", Backend::Vulkan, Kernel::PerRay, true, true},
       {"coherent", Backend::Vulkan, Kernel::Coherent, true, true},
+      {"fast-cpu", Backend::FastCpu, Kernel::Auto, true, true},
       {"cpu", Backend::Cpu, Kernel::Auto, true, false},  // the double reference
   };
   return kernels;

@@ -71,8 +71,10 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
                   "Camera node whose frame is the hologram's (default: the scene's only camera)");
   cmd->add_option("--ka", o.ka, "Ambient reflection constant (default 0.2)");
   cmd->add_option("--kd", o.kd, "Diffuse reflection constant (default 0.8)");
-  cmd->add_option("--backend", o.backend, "vulkan (default) | cpu (double-precision reference)")
-      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  cmd->add_option("--backend", o.backend,
+                  "auto (default: vulkan on a GPU, else fast-cpu) | vulkan | fast-cpu (exact CPU fast "
+                  "path) | cpu (double-precision reference)")
+      ->check(CLI::IsMember({"auto", "vulkan", "fast-cpu", "cpu"}));
   cmd->add_option("--device", o.device, "Vulkan device by name substring or index (holocast info)");
   addKernelOption(cmd, o);
   cmd->add_option("--fit", o.fit,
@@ -180,8 +182,10 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
     q.placement.fitDistance = runtime::parseLength(o.fit, "--fit");
     if (!(q.placement.fitDistance > 0)) throwUsage("--fit: must be a positive distance");
   }
-  q.backend = o.backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
-  q.kernel = parseKernel(o.kernel);
+  q.backend = o.backend == "cpu"        ? Backend::Cpu
+              : o.backend == "fast-cpu" ? Backend::FastCpu
+              : o.backend == "vulkan"   ? Backend::Vulkan
+                                        : Backend::Auto;
   q.device = o.device;
   q.kernel = parseKernel(o.kernel);
   q.maxTileRows = o.maxTileRows;

@@ -18,6 +18,7 @@
 #include "runtime/geometry_filter.h"
 #include "runtime/gltf_import.h"
 #include "runtime/hologram_cpu.h"
+#include "runtime/hologram_fast_cpu.h"
 #include "runtime/progress.h"
 
 namespace holocast::cli {
@@ -34,11 +35,36 @@ void throwOnValidationMessages(const gpu::VulkanContext& ctx) {
                                        " Vulkan validation message(s); first: " + messages[0]);
 }
 
-double expectedRaysPerSecond(const std::string& type, bool cpuBackend) {
+Backend resolveBackend(Backend backend, const std::string& device) {
+  if (backend != Backend::Auto) return backend;
+  if (!device.empty()) return Backend::Vulkan;
+  try {
+    for (const gpu::DeviceInfo& d : gpu::listDevices())
+      if (d.type != "cpu" && d.shaderFloat64 && d.hasComputeQueue) return Backend::Vulkan;
+  } catch (const std::exception&) {
+    // No Vulkan loader or driver: the CPU it is.
+  }
+  return Backend::FastCpu;
+}
+
+const char* backendName(Backend backend) {
+  switch (backend) {
+    case Backend::Vulkan: return "vulkan";
+    case Backend::Cpu: return "cpu";
+    case Backend::FastCpu: return "fast-cpu";
+    case Backend::Auto: break;
+  }
+  return "auto";
+}
+
+double expectedRaysPerSecond(const std::string& type, Backend backend) {
   // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
-  // reference ~9e6; GPUs are taken at a conservative guess.
+  // reference ~9e6; GPUs are taken at a conservative guess. fast-cpu: 3.5e7 rays per CPU-second
+  // (measured 2026-12-21 on the README render, 1920x1080 interactive: 3.6e7 with --source cell,
+  // the default there, 5.6e7 with hit; README, Speed).
   const double cores = std::max(1u, std::thread::hardware_concurrency());
-  if (cpuBackend) return 8e6 * cores;
+  if (backend == Backend::Cpu) return 8e6 * cores;
+  if (backend == Backend::FastCpu) return 3.5e7 * cores;
   if (type == "cpu") return 4e6 * cores;
   if (type == "integrated") return 2e8;
   if (type == "discrete") return 2e9;
@@ -89,10 +115,10 @@ std::string humanSeconds(double s) {
 void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb& bounds,
                    const std::string& deviceName, const std::string& deviceType,
                    Kernel kernel = Kernel::PerRay) {
-  const bool cpu = q.backend == Backend::Cpu;
+  // The CPU paths and the plain kernel count the whole strided fan as cast; the exact Vulkan
+  // kernels only the culled window.
+  const bool cpu = r.backend == Backend::Cpu || r.backend == Backend::FastCpu;
   const bool plain = !cpu && kernel == Kernel::Plain;
-  // The CPU reference and the plain kernel cast the whole strided fan; the per-ray pass only
-  // the culled window.
   uint64_t rays = 0;
   if (cpu || plain || bounds.empty()) {
     const auto& s = q.settings;
@@ -105,7 +131,7 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
   } else {
     rays = runtime::estimateRaysCast(bounds, q.settings, r.fan);
   }
-  double rate = expectedRaysPerSecond(deviceType, cpu);
+  double rate = expectedRaysPerSecond(deviceType, r.backend);
   // The plain kernel tests every triangle per ray: ~16 float tests per exact ray's time.
   if (plain) rate *= 16.0 / std::max<double>(1.0, double(r.triangles));
   r.raysEstimated = rays;
@@ -178,7 +204,31 @@ RenderResult runRender(const RenderRequest& request) {
 
   runtime::ProgressBar bar("render", request.progress);
   auto progress = [&](double f) { bar.update(f); };
-  if (request.backend == Backend::Cpu) {
+  // A Vulkan kernel named on the command line means the Vulkan backend.
+  result.backend = resolveBackend(request.backend == Backend::Auto && request.kernel != Kernel::Auto
+                                      ? Backend::Vulkan
+                                      : request.backend,
+                                  request.device);
+  if (result.backend == Backend::FastCpu) {
+    runtime::FastCpuOptions options;
+    const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 64u);
+    result.deviceName = "cpu-fast (" + std::to_string(threads) + " threads)";
+    checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
+    result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+    auto t1 = clock::now();
+    options.threads = threads;
+    runtime::FastCpuHologram h =
+        runtime::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
+    result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
+    result.field.resize(h.field.size());
+    for (size_t k = 0; k < h.field.size(); ++k)
+      result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
+    result.raysCast = h.raysCast;
+    result.raysHit = h.raysHit;
+    result.raysNear = h.raysNear;
+    result.exactFallbacks = h.exactFallbacks;
+    result.tiles = h.tiles;
+  } else if (result.backend == Backend::Cpu) {
     result.deviceName = "cpu-reference (double)";
     checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -276,11 +326,9 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["seconds"] = r.seconds;
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
-  j["backend"] = q.backend == Backend::Cpu ? "cpu" : "vulkan";
-  if (!r.kernel.empty()) {
-    j["kernel"] = r.kernel;
-    j["exact_fallbacks"] = r.exactFallbacks;
-  }
+  j["backend"] = backendName(r.backend);
+  if (!r.kernel.empty()) j["kernel"] = r.kernel;
+  if (!r.kernel.empty() || r.backend == Backend::FastCpu) j["exact_fallbacks"] = r.exactFallbacks;
   j["scene"] = q.scenePath;
   // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.
   j["fit_m"] = q.placement.fitDistance;
