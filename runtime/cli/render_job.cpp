@@ -180,6 +180,21 @@ runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
   return geometry;
 }
 
+namespace {
+
+// A CPU path's double field, rounded to the file's complex64 (SPEC §8), and its ray counts.
+template <class CpuField>
+void takeCpuField(const CpuField& h, RenderResult& result) {
+  result.field.resize(h.field.size());
+  for (size_t k = 0; k < h.field.size(); ++k)
+    result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
+  result.raysCast = h.raysCast;
+  result.raysHit = h.raysHit;
+  result.raysNear = h.raysNear;
+}
+
+}  // namespace
+
 RenderResult runRender(const RenderRequest& request) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
@@ -220,12 +235,7 @@ RenderResult runRender(const RenderRequest& request) {
     runtime::FastCpuHologram h =
         runtime::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
-    result.field.resize(h.field.size());
-    for (size_t k = 0; k < h.field.size(); ++k)
-      result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
-    result.raysCast = h.raysCast;
-    result.raysHit = h.raysHit;
-    result.raysNear = h.raysNear;
+    takeCpuField(h, result);
     result.exactFallbacks = h.exactFallbacks;
     result.tiles = h.tiles;
   } else if (result.backend == Backend::Cpu) {
@@ -236,12 +246,7 @@ RenderResult runRender(const RenderRequest& request) {
     runtime::CpuHologram h =
         runtime::computeHologramCpu(geometry, bvh, settings, result.fan, progress);
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
-    result.field.resize(h.field.size());
-    for (size_t k = 0; k < h.field.size(); ++k)
-      result.field[k] = {float(h.field[k].real()), float(h.field[k].imag())};
-    result.raysCast = h.raysCast;
-    result.raysHit = h.raysHit;
-    result.raysNear = h.raysNear;
+    takeCpuField(h, result);
   } else {
     const bool validation = validationRequested();
     gpu::VulkanContext ctx(request.device, validation);
