@@ -250,7 +250,10 @@ Band findBand(const std::vector<double>& image, const runtime::HologramSettings&
 
 // The parallax check: through pupils at ±kPupilX, focused on the back patch, the hidden band is
 // found, dark, and moves between them by what the geometry predicts.
-bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const char* what) {
+// quantum: the grid that positions snap to (SPEC §5b's cell with --source cell, else 0): each
+// band edge may move by up to one cell, so the shift of the band between two pupils by two.
+bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const char* what,
+                   double quantum = 0) {
   const runtime::HologramSettings s = parallaxSettings(1);
   // A back-plane point x_b is hidden from the pupil centre X when the line to it crosses the
   // strip: x_b = X + (x_s − X)·d2/d1 for x_s in the strip, so the band is centred at X·(1 − d2/d1)
@@ -277,7 +280,8 @@ bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const ch
               "hidden part at %.0f%% and %.0f%% of the visible level\n",
               what, shift * 1e6, 2 * kPupilX * 1e6, predicted * 1e6, 100 * bands[0].darkness,
               100 * bands[1].darkness);
-  return std::abs(shift - predicted) <= 0.1 * std::abs(predicted) && bands[0].darkness < 0.2 &&
+  return std::abs(shift - predicted) <= 0.1 * std::abs(predicted) + 2 * quantum &&
+         bands[0].darkness < 0.2 &&
          bands[1].darkness < 0.2;
 }
 
@@ -291,16 +295,29 @@ TEST(Reconstruction, OcclusionHidesABandThatMovesWithThePupil) {
   addQuad(occluded, "strip", 0, 0, kStripDepth, 2 * kStripHalfWidth, 0.2e-3, black);
 
   auto ctx = test::makeValidatedContext();
-  std::vector<runtime::ComplexField> withOcclusion, summed;
-  for (uint32_t seed : {1u, 2u, 3u}) {
-    withOcclusion.push_back(renderVulkan(*ctx, occluded, parallaxSettings(seed)));
-    // Occlusion switched off: each surface's hologram on its own, summed. The strip is black,
-    // so its own hologram is zero and the sum is the back patch's alone.
-    summed.push_back(renderVulkan(*ctx, backOnly, parallaxSettings(seed)));
+  // Both source models of SPEC §5b: with `cell` the ray still decides visibility, so the strip
+  // hides the same band (cells sized for the back patch's distance, as --phase-cell auto does).
+  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+    const std::string name = model == runtime::SourceModel::Cell ? "cell" : "hit";
+    SCOPED_TRACE("source " + name);
+    auto settingsOf = [&](uint32_t seed) {
+      runtime::HologramSettings s = parallaxSettings(seed);
+      s.source = model;
+      s.cellDistance = kBackDepth;
+      return s;
+    };
+    const double quantum = model == runtime::SourceModel::Cell ? runtime::makeFan(settingsOf(1)).phaseCell : 0.0;
+    std::vector<runtime::ComplexField> withOcclusion, summed;
+    for (uint32_t seed : {1u, 2u, 3u}) {
+      withOcclusion.push_back(renderVulkan(*ctx, occluded, settingsOf(seed)));
+      // Occlusion switched off: each surface's hologram on its own, summed. The strip is black,
+      // so its own hologram is zero and the sum is the back patch's alone.
+      summed.push_back(renderVulkan(*ctx, backOnly, settingsOf(seed)));
+    }
+    EXPECT_TRUE(parallaxHolds(withOcclusion, ("occlusion on, " + name).c_str(), quantum));
+    EXPECT_FALSE(parallaxHolds(summed, ("occlusion off, " + name).c_str(), quantum));
   }
   EXPECT_NO_VALIDATION(*ctx);
-  EXPECT_TRUE(parallaxHolds(withOcclusion, "occlusion on"));
-  EXPECT_FALSE(parallaxHolds(summed, "occlusion off"));
 }
 
 }  // namespace
@@ -341,6 +358,15 @@ TEST(ReconstructCommand, WritesEachImageAContactSheetAndJson) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("r-17mm-r0c0.png")));
   EXPECT_GT(std::filesystem::file_size(dir.file("r.png")), 0u);
   EXPECT_GT(j["tone_map"]["white"].get<double>(), 0.0);
+  // --truth: the scene named in h.json, drawn from each pupil, and each image rated against it.
+  ASSERT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --propagation cpu --truth --out '" +
+                       dir.file("t.png") + "'", log), 0) << slurp(log);
+  EXPECT_NE(slurp(log).find("with the true image"), std::string::npos) << slurp(log);
+  const nlohmann::json t = nlohmann::json::parse(slurp(dir.file("t.json")));
+  ASSERT_EQ(t["images"].size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(t["images"][0]["truth_file"].get<std::string>()));
+  EXPECT_TRUE(t["images"][0]["quality"]["error"].is_number());
+  EXPECT_GT(t["images"][0]["quality"]["blur_fwhm_m"].get<double>(), 0.0);
   // The kinoform PNG, on the CPU path; a scene averaged over sub-frames.
   ASSERT_EQ(runCli("reconstruct '" + dir.file("h.png") + "' --depth 20mm --propagation cpu --out '" +
                        dir.file("k.png") + "'", log), 0) << slurp(log);
