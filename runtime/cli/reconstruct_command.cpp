@@ -38,6 +38,10 @@ RenderRequest requestFromMetadata(const std::string& hologramPath) {
   try {
     RenderRequest q;
     q.scenePath = j.at("scene").get<std::string>();
+    // The JSON keeps the scene path as the render was given it (SPEC §8).
+    if (!std::filesystem::exists(q.scenePath))
+      throw Error(ErrorKind::Input, json.string() + ": --truth: its scene '" + q.scenePath +
+                                        "' is not found from this folder; run reconstruct where the render ran");
     auto& s = q.settings;
     s.width = j.at("width");
     s.height = j.at("height");
