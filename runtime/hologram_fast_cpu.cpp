@@ -33,76 +33,85 @@ struct Direction {
 };
 
 // What a candidate triangle needs in the per-sample loop, per (tile, direction).
+//
+// The filter (directions whose dominant axis is z). For a fixed direction the reference's edge
+// functions U, V, W and T = U·Az + V·Bz + W·Cz are, in exact arithmetic on its double inputs,
+// affine functions of the sample's offset (X, Y) from the tile's centre:
+//   U* = (R_c·K_b − K_c·R_b) + X·(R_b − R_c) + Y·(K_c − K_b)   (V*, W* by cycling a, b, c)
+// with R_v = (v.y − y_c) − sx·v.z and K_v = (v.x − x_c) − sy·v.z; det* = U* + V* + W* does not
+// depend on the sample at all. They are evaluated in double from coefficients formed once per
+// (tile, direction, triangle), and eU, eV, eW bound their distance from the reference's rounded
+// U, V, W; eT bounds the distance of t ≈ T·(1/det) from the reference's t for a sample inside
+// the triangle. A sample whose signs and depth order the bounds decide costs four products and
+// a few comparisons; the rest take the reference's own arithmetic (docs/precision.md, "The
+// filter").
 struct Candidate {
   uint32_t tri = 0;
   double amplitude = -1;  // constant amplitude of this (triangle, direction), < 0: not yet known
   int i0 = 0, i1 = -1, j0 = 0, j1 = -1;  // tile columns and rows its padded projection covers
+  bool exact = false;  // det is not surely away from 0: every pair takes the reference's test
+  double u0 = 0, ux = 0, uy = 0, v0 = 0, vx = 0, vy = 0, w0 = 0, wx = 0, wy = 0;
+  double T0 = 0, Tx = 0, Ty = 0, invDet = 0;
+  double eU = 0, eV = 0, eW = 0, eT = 0;
 };
 
 struct TileCounts {
-  uint64_t cast = 0, hit = 0, near = 0, fallbacks = 0, tests = 0;
+  uint64_t cast = 0, hit = 0, near = 0, fallbacks = 0, tests = 0, filtered = 0;
 };
 
-
-// One row of samples against one candidate (the inner loop of separableTests), branch-free so
-// that it vectorizes; an AVX2 clone is chosen at run time where the CPU has it. Both clones do
-// the same IEEE double operations lane by lane (no FMA: -ffp-contract=off), so they give the
-// same bits.
-struct RowArgs {
-  double Ax, Bx, Cx, Az, Bz, Cz, tMin;
+// One row of samples against one candidate: the filter's decision per sample, branch-free so
+// that it vectorizes (an AVX2 clone is chosen at run time where the CPU has it). take: the
+// reference surely hits this triangle at t > tMin, strictly nearer than the sample's best so
+// far; skip: it surely does not take it; neither: the sample is left as it is and counted, and
+// the row is then redone with the reference's test for those samples (FastPass::separableTests).
+// bestT holds, per sample, a value within eT of the reference's t of its best triangle.
+struct FilterRow {
+  double u, v, w, T, ux, vx, wx, Tx, invDet, eU, eV, eW, eT, tMin;
   int32_t k;
-  const double *colA, *colB, *colC;
-  double *bestT, *bestU, *bestV, *bestW, *bestDet;
-  int32_t* bestK;
 };
 
-// The arrays as restrict parameters (GCC honours restrict on parameters, not on local copies):
-// then the loop vectorizes without run-time alias checks.
-// (A macro, not an inline function: GCC 12 vectorizes the loop only with the target attribute
-// on the function that holds it.)
-#define HOLOCAST_TEST_ROW_LOOP(NAME, ATTR) \
-ATTR void NAME(double Ax, double Bx, double Cx, double Az, double Bz, \
-                                               double Cz, double tMin, int32_t k, \
-                                               const double* __restrict colA, \
-                                               const double* __restrict colB, \
-                                               const double* __restrict colC, \
-                                               double* __restrict bestT, double* __restrict bestU, \
-                                               double* __restrict bestV, double* __restrict bestW, \
-                                               double* __restrict bestDet, \
-                                               int32_t* __restrict bestK, int n) { \
-  /* from 0: GCC 12 does not vectorize this loop from a variable start */ \
-  for (int i = 0; i < n; ++i) { \
-    const double Ay = colA[i], By = colB[i], Cy = colC[i]; \
-    const double U = Cx * By - Cy * Bx; \
-    const double V = Ax * Cy - Ay * Cx; \
-    const double W = Bx * Ay - By * Ax; \
-    const bool negative = (U < 0.0) | (V < 0.0) | (W < 0.0); \
-    const bool positive = (U > 0.0) | (V > 0.0) | (W > 0.0); \
-    const double det = U + V + W; \
-    const double T = U * Az + V * Bz + W * Cz; \
-    const double t = T / det;  /* inf or NaN where det == 0: rejected below, never trapped */ \
-    const double bt = bestT[i], bu = bestU[i], bv = bestV[i], bw = bestW[i], bd = bestDet[i]; \
-    const int32_t bk = bestK[i]; \
-    const bool take = !(negative & positive) & (det != 0.0) & (t > tMin) & (t < bt); \
-    bestT[i] = take ? t : bt; \
-    bestU[i] = take ? U : bu; \
-    bestV[i] = take ? V : bv; \
-    bestW[i] = take ? W : bw; \
-    bestDet[i] = take ? det : bd; \
-    bestK[i] = take ? k : bk; \
-  } \
+enum class Decision { Skip, Take, Uncertain };
+
+[[gnu::always_inline]] inline void filterSample(double u, double v, double w, double T, double ux,
+                                                double vx, double wx, double Tx, double invDet,
+                                                double eU, double eV, double eW, double eT,
+                                                double tMin, double x, double bt, double& t,
+                                                bool& take, bool& skip) {
+  const double U = u + ux * x, V = v + vx * x, W = w + wx * x;
+  t = (T + Tx * x) * invDet;
+  const bool pU = U > eU, pV = V > eV, pW = W > eW;
+  const bool nU = U < -eU, nV = V < -eV, nW = W < -eW;
+  const bool in = (pU & pV & pW) | (nU & nV & nW);
+  const bool out = (nU | nV | nW) & (pU | pV | pW);
+  take = in & (t - eT > tMin) & (t + eT < bt - eT);
+  skip = out | (in & ((t + eT <= tMin) | (t - eT >= bt + eT)));
 }
 
-HOLOCAST_TEST_ROW_LOOP(testRowLoopAvx2, [[gnu::target("avx2")]])
-HOLOCAST_TEST_ROW_LOOP(testRowLoopDefault, )
-#undef HOLOCAST_TEST_ROW_LOOP
+// (A macro, not an inline function: GCC 12 vectorizes the loop only with the target attribute
+// on the function that holds it; restrict on parameters, which GCC honours.)
+#define HOLOCAST_FILTER_ROW_LOOP(NAME, ATTR)                                                      \
+  ATTR int NAME(double u, double v, double w, double T, double ux, double vx, double wx,          \
+                double Tx, double invDet, double eU, double eV, double eW, double eT,             \
+                double tMin, int32_t k, const double* __restrict X, double* __restrict bestT,     \
+                int32_t* __restrict bestK, int n) {                                               \
+    int uncertain = 0;                                                                            \
+    /* from 0: GCC 12 does not vectorize this loop from a variable start */                       \
+    for (int i = 0; i < n; ++i) {                                                                 \
+      const double bt = bestT[i];                                                                 \
+      double t;                                                                                   \
+      bool take, skip;                                                                            \
+      filterSample(u, v, w, T, ux, vx, wx, Tx, invDet, eU, eV, eW, eT, tMin, X[i], bt, t, take,   \
+                   skip);                                                                         \
+      uncertain += !(take | skip);                                                                \
+      bestT[i] = take ? t : bt;                                                                   \
+      bestK[i] = take ? k : bestK[i];                                                             \
+    }                                                                                             \
+    return uncertain;                                                                             \
+  }
 
-#define HOLOCAST_TEST_ROW_ARGS                                                                   \
-  a.Ax, a.Bx, a.Cx, a.Az, a.Bz, a.Cz, a.tMin, a.k, a.colA + i0, a.colB + i0, a.colC + i0,        \
-      a.bestT + i0, a.bestU + i0, a.bestV + i0, a.bestW + i0, a.bestDet + i0, a.bestK + i0, i1 - i0
-void testRowAvx2(const RowArgs& a, int i0, int i1) { testRowLoopAvx2(HOLOCAST_TEST_ROW_ARGS); }
-void testRowDefault(const RowArgs& a, int i0, int i1) { testRowLoopDefault(HOLOCAST_TEST_ROW_ARGS); }
-#undef HOLOCAST_TEST_ROW_ARGS
+HOLOCAST_FILTER_ROW_LOOP(filterRowLoopAvx2, [[gnu::target("avx2")]])
+HOLOCAST_FILTER_ROW_LOOP(filterRowLoopDefault, )
+#undef HOLOCAST_FILTER_ROW_LOOP
 
 bool hasAvx2() {
   static const bool yes = [] {
@@ -112,40 +121,67 @@ bool hasAvx2() {
   return yes;
 }
 
-inline void testRow(const RowArgs& a, int i0, int i1) {
-  if (hasAvx2()) testRowAvx2(a, i0, i1);
-  else testRowDefault(a, i0, i1);
+inline int filterRow(const FilterRow& r, const double* X, double* bestT, int32_t* bestK, int n) {
+  return (hasAvx2() ? filterRowLoopAvx2 : filterRowLoopDefault)(
+      r.u, r.v, r.w, r.T, r.ux, r.vx, r.wx, r.Tx, r.invDet, r.eU, r.eV, r.eW, r.eT, r.tMin, r.k, X,
+      bestT, bestK, n);
 }
 
-// The waves of a batch of hits (structure of arrays, one entry per hit of one direction in one
-// tile), branch-free so that it vectorizes (AVX2 clone where available; no FMA, so both clones
-// give the same bits).
-//
-// kExact (FastCpuOptions::referenceArithmetic): every expression is the reference's castRay /
-// sourcePoint, operation for operation (t/λ, weight·A/t), so the result is its bits once
-// std::polar replaces cisFraction. Otherwise the wave's divisions are replaced by products with
-// reciprocals: t·(1/λ) (1/λ per pass) is within 2 ulp of t/λ, i.e. about 1e-11 cycles at
-// t/λ = 1e5; weight·A/t by r = 1/(t·det), 1/t = det·r, within 4 ulp. The phase cell and the
-// weights stay exact (cellBody). No decision depends on these.
-struct WaveBatch {
-  static constexpr int kMax = kFastCpuMaxTile * kFastCpuMaxTile;
-  // Each array one cache line longer than kMax: arrays of exactly 4096 doubles would put the
-  // h-th entries of all of them on the same L1 set (4K aliasing), which cost half the time.
-  static constexpr size_t kLen = kMax + 8;
-  std::array<int32_t, kLen> sample, entry, degenerate;
-  std::array<double, kLen> t, U, V, W, det, amplitude;
-  std::array<double, kLen> r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z;  // rest pose, double
-  std::array<uint32_t, kLen> hashPrefix;  // phaseHash's first two rounds (seed, phase id)
-  std::array<uint32_t, kLen> cx, cy, cz;  // the rest point's phase cell
-  std::array<double, kLen> phi;           // φ/2π of that cell (0 for --phase-field zero)
-  // --source cell: the sample, the cell's point source q, its oriented unit normal, amplitudes
-  // for the normal as is (front) and reversed (back).
-  std::array<double, kLen> ox, oy, qx, qy, qz, nx, ny, nz, front, back;
-  std::array<double, kLen> distance, fraction, scale, re, im;
+inline Decision filterDecision(const FilterRow& r, double x, double bt) {
+  double t;
+  bool take, skip;
+  filterSample(r.u, r.v, r.w, r.T, r.ux, r.vx, r.wx, r.Tx, r.invDet, r.eU, r.eV, r.eW, r.eT,
+               r.tMin, x, bt, t, take, skip);
+  return take ? Decision::Take : skip ? Decision::Skip : Decision::Uncertain;
+}
+
+// The reference's watertight test (ray_triangle.cpp) for a direction whose dominant axis is z
+// (kz = 2, kx = 1, ky = 0) and a sample at (x, y, 0), operation for operation: the bits of
+// intersectWatertight's U, V, W, det and t. With A = a − (x, y, 0): A[kz] = a.z exactly,
+// Ax = (a.y − y) − sx·a.z, Ay = (a.x − x) − sy·a.z.
+struct ReferenceTest {
+  double U, V, W, det, t;
+  bool hit;
+};
+inline ReferenceTest referenceTest(const glm::dvec3* v, double x, double y, double sx, double sy,
+                                   double sz, double tMin) {
+  const double Ax = (v[0].y - y) - sx * v[0].z, Ay = (v[0].x - x) - sy * v[0].z;
+  const double Bx = (v[1].y - y) - sx * v[1].z, By = (v[1].x - x) - sy * v[1].z;
+  const double Cx = (v[2].y - y) - sx * v[2].z, Cy = (v[2].x - x) - sy * v[2].z;
+  ReferenceTest r;
+  r.U = Cx * By - Cy * Bx;
+  r.V = Ax * Cy - Ay * Cx;
+  r.W = Bx * Ay - By * Ax;
+  const bool negative = (r.U < 0.0) | (r.V < 0.0) | (r.W < 0.0);
+  const bool positive = (r.U > 0.0) | (r.V > 0.0) | (r.W > 0.0);
+  r.det = r.U + r.V + r.W;
+  const double T = r.U * (sz * v[0].z) + r.V * (sz * v[1].z) + r.W * (sz * v[2].z);
+  r.t = T / r.det;
+  r.hit = !(negative & positive) && r.det != 0.0 && r.t > tMin && r.t < kInfinity;
+  return r;
+}
+
+// The per-run work space of FastPass::resolve: one row segment of samples whose nearest triangle
+// is the same, as structure of arrays (the stages below vectorize over it).
+struct RunBatch {
+  static constexpr size_t kLen = kFastCpuMaxTile + 8;
+  std::array<double, kLen> x, U, V, W, det, t, phi, amplitude, distance, fraction, scale, re, im;
+  std::array<uint32_t, kLen> cx, cy, cz;
+  // --source cell: the cell's point source q, its oriented unit normal, amplitudes for the
+  // normal as is (front) and reversed (back); degenerate: the reference evaluates the hit.
+  std::array<double, kLen> qx, qy, qz, nx, ny, nz, front, back;
+  std::array<int32_t, kLen> degenerate;
+  std::array<int32_t, kLen> keep;  // 1: the hit adds its wave; 0: within a wavelength (near)
 };
 
-struct WaveArgs {
-  double lambda, cell, weight, invLambda, invCell;
+// What the stages of one run share: its triangle (current and rest pose), its row, the pass's
+// constants.
+struct RunArgs {
+  double y = 0, sx = 0, sy = 0, sz = 0;
+  double v[9] = {};     // current pose, double
+  double rest[9] = {};  // rest pose, double
+  double lambda = 0, invLambda = 0, cell = 0, weight = 0;
+  uint32_t hashPrefix = 0;
 };
 
 [[gnu::always_inline]] inline uint32_t cellIndexOf(double v) {  // phaseCellIndex(p, cell), v = p / cell
@@ -175,50 +211,71 @@ struct WaveArgs {
   im = half != 0.0 ? -b : b;
 }
 
+// The stages of a run (FastPass::resolve), branch-free loops over its samples that GCC
+// vectorizes (AVX2 clone where available; no FMA, so both clones give the same bits).
+
+// The reference's U, V, W, det and t for the run's triangle (referenceTest, vectorized): the
+// row's sheared coordinates are constants, the columns' are formed per sample.
+[[gnu::always_inline]] inline void hitValuesBody(RunBatch& w, int n, const RunArgs& a) {
+  const double y = a.y, sx = a.sx, sy = a.sy, sz = a.sz;
+  const double Ax = (a.v[1] - y) - sx * a.v[2], Bx = (a.v[4] - y) - sx * a.v[5],
+               Cx = (a.v[7] - y) - sx * a.v[8];
+  const double shA = sy * a.v[2], shB = sy * a.v[5], shC = sy * a.v[8];
+  const double Az = sz * a.v[2], Bz = sz * a.v[5], Cz = sz * a.v[8];
+  const double ax = a.v[0], bx = a.v[3], cx = a.v[6];
+  for (int h = 0; h < n; ++h) {
+    const double x = w.x[h];
+    const double Ay = (ax - x) - shA, By = (bx - x) - shB, Cy = (cx - x) - shC;
+    const double U = Cx * By - Cy * Bx;
+    const double V = Ax * Cy - Ay * Cx;
+    const double W = Bx * Ay - By * Ax;
+    const double det = U + V + W;
+    const double T = U * Az + V * Bz + W * Cz;
+    w.U[h] = U, w.V[h] = V, w.W[h] = W, w.det[h] = det;
+    w.t[h] = T / det;
+  }
+}
+
 // The rest point of each hit and its phase cell (both source models need the cell when the
 // phase field is the lattice; --source cell needs it always). Exact: the reference's b = U/det
 // and floor(p/cell), divisions and all. With reciprocals the rest point of geometry that lies on
 // cell walls (a plane at z = k·cell, vertices on multiples of the cell) falls on the other side
 // of the wall for many rays, not only for a few within 1e-16 of it (measured: ‖ΔH‖/‖H‖ up to
 // 0.28 on the tests' scenes), so these six divisions stay.
-template <bool kExact>
-[[gnu::always_inline]] inline void cellBody(WaveBatch& w, int n, const WaveArgs& a) {
+[[gnu::always_inline]] inline void cellBody(RunBatch& w, int n, const RunArgs& a) {
   const double cell = a.cell;
+  const double* r = a.rest;
   for (int h = 0; h < n; ++h) {
     const double det = w.det[h];
     const double b0 = w.U[h] / det, b1 = w.V[h] / det, b2 = w.W[h] / det;
-    const double x = ((0.0 + b0 * w.r0x[h]) + b1 * w.r1x[h]) + b2 * w.r2x[h];
-    const double y = ((0.0 + b0 * w.r0y[h]) + b1 * w.r1y[h]) + b2 * w.r2y[h];
-    const double z = ((0.0 + b0 * w.r0z[h]) + b1 * w.r1z[h]) + b2 * w.r2z[h];
+    const double x = ((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6];
+    const double y = ((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7];
+    const double z = ((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8];
     w.cx[h] = cellIndexOf(x / cell), w.cy[h] = cellIndexOf(y / cell), w.cz[h] = cellIndexOf(z / cell);
   }
 }
 
 // φ/2π of each hit's cell: phaseHash's last three rounds.
-[[gnu::always_inline]] inline void phaseBody(WaveBatch& w, int n) {
+[[gnu::always_inline]] inline void phaseBody(RunBatch& w, int n, const RunArgs& a) {
+  const uint32_t prefix = a.hashPrefix;
   for (int h = 0; h < n; ++h) {
-    uint32_t k = lowbias32(w.hashPrefix[h] ^ w.cx[h]);
+    uint32_t k = lowbias32(prefix ^ w.cx[h]);
     k = lowbias32(k ^ w.cy[h]);
     k = lowbias32(k ^ w.cz[h]);
     w.phi[h] = static_cast<double>(static_cast<int32_t>(k >> 8)) * (1.0 / 16777216.0);
   }
 }
 
-// --source hit: the wave of the hit point at distance t.
+// --source hit: the wave of the hit point at distance t. kExact: the reference's t/λ (and
+// std::polar afterwards, FastPass::resolve); otherwise t·(1/λ), within 2 ulp of t/λ, about
+// 1e-11 cycles at t/λ = 1e5, and the polynomial cis.
 template <bool kExact>
-[[gnu::always_inline]] inline void hitWaveBody(WaveBatch& w, int n, const WaveArgs& a) {
+[[gnu::always_inline]] inline void hitWaveBody(RunBatch& w, int n, const RunArgs& a) {
   const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda;
   for (int h = 0; h < n; ++h) {
     const double t = w.t[h];
-    double cycles, scale;
-    if constexpr (kExact) {
-      cycles = t / lambda + w.phi[h];
-      scale = weight * w.amplitude[h] / t;
-    } else {
-      const double r = 1.0 / (t * w.det[h]);
-      cycles = t * invLambda + w.phi[h];
-      scale = weight * w.amplitude[h] * (w.det[h] * r);
-    }
+    const double cycles = kExact ? t / lambda + w.phi[h] : t * invLambda + w.phi[h];
+    const double scale = weight * w.amplitude[h] / t;
     const double fraction = cycles - std::floor(cycles);
     w.fraction[h] = fraction;
     w.scale[h] = scale;
@@ -233,24 +290,19 @@ template <bool kExact>
 // distance is the reference's bits (glm::length of q − x, the same operations), so "near"
 // (|q − x| < λ) is decided as the reference decides it. The normal faces the sample: reversed
 // where n·(q − x) > 0 (the reference tests n·(q − x)/|q − x|: the same sign but for a sample
-// within rounding of the triangle's plane, docs/precision.md).
+// within rounding of the triangle's plane, docs/precision.md). q, the normal, the amplitudes and
+// φ are the run's cells', filled in per sample.
 template <bool kExact>
-[[gnu::always_inline]] inline void cellWaveBody(WaveBatch& w, int n, const WaveArgs& a) {
-  const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda;
+[[gnu::always_inline]] inline void cellWaveBody(RunBatch& w, int n, const RunArgs& a) {
+  const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda, y = a.y;
   for (int h = 0; h < n; ++h) {
-    const double tx = w.qx[h] - w.ox[h], ty = w.qy[h] - w.oy[h], tz = w.qz[h];  // sample z = 0
+    const double tx = w.qx[h] - w.x[h], ty = w.qy[h] - y, tz = w.qz[h];  // sample z = 0
     const double d2 = (tx * tx + ty * ty) + tz * tz;
     const double distance = std::sqrt(d2);
     const bool flip = ((w.nx[h] * tx + w.ny[h] * ty) + w.nz[h] * tz) > 0.0;
     const double amplitude = flip ? w.back[h] : w.front[h];
-    double cycles, scale;
-    if constexpr (kExact) {
-      cycles = distance / lambda + w.phi[h];
-      scale = weight * amplitude / distance;
-    } else {
-      cycles = distance * invLambda + w.phi[h];
-      scale = weight * amplitude / distance;
-    }
+    const double cycles = kExact ? distance / lambda + w.phi[h] : distance * invLambda + w.phi[h];
+    const double scale = weight * amplitude / distance;
     const double fraction = cycles - std::floor(cycles);
     w.distance[h] = distance;
     w.fraction[h] = fraction;
@@ -259,30 +311,53 @@ template <bool kExact>
     cisBody(fraction, re, im);
     w.re[h] = scale * re;
     w.im[h] = scale * im;
+    w.keep[h] = w.keep[h] & int32_t(!(distance < lambda));
   }
 }
 
-enum class WaveStage { Cell, Phase, HitWave, CellWave };
+enum class RunStage { HitValues, Cell, Phase, HitWave, CellWave };
 
 template <bool kExact>
-[[gnu::always_inline]] inline void stageBody(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a) {
+[[gnu::always_inline]] inline void stageBody(RunStage stage, RunBatch& w, int n, const RunArgs& a) {
   switch (stage) {
-    case WaveStage::Cell: cellBody<kExact>(w, n, a); break;
-    case WaveStage::Phase: phaseBody(w, n); break;
-    case WaveStage::HitWave: hitWaveBody<kExact>(w, n, a); break;
-    case WaveStage::CellWave: cellWaveBody<kExact>(w, n, a); break;
+    case RunStage::HitValues: hitValuesBody(w, n, a); break;
+    case RunStage::Cell: cellBody(w, n, a); break;
+    case RunStage::Phase: phaseBody(w, n, a); break;
+    case RunStage::HitWave: hitWaveBody<kExact>(w, n, a); break;
+    case RunStage::CellWave: cellWaveBody<kExact>(w, n, a); break;
   }
 }
 
-[[gnu::target("avx2")]] void stageAvx2(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a,
+[[gnu::target("avx2")]] void stageAvx2(RunStage stage, RunBatch& w, int n, const RunArgs& a,
                                        bool exact) {
   if (exact) stageBody<true>(stage, w, n, a);
   else stageBody<false>(stage, w, n, a);
 }
-void stageDefault(WaveStage stage, WaveBatch& w, int n, const WaveArgs& a, bool exact) {
+void stageDefault(RunStage stage, RunBatch& w, int n, const RunArgs& a, bool exact) {
   if (exact) stageBody<true>(stage, w, n, a);
   else stageBody<false>(stage, w, n, a);
 }
+// Kahan summation, as hologramSampleCpu, of the run's kept waves into the tile's sums (one hit
+// per sample per direction, so every sample's order is the reference's).
+#define HOLOCAST_KAHAN_LOOP(NAME, ATTR)                                                           \
+  ATTR void NAME(const double* __restrict re, const double* __restrict im,                        \
+                 const int32_t* __restrict keep, double* __restrict sumRe,                        \
+                 double* __restrict sumIm, double* __restrict compRe, double* __restrict compIm,  \
+                 int n) {                                                                         \
+    for (int h = 0; h < n; ++h) {                                                                 \
+      const double sr = sumRe[h], si = sumIm[h], cr = compRe[h], ci = compIm[h];                  \
+      const double yr = re[h] - cr, yi = im[h] - ci;                                              \
+      const double nr = sr + yr, ni = si + yi;                                                    \
+      const bool k = keep[h] != 0;                                                                \
+      compRe[h] = k ? (nr - sr) - yr : cr;                                                        \
+      compIm[h] = k ? (ni - si) - yi : ci;                                                        \
+      sumRe[h] = k ? nr : sr;                                                                     \
+      sumIm[h] = k ? ni : si;                                                                     \
+    }                                                                                             \
+  }
+HOLOCAST_KAHAN_LOOP(kahanLoopAvx2, [[gnu::target("avx2")]])
+HOLOCAST_KAHAN_LOOP(kahanLoopDefault, )
+#undef HOLOCAST_KAHAN_LOOP
 
 // SPEC §5b's cell source of (triangle, cell), without the sample: q, its weights, the unit
 // normal (before it is turned toward a sample) and the amplitudes for both orientations. The
@@ -291,6 +366,7 @@ struct CellSource {
   uint32_t tri = 0, cx = 0, cy = 0, cz = 0;
   glm::dvec3 q{0.0}, normal{0.0};
   double front = 0, back = 0;
+  double phi = 0;  // φ/2π of the cell (0 for --phase-field zero)
   bool degenerate = false;  // no normal: the reference turns −view into the normal, per sample
 };
 
@@ -305,27 +381,32 @@ struct CellCache {
   }
 };
 
+
 // The per-thread work space of one tile.
 struct Scratch {
   static constexpr int kMax = kFastCpuMaxTile;
   std::vector<Candidate> candidates;
   std::vector<uint32_t> stack;
   std::array<double, kMax> colX{}, rowY{};
-  std::array<std::array<double, kMax>, 3> col{}, row{};  // sheared coordinates per vertex
-  std::vector<double> bestT, bestU, bestV, bestW, bestDet;
+  std::array<double, kMax> colXc{}, rowYc{};  // offsets from the tile's centre (the filter's X, Y)
+  double xc = 0, yc = 0;
+  std::vector<double> bestT;
   std::vector<int32_t> bestK;
   std::vector<double> sumRe, sumIm, compRe, compIm;
-  std::unique_ptr<WaveBatch> batch = std::make_unique<WaveBatch>();
+  std::unique_ptr<RunBatch> run = std::make_unique<RunBatch>();
   CellCache cells;
   Scratch() {
     // One cache line beyond the tile's kMax² samples: the arrays then do not start at the same
-    // offset modulo 4 KiB (4K aliasing in the row loop's six streams).
+    // offset modulo 4 KiB (4K aliasing between the streams of one loop).
     const size_t n = size_t(kMax) * kMax + 8;
-    for (auto* v : {&bestT, &bestU, &bestV, &bestW, &bestDet, &sumRe, &sumIm, &compRe, &compIm})
-      v->assign(n, 0.0);
+    for (auto* v : {&bestT, &sumRe, &sumIm, &compRe, &compIm}) v->assign(n, 0.0);
     bestK.assign(n, -1);
   }
 };
+
+uint32_t phaseHashTail(uint32_t prefix, uint32_t cx, uint32_t cy, uint32_t cz) {
+  return lowbias32(lowbias32(lowbias32(prefix ^ cx) ^ cy) ^ cz);
+}
 
 class FastPass {
  public:
@@ -371,7 +452,10 @@ class FastPass {
     exact_ = o.referenceArithmetic;
     lattice_ = s.phaseField == PhaseField::Lattice;
     cell_ = s.source == SourceModel::Cell;
-    args_ = {s.wavelength, fan.phaseCell, fan.weight, 1.0 / s.wavelength, 1.0 / fan.phaseCell};
+    args_.lambda = s.wavelength;
+    args_.invLambda = 1.0 / s.wavelength;
+    args_.cell = fan.phaseCell;
+    args_.weight = fan.weight;
   }
 
   void tile(int i0, int j0, int tw, int th, Scratch& sc, std::vector<std::complex<double>>& field,
@@ -379,13 +463,18 @@ class FastPass {
 
  private:
   void gather(const Direction& dir, int tw, int th, Scratch& sc) const;
-  void separableTests(const Direction& dir, Scratch& sc, TileCounts& c) const;
+  void prepareFilter(const Direction& dir, int tw, int th, const Scratch& sc, Candidate& c) const;
+  void separableTests(const Direction& dir, int tw, int th, Scratch& sc, TileCounts& c) const;
+  void exactPair(const Direction& dir, Scratch& sc, int32_t k, int i, int j) const;
   void exactTests(const Direction& dir, int i0, int j0, Scratch& sc, TileCounts& c) const;
   void resolve(const Direction& dir, int i0, int j0, int tw, int th, Scratch& sc,
                TileCounts& c) const;
-  void stage(WaveStage st, WaveBatch& w, int n) const;
+  void resolveRun(const Direction& dir, int i0, int j0, int j, int ia, int ib, int32_t k,
+                  Scratch& sc, TileCounts& c) const;
+  void referenceHit(const Direction& dir, int i0, int j0, int i, int j, uint32_t tri,
+                    const double b[3], double t, Scratch& sc, TileCounts& c) const;
+  void stage(RunStage st, RunBatch& w, int n, const RunArgs& a) const;
   int32_t cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32_t cy, uint32_t cz) const;
-  void kahan(Scratch& sc, size_t idx, double wr, double wi) const;
 
   const SceneGeometry& g_;
   const Bvh& bvh_;
@@ -397,7 +486,7 @@ class FastPass {
   std::vector<double> rest_;  // 9 per triangle: the rest-pose vertices in double
   std::vector<uint32_t> hashPrefix_;
   std::vector<uint8_t> constantAmplitude_;
-  WaveArgs args_{};
+  RunArgs args_{};
   bool exact_ = false, lattice_ = false, cell_ = false;
 };
 
@@ -464,46 +553,118 @@ void FastPass::gather(const Direction& dir, int tw, int th, Scratch& sc) const {
             [](const Candidate& a, const Candidate& b) { return a.tri < b.tri; });
 }
 
-// The watertight test of every (sample, candidate) pair of the tile, for a direction whose
-// dominant axis is z: the reference's operations (ray_triangle.cpp), regrouped. With kz = 2,
-// kx = 1, ky = 0 and the sample at (x, y, 0):
-//   A[kz] = a.z − 0 = a.z,   Ax = (a.y − y) − sx·a.z   (row),   Ay = (a.x − x) − sy·a.z (column)
-// and likewise B, C; U = Cx·By − Cy·Bx, V = Ax·Cy − Ay·Cx, W = Bx·Ay − By·Ax; the sign test,
-// det = (U + V) + W, T = (U·Az + V·Bz) + W·Cz with Az = sz·a.z, t = T / det. Every value is the
-// one the reference computes for that ray and triangle, bit for bit (products commute exactly).
-void FastPass::separableTests(const Direction& dir, Scratch& sc, TileCounts& counts) const {
+// The filter's coefficients and bounds for candidate c (see Candidate; the argument for the
+// bounds is docs/precision.md, "The filter"). u is the unit roundoff 2⁻⁵³; mr, mc bound, over
+// the tile, the magnitudes of every row and column term the reference or the affine form
+// rounds (|v.y − y| + |sx·v.z| and |v.x − x| + |sy·v.z|; they also bound |Y|, |X| and |R|, |K|).
+// Both evaluations stay within 32·u·S_U of the exact U* (S_U = mr_c·mc_b + mc_c·mr_b), so they
+// differ by less than eU = 64·u·S_U; likewise det within eDet = 64·u·ΣS, and t within eT.
+void FastPass::prepareFilter(const Direction& dir, int tw, int th, const Scratch& sc,
+                             Candidate& c) const {
+  constexpr double u = 0x1p-53, k = 64.0;
   const double sx = dir.ray.sx, sy = dir.ray.sy, sz = dir.ray.sz;
+  const glm::dvec3* v = &g_.position[3 * size_t(c.tri)];
+  const double xL = sc.colX[0], xR = sc.colX[size_t(tw - 1)];
+  const double yT = sc.rowY[0], yB = sc.rowY[size_t(th - 1)];
+  double R[3], K[3], Z[3], mr[3], mc[3];
+  for (int q = 0; q < 3; ++q) {
+    R[q] = (v[q].y - sc.yc) - sx * v[q].z;
+    K[q] = (v[q].x - sc.xc) - sy * v[q].z;
+    Z[q] = sz * v[q].z;
+    mr[q] = std::max(std::abs(v[q].y - yT), std::abs(v[q].y - yB)) + std::abs(sx * v[q].z);
+    mc[q] = std::max(std::abs(v[q].x - xL), std::abs(v[q].x - xR)) + std::abs(sy * v[q].z);
+  }
+  // U ↔ edge (b, c), V ↔ (c, a), W ↔ (a, b): e* = (R_q·K_p − K_q·R_p) + X·(R_p − R_q) + Y·(K_q − K_p).
+  auto edge = [&](int p, int q, double& e0, double& ex, double& ey) {
+    e0 = R[q] * K[p] - K[q] * R[p];
+    ex = R[p] - R[q];
+    ey = K[q] - K[p];
+    return mr[q] * mc[p] + mc[q] * mr[p];
+  };
+  const double SU = edge(1, 2, c.u0, c.ux, c.uy);
+  const double SV = edge(2, 0, c.v0, c.vx, c.vy);
+  const double SW = edge(0, 1, c.w0, c.wx, c.wy);
+  const double S = SU + SV + SW;
+  const double det = (c.u0 + c.v0) + c.w0;
+  const double eDet = k * u * S;
+  c.exact = !(std::abs(det) > 2.0 * eDet) || !std::isfinite(S);
+  if (c.exact) return;
+  c.eU = k * u * SU, c.eV = k * u * SV, c.eW = k * u * SW;
+  c.T0 = (c.u0 * Z[0] + c.v0 * Z[1]) + c.w0 * Z[2];
+  c.Tx = (c.ux * Z[0] + c.vx * Z[1]) + c.wx * Z[2];
+  c.Ty = (c.uy * Z[0] + c.vy * Z[1]) + c.wy * Z[2];
+  c.invDet = 1.0 / det;
+  const double zMax = std::max({std::abs(Z[0]), std::abs(Z[1]), std::abs(Z[2])});
+  const double ST = SU * std::abs(Z[0]) + SV * std::abs(Z[1]) + SW * std::abs(Z[2]);
+  c.eT = (k * u * ST + k * u * zMax * S) / (std::abs(det) - eDet) + 4.0 * u * zMax;
+  c.exact = !std::isfinite(c.eT);
+}
+
+// The test of every (sample, candidate) pair of the tile for a direction whose dominant axis is
+// z, candidates in increasing triangle index, so "nearer wins, equal t goes to the lower index"
+// (the reference's brute force) is "strictly nearer wins". The filter decides almost every
+// pair; the rows where it cannot are redone with the reference's test for the undecided samples
+// (exactPair), and a candidate whose det it cannot bound away from 0 takes that test throughout.
+void FastPass::separableTests(const Direction& dir, int tw, int th, Scratch& sc,
+                              TileCounts& counts) const {
   const double tMin = s_.tMin;
-  for (size_t k = 0; k < sc.candidates.size(); ++k) {
-    const Candidate& c = sc.candidates[k];
-    const glm::dvec3* v = &g_.position[3 * size_t(c.tri)];
-    double z[3], shearRow[3], shearCol[3];
-    for (int q = 0; q < 3; ++q) {
-      shearRow[q] = sx * v[q].z;
-      shearCol[q] = sy * v[q].z;
-      z[q] = sz * v[q].z;
+  // One depth bound for the tile and direction: a sample's best may come from any candidate.
+  double eT = 0;
+  for (Candidate& c : sc.candidates) {
+    prepareFilter(dir, tw, th, sc, c);
+    if (!c.exact) eT = std::max(eT, c.eT);
+  }
+  for (size_t kk = 0; kk < sc.candidates.size(); ++kk) {
+    const Candidate& c = sc.candidates[kk];
+    const int32_t k = int32_t(kk);
+    const int n = c.i1 - c.i0 + 1;
+    counts.tests += uint64_t(n) * uint64_t(c.j1 - c.j0 + 1);
+    if (c.exact) {
+      counts.filtered += uint64_t(n) * uint64_t(c.j1 - c.j0 + 1);
+      for (int j = c.j0; j <= c.j1; ++j)
+        for (int i = c.i0; i <= c.i1; ++i) exactPair(dir, sc, k, i, j);
+      continue;
     }
-    for (int q = 0; q < 3; ++q) {
-      for (int j = c.j0; j <= c.j1; ++j) sc.row[q][j] = (v[q].y - sc.rowY[j]) - shearRow[q];
-      for (int i = c.i0; i <= c.i1; ++i) sc.col[q][i] = (v[q].x - sc.colX[i]) - shearCol[q];
-    }
-    const double* colA = sc.col[0].data();
-    const double* colB = sc.col[1].data();
-    const double* colC = sc.col[2].data();
-    const double Az = z[0], Bz = z[1], Cz = z[2];
-    counts.tests += uint64_t(c.i1 - c.i0 + 1) * uint64_t(c.j1 - c.j0 + 1);
     for (int j = c.j0; j <= c.j1; ++j) {
+      const double Y = sc.rowYc[size_t(j)];
+      const FilterRow r{c.u0 + c.uy * Y, c.v0 + c.vy * Y, c.w0 + c.wy * Y, c.T0 + c.Ty * Y,
+                        c.ux, c.vx, c.wx, c.Tx, c.invDet, c.eU, c.eV, c.eW, eT, tMin, k};
       const size_t base = size_t(j) * Scratch::kMax;
-      const RowArgs a{sc.row[0][j], sc.row[1][j], sc.row[2][j], Az, Bz, Cz, tMin, int32_t(k),
-                      colA, colB, colC, &sc.bestT[base], &sc.bestU[base], &sc.bestV[base],
-                      &sc.bestW[base], &sc.bestDet[base], &sc.bestK[base]};
-      testRow(a, c.i0, c.i1 + 1);
+      if (filterRow(r, &sc.colXc[size_t(c.i0)], &sc.bestT[base + c.i0], &sc.bestK[base + c.i0], n) == 0)
+        continue;
+      // The samples the filter left: the same decision again (the same operations, so the same
+      // outcome; a sample it took now carries this k), and the reference's test where undecided.
+      for (int i = c.i0; i <= c.i1; ++i) {
+        if (sc.bestK[base + i] == k) continue;
+        if (filterDecision(r, sc.colXc[size_t(i)], sc.bestT[base + i]) != Decision::Uncertain) continue;
+        ++counts.filtered;
+        exactPair(dir, sc, k, i, j);
+      }
     }
   }
 }
 
+// The reference's decision for one (sample, candidate) pair: its test, and where the sample has
+// a best already, the reference's t of that best (bestT may hold the filter's approximation).
+void FastPass::exactPair(const Direction& dir, Scratch& sc, int32_t k, int i, int j) const {
+  const double sx = dir.ray.sx, sy = dir.ray.sy, sz = dir.ray.sz;
+  const double x = sc.colX[size_t(i)], y = sc.rowY[size_t(j)];
+  const ReferenceTest r =
+      referenceTest(&g_.position[3 * size_t(sc.candidates[size_t(k)].tri)], x, y, sx, sy, sz, s_.tMin);
+  if (!r.hit) return;
+  const size_t idx = size_t(j) * Scratch::kMax + i;
+  const int32_t best = sc.bestK[idx];
+  if (best >= 0) {
+    const ReferenceTest b = referenceTest(&g_.position[3 * size_t(sc.candidates[size_t(best)].tri)],
+                                          x, y, sx, sy, sz, s_.tMin);
+    if (!(r.t < b.t)) return;
+  }
+  sc.bestT[idx] = r.t;
+  sc.bestK[idx] = k;
+}
+
 // Any other direction (dominant axis x or y: fans with λ/2p > 0.7): the reference's own test
-// per (sample, candidate). The weights are stored with det = 1 (b / 1 == b exactly).
+// per (sample, candidate).
 void FastPass::exactTests(const Direction& dir, int i0, int j0, Scratch& sc,
                           TileCounts& counts) const {
   for (size_t k = 0; k < sc.candidates.size(); ++k) {
@@ -520,29 +681,15 @@ void FastPass::exactTests(const Direction& dir, int i0, int j0, Scratch& sc,
         if (intersectWatertight(ray, v[0], v[1], v[2], s_.tMin, kInfinity, hit) &&
             hit.t < sc.bestT[idx]) {
           sc.bestT[idx] = hit.t;
-          sc.bestU[idx] = hit.b0;
-          sc.bestV[idx] = hit.b1;
-          sc.bestW[idx] = hit.b2;
-          sc.bestDet[idx] = 1.0;
           sc.bestK[idx] = int32_t(k);
         }
       }
   }
 }
 
-void FastPass::stage(WaveStage st, WaveBatch& w, int n) const {
-  if (hasAvx2()) stageAvx2(st, w, n, args_, exact_);
-  else stageDefault(st, w, n, args_, exact_);
-}
-
-// Kahan summation, as hologramSampleCpu.
-inline void FastPass::kahan(Scratch& sc, size_t idx, double wr, double wi) const {
-  const double yr = wr - sc.compRe[idx], yi = wi - sc.compIm[idx];
-  const double nr = sc.sumRe[idx] + yr, ni = sc.sumIm[idx] + yi;
-  sc.compRe[idx] = (nr - sc.sumRe[idx]) - yr;
-  sc.compIm[idx] = (ni - sc.sumIm[idx]) - yi;
-  sc.sumRe[idx] = nr;
-  sc.sumIm[idx] = ni;
+void FastPass::stage(RunStage st, RunBatch& w, int n, const RunArgs& a) const {
+  if (hasAvx2()) stageAvx2(st, w, n, a, exact_);
+  else stageDefault(st, w, n, a, exact_);
 }
 
 // The cache entry of (tri, cell), made on first use: sourcePoint's cell branch and
@@ -603,6 +750,9 @@ int32_t FastPass::cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32
       c.degenerate = true;  // the normal is −view: per sample
     }
   }
+  if (lattice_)
+    c.phi = static_cast<double>(static_cast<int32_t>(phaseHashTail(hashPrefix_[tri], cx, cy, cz) >> 8)) *
+            (1.0 / 16777216.0);
   const int32_t e = int32_t(cache.entries.size());
   cache.entries.push_back(c);
   for (; cache.slot[h] >= 0; h = (h + 1) & (CellCache::kSlots - 1)) {}
@@ -610,157 +760,193 @@ int32_t FastPass::cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32
   return e;
 }
 
-// The wave of each sample's nearest hit (SPEC §3–§5b), Kahan-summed: collect the hits
-// (scalar), their cells, phases and waves (WaveBatch stages, vectorized), then the sums
-// (scalar, one hit per sample per direction, so each sample's order is the reference's).
+// Kahan summation of one wave into sample idx's sums, as hologramSampleCpu.
+inline void kahanOne(Scratch& sc, size_t idx, double wr, double wi) {
+  const double yr = wr - sc.compRe[idx], yi = wi - sc.compIm[idx];
+  const double nr = sc.sumRe[idx] + yr, ni = sc.sumIm[idx] + yi;
+  sc.compRe[idx] = (nr - sc.sumRe[idx]) - yr;
+  sc.compIm[idx] = (ni - sc.sumIm[idx]) - yi;
+  sc.sumRe[idx] = nr;
+  sc.sumIm[idx] = ni;
+}
+
+// One hit evaluated by the reference itself (sourcePoint, shadingAmplitude, std::polar): for
+// FastCpuOptions::referenceArithmetic with --source cell, and for a cell without a plane or a
+// normal (the reference's source is then per sample).
+void FastPass::referenceHit(const Direction& dir, int i0, int j0, int i, int j, uint32_t tri,
+                            const double b[3], double t, Scratch& sc, TileCounts& counts) const {
+  const double lambda = s_.wavelength;
+  const glm::dvec3 origin = samplePosition(s_, i0 + i, j0 + j);
+  const SourcePoint src = sourcePoint(g_, s_, fan_, tri, b, origin, dir.d, t);
+  if (src.distance < lambda) {
+    ++counts.near;
+    return;
+  }
+  ++counts.hit;
+  const double amplitude = shadingAmplitude(g_, s_, tri, src.weights, src.point, src.view);
+  const double cycles = src.distance / lambda + src.phiCycles;
+  const std::complex<double> wave =
+      std::polar(fan_.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
+  kahanOne(sc, size_t(j) * Scratch::kMax + size_t(i), wave.real(), wave.imag());
+}
+
+// The wave of each sample's nearest hit (SPEC §3–§5b), Kahan-summed, run by run: a run is a row
+// segment of samples whose nearest triangle is the same, so its triangle, row and (mostly) cell
+// are constants of vectorized stages over its columns.
 void FastPass::resolve(const Direction& dir, int i0, int j0, int tw, int th, Scratch& sc,
                        TileCounts& counts) const {
+  for (int j = 0; j < th; ++j) {
+    const size_t base = size_t(j) * Scratch::kMax;
+    for (int i = 0; i < tw;) {
+      const int32_t k = sc.bestK[base + i];
+      if (k < 0) {
+        ++i;
+        continue;
+      }
+      int ib = i + 1;
+      while (ib < tw && sc.bestK[base + ib] == k) ++ib;
+      resolveRun(dir, i0, j0, j, i, ib, k, sc, counts);
+      for (int h = i; h < ib; ++h) {
+        sc.bestK[base + h] = -1;
+        sc.bestT[base + h] = kInfinity;
+      }
+      i = ib;
+    }
+  }
+}
+
+void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, int ib, int32_t k,
+                          Scratch& sc, TileCounts& counts) const {
   const double lambda = s_.wavelength;
-  WaveBatch& w = *sc.batch;
-  int n = 0;
-  for (int j = 0; j < th; ++j)
-    for (int i = 0; i < tw; ++i) {
-      const size_t idx = size_t(j) * Scratch::kMax + i;
-      const int32_t k = sc.bestK[idx];
-      if (k < 0) continue;
-      sc.bestK[idx] = -1;
-      const double t = sc.bestT[idx];
-      sc.bestT[idx] = kInfinity;
-      if (t < lambda) {
-        ++counts.near;
-        continue;
-      }
-      const uint32_t tri = sc.candidates[size_t(k)].tri;
-      w.sample[n] = int32_t(idx);
-      w.entry[n] = k;
-      w.t[n] = t;
-      w.U[n] = sc.bestU[idx];
-      w.V[n] = sc.bestV[idx];
-      w.W[n] = sc.bestW[idx];
-      w.det[n] = sc.bestDet[idx];
-      if (lattice_ || cell_) {
-        const double* r = &rest_[9 * size_t(tri)];
-        w.r0x[n] = r[0], w.r0y[n] = r[1], w.r0z[n] = r[2];
-        w.r1x[n] = r[3], w.r1y[n] = r[4], w.r1z[n] = r[5];
-        w.r2x[n] = r[6], w.r2y[n] = r[7], w.r2z[n] = r[8];
-        w.hashPrefix[n] = hashPrefix_[tri];
-      }
-      ++n;
-    }
-  if (n == 0) return;
+  RunBatch& w = *sc.run;
+  const int n = ib - ia;
+  Candidate& c = sc.candidates[size_t(k)];
+  const uint32_t tri = c.tri;
+  RunArgs a = args_;
+  a.y = sc.rowY[size_t(j)];
+  a.sx = dir.ray.sx, a.sy = dir.ray.sy, a.sz = dir.ray.sz;
+  for (int q = 0; q < 3; ++q)
+    for (int e = 0; e < 3; ++e) a.v[3 * q + e] = g_.position[3 * size_t(tri) + q][e];
+  std::copy_n(&rest_[9 * size_t(tri)], 9, a.rest);
+  a.hashPrefix = hashPrefix_[tri];
+  for (int h = 0; h < n; ++h) w.x[size_t(h)] = sc.colX[size_t(ia + h)];
 
-  if (cell_ && exact_) {
-    // The reference itself, hit by hit (FastCpuOptions::referenceArithmetic).
+  // The reference's t and weights of each sample's hit.
+  if (dir.separable) {
+    stage(RunStage::HitValues, w, n, a);
+  } else {
+    const glm::dvec3* v = &g_.position[3 * size_t(tri)];
     for (int h = 0; h < n; ++h) {
-      const size_t idx = size_t(w.sample[h]);
-      const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
-      const double det = w.det[h];
-      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
-      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
-      const SourcePoint src = sourcePoint(g_, s_, fan_, tri, b, origin, dir.d, w.t[h]);
-      if (src.distance < lambda) {
-        ++counts.near;
-        continue;
-      }
-      ++counts.hit;
-      const double amplitude = shadingAmplitude(g_, s_, tri, src.weights, src.point, src.view);
-      const double cycles = src.distance / lambda + src.phiCycles;
-      const std::complex<double> wave =
-          std::polar(fan_.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
-      kahan(sc, idx, wave.real(), wave.imag());
+      const WatertightRay ray = prepareWatertightRay(samplePosition(s_, i0 + ia + h, j0 + j), dir.d);
+      RayHit hit;
+      intersectWatertight(ray, v[0], v[1], v[2], s_.tMin, kInfinity, hit);  // the best: a hit
+      w.U[size_t(h)] = hit.b0, w.V[size_t(h)] = hit.b1, w.W[size_t(h)] = hit.b2;
+      w.det[size_t(h)] = 1.0;  // b / 1 == b exactly
+      w.t[size_t(h)] = hit.t;
+    }
+  }
+  int kept = 0;
+  for (int h = 0; h < n; ++h) {
+    const bool keep = !(w.t[size_t(h)] < lambda);  // within a wavelength: near (castRay)
+    w.keep[size_t(h)] = keep;
+    kept += keep;
+  }
+  counts.near += uint64_t(n - kept);
+  if (kept == 0) return;
+  const size_t base = size_t(j) * Scratch::kMax + size_t(ia);
+
+  if (cell_ && exact_) {  // the reference itself, hit by hit
+    for (int h = 0; h < n; ++h) {
+      if (!w.keep[size_t(h)]) continue;
+      const double det = w.det[size_t(h)];
+      const double b[3] = {w.U[size_t(h)] / det, w.V[size_t(h)] / det, w.W[size_t(h)] / det};
+      referenceHit(dir, i0, j0, ia + h, j, tri, b, w.t[size_t(h)], sc, counts);
     }
     return;
   }
 
-  if (lattice_ || cell_) stage(WaveStage::Cell, w, n);
-  if (lattice_) stage(WaveStage::Phase, w, n);
-  else std::fill(w.phi.begin(), w.phi.begin() + n, 0.0);
+  if (lattice_ || cell_) stage(RunStage::Cell, w, n, a);
 
-  if (!cell_) {
-    for (int h = 0; h < n; ++h) {
-      Candidate& c = sc.candidates[size_t(w.entry[h])];
-      const uint32_t tri = c.tri;
-      if (constantAmplitude_[tri] && c.amplitude >= 0) {
-        w.amplitude[h] = c.amplitude;
-        continue;
+  if (cell_) {
+    // The cell sources, one cache lookup per run of equal cells.
+    for (int h = 0; h < n;) {
+      int he = h + 1;
+      while (he < n && w.cx[size_t(he)] == w.cx[size_t(h)] && w.cy[size_t(he)] == w.cy[size_t(h)] &&
+             w.cz[size_t(he)] == w.cz[size_t(h)])
+        ++he;
+      const CellSource& s = sc.cells.entries[size_t(
+          cellSource(sc.cells, tri, w.cx[size_t(h)], w.cy[size_t(h)], w.cz[size_t(h)]))];
+      for (int q = h; q < he; ++q) {
+        const size_t z = size_t(q);
+        w.qx[z] = s.q.x, w.qy[z] = s.q.y, w.qz[z] = s.q.z;
+        w.nx[z] = s.normal.x, w.ny[z] = s.normal.y, w.nz[z] = s.normal.z;
+        w.front[z] = s.front, w.back[z] = s.back, w.phi[z] = s.phi;
+        w.degenerate[z] = s.degenerate;
       }
-      const size_t idx = size_t(w.sample[h]);
-      const double det = w.det[h];
-      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
-      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
-      const glm::dvec3 point = origin + w.t[h] * dir.d;
-      const double amplitude = shadingAmplitude(g_, s_, tri, b, point, dir.d);
-      if (constantAmplitude_[tri]) c.amplitude = amplitude;
-      w.amplitude[h] = amplitude;
+      h = he;
     }
-    counts.hit += uint64_t(n);
-    stage(WaveStage::HitWave, w, n);
+    stage(RunStage::CellWave, w, n, a);
     for (int h = 0; h < n; ++h) {
-      const size_t idx = size_t(w.sample[h]);
-      double wr = w.re[h], wi = w.im[h];
-      if (exact_) {
-        const std::complex<double> wave = std::polar(w.scale[h], kTwoPi * w.fraction[h]);
-        wr = wave.real();
-        wi = wave.imag();
-      }
-      kahan(sc, idx, wr, wi);
-    }
-    return;
-  }
-
-  // --source cell: the cell sources from the cache, then the per-sample distance and wave.
-  int32_t last = -1;
-  uint32_t lastTri = UINT32_MAX, lastX = 0, lastY = 0, lastZ = 0;
-  for (int h = 0; h < n; ++h) {
-    const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
-    if (tri != lastTri || w.cx[h] != lastX || w.cy[h] != lastY || w.cz[h] != lastZ) {
-      last = cellSource(sc.cells, tri, w.cx[h], w.cy[h], w.cz[h]);
-      lastTri = tri, lastX = w.cx[h], lastY = w.cy[h], lastZ = w.cz[h];
-    }
-    const CellSource& c = sc.cells.entries[size_t(last)];
-    const size_t idx = size_t(w.sample[h]);
-    w.ox[h] = sc.colX[idx % Scratch::kMax];
-    w.oy[h] = sc.rowY[idx / Scratch::kMax];
-    w.qx[h] = c.q.x, w.qy[h] = c.q.y, w.qz[h] = c.q.z;
-    w.nx[h] = c.normal.x, w.ny[h] = c.normal.y, w.nz[h] = c.normal.z;
-    w.front[h] = c.front, w.back[h] = c.back;
-    w.degenerate[h] = c.degenerate;
-  }
-  stage(WaveStage::CellWave, w, n);
-  for (int h = 0; h < n; ++h) {
-    const size_t idx = size_t(w.sample[h]);
-    if (w.degenerate[h]) {
-      // No plane or no normal: the reference's own evaluation for this hit (rare).
-      const uint32_t tri = sc.candidates[size_t(w.entry[h])].tri;
-      const double det = w.det[h];
-      const double b[3] = {w.U[h] / det, w.V[h] / det, w.W[h] / det};
-      const glm::dvec3 origin = samplePosition(s_, i0 + int(idx % Scratch::kMax), j0 + int(idx / Scratch::kMax));
-      const SourcePoint src = sourcePoint(g_, s_, fan_, tri, b, origin, dir.d, w.t[h]);
-      if (src.distance < lambda) {
+      const size_t z = size_t(h);
+      if (w.t[z] < lambda) continue;  // counted above
+      if (w.degenerate[z]) {
+        // No plane or no normal: the reference's own evaluation for this hit (rare).
+        w.keep[z] = 0;
+        const double det = w.det[z];
+        const double b[3] = {w.U[z] / det, w.V[z] / det, w.W[z] / det};
+        referenceHit(dir, i0, j0, ia + h, j, tri, b, w.t[z], sc, counts);
+      } else if (w.keep[z]) {
+        ++counts.hit;
+      } else {
         ++counts.near;
-        continue;
       }
-      ++counts.hit;
-      const double amplitude = shadingAmplitude(g_, s_, tri, src.weights, src.point, src.view);
-      const double cycles = src.distance / lambda + src.phiCycles;
-      const std::complex<double> wave =
-          std::polar(fan_.weight * amplitude / src.distance, kTwoPi * (cycles - std::floor(cycles)));
-      kahan(sc, idx, wave.real(), wave.imag());
-      continue;
     }
-    if (w.distance[h] < lambda) {
-      ++counts.near;
-      continue;
+  } else {
+    if (lattice_) stage(RunStage::Phase, w, n, a);
+    else std::fill_n(w.phi.begin(), n, 0.0);
+    if (constantAmplitude_[tri] && c.amplitude >= 0) {
+      std::fill_n(w.amplitude.begin(), n, c.amplitude);
+    } else {
+      for (int h = 0; h < n; ++h) {
+        const size_t z = size_t(h);
+        if (!w.keep[z]) {
+          w.amplitude[z] = 0.0;
+          continue;
+        }
+        const double det = w.det[z];
+        const double b[3] = {w.U[z] / det, w.V[z] / det, w.W[z] / det};
+        const glm::dvec3 origin = samplePosition(s_, i0 + ia + h, j0 + j);
+        const glm::dvec3 point = origin + w.t[z] * dir.d;
+        w.amplitude[z] = shadingAmplitude(g_, s_, tri, b, point, dir.d);
+        if (constantAmplitude_[tri]) {
+          c.amplitude = w.amplitude[z];
+          std::fill_n(w.amplitude.begin() + h, n - h, c.amplitude);
+          break;
+        }
+      }
     }
-    ++counts.hit;
-    kahan(sc, idx, w.re[h], w.im[h]);
+    stage(RunStage::HitWave, w, n, a);
+    if (exact_)
+      for (int h = 0; h < n; ++h) {
+        const std::complex<double> wave = std::polar(w.scale[size_t(h)], kTwoPi * w.fraction[size_t(h)]);
+        w.re[size_t(h)] = wave.real();
+        w.im[size_t(h)] = wave.imag();
+      }
+    counts.hit += uint64_t(kept);
   }
+  (hasAvx2() ? kahanLoopAvx2 : kahanLoopDefault)(w.re.data(), w.im.data(), w.keep.data(),
+                                                 &sc.sumRe[base], &sc.sumIm[base],
+                                                 &sc.compRe[base], &sc.compIm[base], n);
 }
 
 void FastPass::tile(int i0, int j0, int tw, int th, Scratch& sc,
                     std::vector<std::complex<double>>& field, TileCounts& counts) const {
-  for (int i = 0; i < tw; ++i) sc.colX[i] = samplePosition(s_, i0 + i, 0).x;
-  for (int j = 0; j < th; ++j) sc.rowY[j] = samplePosition(s_, 0, j0 + j).y;
+  for (int i = 0; i < tw; ++i) sc.colX[size_t(i)] = samplePosition(s_, i0 + i, 0).x;
+  for (int j = 0; j < th; ++j) sc.rowY[size_t(j)] = samplePosition(s_, 0, j0 + j).y;
+  sc.xc = 0.5 * (sc.colX[0] + sc.colX[size_t(tw - 1)]);
+  sc.yc = 0.5 * (sc.rowY[0] + sc.rowY[size_t(th - 1)]);
+  for (int i = 0; i < tw; ++i) sc.colXc[size_t(i)] = sc.colX[size_t(i)] - sc.xc;
+  for (int j = 0; j < th; ++j) sc.rowYc[size_t(j)] = sc.rowY[size_t(j)] - sc.yc;
   for (int j = 0; j < th; ++j)
     for (int i = 0; i < tw; ++i) {
       const size_t idx = size_t(j) * Scratch::kMax + i;
@@ -773,7 +959,7 @@ void FastPass::tile(int i0, int j0, int tw, int th, Scratch& sc,
     counts.cast += samples;
     gather(dir, tw, th, sc);
     if (sc.candidates.empty()) continue;
-    if (dir.separable) separableTests(dir, sc, counts);
+    if (dir.separable) separableTests(dir, tw, th, sc, counts);
     else exactTests(dir, i0, j0, sc, counts);
     resolve(dir, i0, j0, tw, th, sc, counts);
   }
@@ -839,6 +1025,7 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
     out.raysHit += c.hit;
     out.raysNear += c.near;
     out.exactFallbacks += c.fallbacks;
+    out.filterExactTests += c.filtered;
     out.candidateTests += c.tests;
   }
   return out;

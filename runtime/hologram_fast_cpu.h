@@ -68,6 +68,9 @@ struct FastCpuHologram {
   // (directions whose dominant axis is not z); every other test is the separable evaluation.
   uint64_t exactFallbacks = 0;
   uint64_t candidateTests = 0;  // (ray, triangle) pairs tested in all, both paths
+  // Pairs of separable directions that the filter could not decide and that took the
+  // reference's test (within its error bound of an edge, of t = tMin or of another triangle's t).
+  uint64_t filterExactTests = 0;
   unsigned threads = 0;
   int tiles = 0;
 };
