@@ -56,7 +56,7 @@ struct Candidate {
 };
 
 struct TileCounts {
-  uint64_t cast = 0, hit = 0, near = 0, fallbacks = 0, tests = 0, filtered = 0;
+  uint64_t cast = 0, hit = 0, near = 0, fallbacks = 0, tests = 0, filtered = 0, exactCells = 0;
 };
 
 // One row of samples against one candidate: the filter's decision per sample, branch-free so
@@ -87,21 +87,23 @@ enum class Decision { Skip, Take, Uncertain };
   skip = out | (in & ((t + eT <= tMin) | (t - eT >= bt + eT)));
 }
 
-// (A macro, not an inline function: GCC 12 vectorizes the loop only with the target attribute
-// on the function that holds it; restrict on parameters, which GCC honours.)
-#define HOLOCAST_FILTER_ROW_LOOP(NAME, ATTR)                                                      \
-  ATTR int NAME(double u, double v, double w, double T, double ux, double vx, double wx,          \
-                double Tx, double invDet, double eU, double eV, double eW, double eT,             \
-                double tMin, int32_t k, const double* __restrict X, double* __restrict bestT,     \
+
+// The depth test of a span of samples that are surely inside the candidate (the filter's
+// decision where every edge says "inside": the same expressions as filterSample). (A macro, not
+// an inline function: GCC 12 vectorizes the loop only with the target attribute on the function
+// that holds it; restrict on parameters, which GCC honours.)
+#define HOLOCAST_DEPTH_LOOP(NAME, ATTR)                                                           \
+  ATTR int NAME(double T, double Tx, double invDet, double eT, double tMin, int32_t k,            \
+                const double* __restrict X, double* __restrict bestT,                             \
                 int32_t* __restrict bestK, int n) {                                               \
     int uncertain = 0;                                                                            \
-    /* from 0: GCC 12 does not vectorize this loop from a variable start */                       \
-    for (int i = 0; i < n; ++i) {                                                                 \
+    const int m = (n + 3) & ~3; /* whole vectors; the lanes past n change nothing */              \
+    for (int i = 0; i < m; ++i) {                                                                 \
+      const double t = (T + Tx * X[i]) * invDet;                                                  \
       const double bt = bestT[i];                                                                 \
-      double t;                                                                                   \
-      bool take, skip;                                                                            \
-      filterSample(u, v, w, T, ux, vx, wx, Tx, invDet, eU, eV, eW, eT, tMin, X[i], bt, t, take,   \
-                   skip);                                                                         \
+      const bool mine = i < n;                                                                    \
+      const bool take = mine & (t - eT > tMin) & (t + eT < bt - eT);                              \
+      const bool skip = !mine | (t + eT <= tMin) | (t - eT >= bt + eT);                           \
       uncertain += !(take | skip);                                                                \
       bestT[i] = take ? t : bt;                                                                   \
       bestK[i] = take ? k : bestK[i];                                                             \
@@ -109,9 +111,9 @@ enum class Decision { Skip, Take, Uncertain };
     return uncertain;                                                                             \
   }
 
-HOLOCAST_FILTER_ROW_LOOP(filterRowLoopAvx2, [[gnu::target("avx2")]])
-HOLOCAST_FILTER_ROW_LOOP(filterRowLoopDefault, )
-#undef HOLOCAST_FILTER_ROW_LOOP
+HOLOCAST_DEPTH_LOOP(depthLoopAvx2, [[gnu::target("avx2")]])
+HOLOCAST_DEPTH_LOOP(depthLoopDefault, )
+#undef HOLOCAST_DEPTH_LOOP
 
 bool hasAvx2() {
   static const bool yes = [] {
@@ -121,10 +123,9 @@ bool hasAvx2() {
   return yes;
 }
 
-inline int filterRow(const FilterRow& r, const double* X, double* bestT, int32_t* bestK, int n) {
-  return (hasAvx2() ? filterRowLoopAvx2 : filterRowLoopDefault)(
-      r.u, r.v, r.w, r.T, r.ux, r.vx, r.wx, r.Tx, r.invDet, r.eU, r.eV, r.eW, r.eT, r.tMin, r.k, X,
-      bestT, bestK, n);
+inline int depthSpan(const FilterRow& r, const double* X, double* bestT, int32_t* bestK, int n) {
+  return (hasAvx2() ? depthLoopAvx2 : depthLoopDefault)(r.T, r.Tx, r.invDet, r.eT, r.tMin, r.k, X,
+                                                         bestT, bestK, n);
 }
 
 inline Decision filterDecision(const FilterRow& r, double x, double bt) {
@@ -167,11 +168,10 @@ struct RunBatch {
   static constexpr size_t kLen = kFastCpuMaxTile + 8;
   std::array<double, kLen> x, U, V, W, det, t, phi, amplitude, distance, fraction, scale, re, im;
   std::array<uint32_t, kLen> cx, cy, cz;
-  // --source cell: the cell's point source q, its oriented unit normal, amplitudes for the
-  // normal as is (front) and reversed (back); degenerate: the reference evaluates the hit.
-  std::array<double, kLen> qx, qy, qz, nx, ny, nz, front, back;
-  std::array<int32_t, kLen> degenerate;
-  std::array<int32_t, kLen> keep;  // 1: the hit adds its wave; 0: within a wavelength (near)
+
+  std::array<int32_t, kLen> keep;  // 1: t ≥ λ; 0: within a wavelength (near)
+  std::array<int32_t, kLen> add;   // 1: the hit adds its wave (0 past the run's end)
+  std::array<int32_t, kLen> exactCell;  // 1: the cell index takes the reference's divisions
 };
 
 // What the stages of one run share: its triangle (current and rest pose), its row, the pass's
@@ -180,7 +180,8 @@ struct RunArgs {
   double y = 0, sx = 0, sy = 0, sz = 0;
   double v[9] = {};     // current pose, double
   double rest[9] = {};  // rest pose, double
-  double lambda = 0, invLambda = 0, cell = 0, weight = 0;
+  double lambda = 0, invLambda = 0, cell = 0, invCell = 0, weight = 0;
+  double cellMargin[3] = {};  // cellBody's margin per axis, in cells
   uint32_t hashPrefix = 0;
 };
 
@@ -212,7 +213,11 @@ struct RunArgs {
 }
 
 // The stages of a run (FastPass::resolve), branch-free loops over its samples that GCC
-// vectorizes (AVX2 clone where available; no FMA, so both clones give the same bits).
+// vectorizes (AVX2 clone where available; no FMA, so both clones give the same bits). They run
+// over whole vectors of four: the lanes past the run's end compute on stale entries of the
+// batch and are never used (RunBatch has room), which spares the scalar remainder loop that
+// cost as much as the vector loop on runs of a few tens of samples.
+[[gnu::always_inline]] inline int wholeVectors(int n) { return (n + 3) & ~3; }
 
 // The reference's U, V, W, det and t for the run's triangle (referenceTest, vectorized): the
 // row's sheared coordinates are constants, the columns' are formed per sample.
@@ -223,7 +228,7 @@ struct RunArgs {
   const double shA = sy * a.v[2], shB = sy * a.v[5], shC = sy * a.v[8];
   const double Az = sz * a.v[2], Bz = sz * a.v[5], Cz = sz * a.v[8];
   const double ax = a.v[0], bx = a.v[3], cx = a.v[6];
-  for (int h = 0; h < n; ++h) {
+  for (int h = 0; h < wholeVectors(n); ++h) {
     const double x = w.x[h];
     const double Ay = (ax - x) - shA, By = (bx - x) - shB, Cy = (cx - x) - shC;
     const double U = Cx * By - Cy * Bx;
@@ -232,33 +237,42 @@ struct RunArgs {
     const double det = U + V + W;
     const double T = U * Az + V * Bz + W * Cz;
     w.U[h] = U, w.V[h] = V, w.W[h] = W, w.det[h] = det;
-    w.t[h] = T / det;
+    const double t = T / det;
+    w.t[h] = t;
+    w.keep[h] = !(t < a.lambda);  // within a wavelength: near (castRay)
   }
 }
 
 // The rest point of each hit and its phase cell (both source models need the cell when the
-// phase field is the lattice; --source cell needs it always). Exact: the reference's b = U/det
-// and floor(p/cell), divisions and all. With reciprocals the rest point of geometry that lies on
-// cell walls (a plane at z = k·cell, vertices on multiples of the cell) falls on the other side
-// of the wall for many rays, not only for a few within 1e-16 of it (measured: ‖ΔH‖/‖H‖ up to
-// 0.28 on the tests' scenes), so these six divisions stay.
+// phase field is the lattice; --source cell needs it always). The reference forms b = U/det,
+// p = b0·r0 + b1·r1 + b2·r2 and floor(p/cell); here b' = U·(1/det) and v' = p'·(1/cell), which
+// are within 3u·|b| and, with the hit's weights in [0, 1], |v' − p/cell| < 16u·Σ|r|/cell per
+// axis (u = 2⁻⁵³; docs/precision.md, "The filter"). Where v' is farther than that margin from
+// the nearest integer the cell is the reference's; otherwise (geometry on cell walls, where
+// reciprocals alone moved many rest points across: ‖ΔH‖/‖H‖ up to 0.28 on the tests' scenes)
+// `exactCell` is set and the reference's divisions decide (FastPass::resolveRun).
 [[gnu::always_inline]] inline void cellBody(RunBatch& w, int n, const RunArgs& a) {
-  const double cell = a.cell;
+  const double ic = a.invCell;
   const double* r = a.rest;
-  for (int h = 0; h < n; ++h) {
-    const double det = w.det[h];
-    const double b0 = w.U[h] / det, b1 = w.V[h] / det, b2 = w.W[h] / det;
-    const double x = ((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6];
-    const double y = ((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7];
-    const double z = ((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8];
-    w.cx[h] = cellIndexOf(x / cell), w.cy[h] = cellIndexOf(y / cell), w.cz[h] = cellIndexOf(z / cell);
+  const double mx = a.cellMargin[0], my = a.cellMargin[1], mz = a.cellMargin[2];
+  for (int h = 0; h < wholeVectors(n); ++h) {
+    const double inv = 1.0 / w.det[h];
+    const double b0 = w.U[h] * inv, b1 = w.V[h] * inv, b2 = w.W[h] * inv;
+    const double x = (((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6]) * ic;
+    const double y = (((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7]) * ic;
+    const double z = (((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8]) * ic;
+    const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const bool sure = (x - mx >= fx) & (x + mx < fx + 1.0) & (y - my >= fy) & (y + my < fy + 1.0) &
+                      (z - mz >= fz) & (z + mz < fz + 1.0);
+    w.exactCell[h] = !sure;
+    w.cx[h] = cellIndexOf(x), w.cy[h] = cellIndexOf(y), w.cz[h] = cellIndexOf(z);
   }
 }
 
 // φ/2π of each hit's cell: phaseHash's last three rounds.
 [[gnu::always_inline]] inline void phaseBody(RunBatch& w, int n, const RunArgs& a) {
   const uint32_t prefix = a.hashPrefix;
-  for (int h = 0; h < n; ++h) {
+  for (int h = 0; h < wholeVectors(n); ++h) {
     uint32_t k = lowbias32(prefix ^ w.cx[h]);
     k = lowbias32(k ^ w.cy[h]);
     k = lowbias32(k ^ w.cz[h]);
@@ -272,7 +286,7 @@ struct RunArgs {
 template <bool kExact>
 [[gnu::always_inline]] inline void hitWaveBody(RunBatch& w, int n, const RunArgs& a) {
   const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda;
-  for (int h = 0; h < n; ++h) {
+  for (int h = 0; h < wholeVectors(n); ++h) {
     const double t = w.t[h];
     const double cycles = kExact ? t / lambda + w.phi[h] : t * invLambda + w.phi[h];
     const double scale = weight * w.amplitude[h] / t;
@@ -286,36 +300,42 @@ template <bool kExact>
   }
 }
 
-// --source cell: the wave of the cell's point q at |q − x| (sourcePoint, shadingAmplitude): the
-// distance is the reference's bits (glm::length of q − x, the same operations), so "near"
-// (|q − x| < λ) is decided as the reference decides it. The normal faces the sample: reversed
-// where n·(q − x) > 0 (the reference tests n·(q − x)/|q − x|: the same sign but for a sample
-// within rounding of the triangle's plane, docs/precision.md). q, the normal, the amplitudes and
-// φ are the run's cells', filled in per sample.
-template <bool kExact>
-[[gnu::always_inline]] inline void cellWaveBody(RunBatch& w, int n, const RunArgs& a) {
-  const double lambda = a.lambda, weight = a.weight, invLambda = a.invLambda, y = a.y;
-  for (int h = 0; h < n; ++h) {
-    const double tx = w.qx[h] - w.x[h], ty = w.qy[h] - y, tz = w.qz[h];  // sample z = 0
-    const double d2 = (tx * tx + ty * ty) + tz * tz;
-    const double distance = std::sqrt(d2);
-    const bool flip = ((w.nx[h] * tx + w.ny[h] * ty) + w.nz[h] * tz) > 0.0;
-    const double amplitude = flip ? w.back[h] : w.front[h];
-    const double cycles = kExact ? distance / lambda + w.phi[h] : distance * invLambda + w.phi[h];
-    const double scale = weight * amplitude / distance;
-    const double fraction = cycles - std::floor(cycles);
-    w.distance[h] = distance;
-    w.fraction[h] = fraction;
-    w.scale[h] = scale;
-    double re, im;
-    cisBody(fraction, re, im);
-    w.re[h] = scale * re;
-    w.im[h] = scale * im;
-    w.keep[h] = w.keep[h] & int32_t(!(distance < lambda));
+// --source cell: the wave of one cell's point q at |q − x| (sourcePoint, shadingAmplitude) for
+// the samples of a run that hit that cell: the distance is the reference's bits (glm::length of
+// q − x, the same operations), so "near" (|q − x| < λ) is decided as the reference decides it.
+// The normal faces the sample: reversed where n·(q − x) > 0 (the reference tests
+// n·(q − x)/|q − x|: the same sign but for a sample within rounding of the triangle's plane,
+// docs/precision.md). (FastCpuOptions::referenceArithmetic takes the reference's own path.)
+struct CellWave {
+  double qx, qy, qz, nx, ny, nz, front, back, phi, y, lambda, invLambda, weight;
+};
+#define HOLOCAST_CELL_WAVE_LOOP(NAME, ATTR)                                                       \
+  ATTR void NAME(const CellWave& c, const double* __restrict x, double* __restrict re,            \
+                 double* __restrict im, const int32_t* __restrict keep, int32_t* __restrict add,  \
+                 int n) {                                                                         \
+    const double qx = c.qx, qy = c.qy, qz = c.qz, nx = c.nx, ny = c.ny, nz = c.nz;                \
+    const double front = c.front, back = c.back, phi = c.phi, y = c.y, lambda = c.lambda;         \
+    const double invLambda = c.invLambda, weight = c.weight;                                      \
+    for (int h = 0; h < wholeVectors(n); ++h) { /* past n: the next cell's, written again */      \
+      const double tx = qx - x[h], ty = qy - y, tz = qz; /* sample z = 0 */                       \
+      const double d2 = (tx * tx + ty * ty) + tz * tz;                                            \
+      const double distance = std::sqrt(d2);                                                      \
+      const bool flip = ((nx * tx + ny * ty) + nz * tz) > 0.0;                                    \
+      const double amplitude = flip ? back : front;                                               \
+      const double cycles = distance * invLambda + phi;                                           \
+      const double scale = weight * amplitude / distance;                                         \
+      double cr, ci;                                                                              \
+      cisBody(cycles - std::floor(cycles), cr, ci);                                               \
+      re[h] = scale * cr;                                                                         \
+      im[h] = scale * ci;                                                                         \
+      add[h] = keep[h] & int32_t(!(distance < lambda));                                           \
+    }                                                                                             \
   }
-}
+HOLOCAST_CELL_WAVE_LOOP(cellWaveLoopAvx2, [[gnu::target("avx2")]])
+HOLOCAST_CELL_WAVE_LOOP(cellWaveLoopDefault, )
+#undef HOLOCAST_CELL_WAVE_LOOP
 
-enum class RunStage { HitValues, Cell, Phase, HitWave, CellWave };
+enum class RunStage { HitValues, Cell, Phase, HitWave };
 
 template <bool kExact>
 [[gnu::always_inline]] inline void stageBody(RunStage stage, RunBatch& w, int n, const RunArgs& a) {
@@ -324,7 +344,6 @@ template <bool kExact>
     case RunStage::Cell: cellBody(w, n, a); break;
     case RunStage::Phase: phaseBody(w, n, a); break;
     case RunStage::HitWave: hitWaveBody<kExact>(w, n, a); break;
-    case RunStage::CellWave: cellWaveBody<kExact>(w, n, a); break;
   }
 }
 
@@ -341,14 +360,15 @@ void stageDefault(RunStage stage, RunBatch& w, int n, const RunArgs& a, bool exa
 // per sample per direction, so every sample's order is the reference's).
 #define HOLOCAST_KAHAN_LOOP(NAME, ATTR)                                                           \
   ATTR void NAME(const double* __restrict re, const double* __restrict im,                        \
-                 const int32_t* __restrict keep, double* __restrict sumRe,                        \
+                 const int32_t* __restrict add, double* __restrict sumRe,                         \
                  double* __restrict sumIm, double* __restrict compRe, double* __restrict compIm,  \
                  int n) {                                                                         \
-    for (int h = 0; h < n; ++h) {                                                                 \
+    /* whole vectors: add is 0 past n, so those samples (the row's next) keep their sums */       \
+    for (int h = 0; h < wholeVectors(n); ++h) {                                                   \
       const double sr = sumRe[h], si = sumIm[h], cr = compRe[h], ci = compIm[h];                  \
       const double yr = re[h] - cr, yi = im[h] - ci;                                              \
       const double nr = sr + yr, ni = si + yi;                                                    \
-      const bool k = keep[h] != 0;                                                                \
+      const bool k = add[h] != 0;                                                                 \
       compRe[h] = k ? (nr - sr) - yr : cr;                                                        \
       compIm[h] = k ? (ni - si) - yi : ci;                                                        \
       sumRe[h] = k ? nr : sr;                                                                     \
@@ -455,6 +475,7 @@ class FastPass {
     args_.lambda = s.wavelength;
     args_.invLambda = 1.0 / s.wavelength;
     args_.cell = fan.phaseCell;
+    args_.invCell = 1.0 / fan.phaseCell;
     args_.weight = fan.weight;
   }
 
@@ -465,6 +486,8 @@ class FastPass {
   void gather(const Direction& dir, int tw, int th, Scratch& sc) const;
   void prepareFilter(const Direction& dir, int tw, int th, const Scratch& sc, Candidate& c) const;
   void separableTests(const Direction& dir, int tw, int th, Scratch& sc, TileCounts& c) const;
+  void filterRowSpans(const Direction& dir, Scratch& sc, const Candidate& c, const FilterRow& r,
+                      int j, TileCounts& counts) const;
   void exactPair(const Direction& dir, Scratch& sc, int32_t k, int i, int j) const;
   void exactTests(const Direction& dir, int i0, int j0, Scratch& sc, TileCounts& c) const;
   void resolve(const Direction& dir, int i0, int j0, int tw, int th, Scratch& sc,
@@ -629,17 +652,87 @@ void FastPass::separableTests(const Direction& dir, int tw, int th, Scratch& sc,
       const double Y = sc.rowYc[size_t(j)];
       const FilterRow r{c.u0 + c.uy * Y, c.v0 + c.vy * Y, c.w0 + c.wy * Y, c.T0 + c.Ty * Y,
                         c.ux, c.vx, c.wx, c.Tx, c.invDet, c.eU, c.eV, c.eW, eT, tMin, k};
-      const size_t base = size_t(j) * Scratch::kMax;
-      if (filterRow(r, &sc.colXc[size_t(c.i0)], &sc.bestT[base + c.i0], &sc.bestK[base + c.i0], n) == 0)
-        continue;
-      // The samples the filter left: the same decision again (the same operations, so the same
-      // outcome; a sample it took now carries this k), and the reference's test where undecided.
-      for (int i = c.i0; i <= c.i1; ++i) {
-        if (sc.bestK[base + i] == k) continue;
-        if (filterDecision(r, sc.colXc[size_t(i)], sc.bestT[base + i]) != Decision::Uncertain) continue;
+      filterRowSpans(dir, sc, c, r, j, counts);
+    }
+  }
+}
+
+// One row of one candidate. Along a row each of the filter's edge values e(X) = e + ex·X is a
+// monotone function of the column (X increases with it, and rounded products and sums are
+// monotone), so "surely inside this edge" holds on a prefix or a suffix of the row's columns,
+// and "surely outside" on the other end. Their boundaries are found from the crossing's column
+// and confirmed by evaluating the filter's own expressions there; then the span inside all
+// three edges needs only the depth test, the columns outside any edge nothing, and the few
+// columns left between (within the bound of an edge) the filter's full decision and, where that
+// cannot decide, the reference's test.
+void FastPass::filterRowSpans(const Direction& dir, Scratch& sc, const Candidate& c,
+                              const FilterRow& r, int j, TileCounts& counts) const {
+  const size_t base = size_t(j) * Scratch::kMax;
+  const int lo = c.i0, hi = c.i1;
+  const double* X = sc.colXc.data();
+  const bool positive = r.invDet > 0;  // the sign of det: inside means all three of that sign
+  int a = lo, b = hi;          // surely inside every edge: [a, b]
+  int outL = lo, outR = hi;    // surely outside some edge: [lo, outL) and (outR, hi]
+  bool unsure = false;
+  const double e0s[3] = {r.u, r.v, r.w}, exs[3] = {r.ux, r.vx, r.wx}, ths[3] = {r.eU, r.eV, r.eW};
+  for (int e = 0; e < 3; ++e) {
+    const double e0 = e0s[e], ex = exs[e], th = ths[e];
+    auto inside = [&](int i) {
+      const double v = e0 + ex * X[i];  // filterSample's U = u + ux·x
+      return positive ? v > th : v < -th;
+    };
+    auto outside = [&](int i) {
+      const double v = e0 + ex * X[i];
+      return positive ? v < -th : v > th;
+    };
+    if (ex == 0.0) {  // constant along the row
+      if (inside(lo)) continue;
+      if (outside(lo)) return;  // the whole row misses
+      unsure = true;
+      continue;
+    }
+    // The first index in [lo, hi + 1] where a monotone (false, then true) predicate holds,
+    // searched from the crossing's column.
+    const double f = double(lo) + (-e0 / ex - X[lo]) / s_.pitch;
+    const int g = !(f > double(lo)) ? lo : f > double(hi + 1) ? hi + 1 : int(f);
+    auto firstTrue = [&](auto pred) {
+      int i = g;
+      while (i > lo && pred(i - 1)) --i;
+      while (i <= hi && !pred(i)) ++i;
+      return i;
+    };
+    if (positive == (ex > 0)) {  // inside is a suffix, outside a prefix
+      a = std::max(a, firstTrue(inside));
+      outL = std::max(outL, firstTrue([&](int i) { return !outside(i); }));
+    } else {  // inside is a prefix, outside a suffix
+      b = std::min(b, firstTrue([&](int i) { return !inside(i); }) - 1);
+      outR = std::min(outR, firstTrue(outside) - 1);
+    }
+  }
+  if (unsure) a = lo, b = lo - 1;  // no span: every column not surely outside is decided alone
+  if (a <= b) {
+    if (depthSpan(r, X + a, &sc.bestT[base + a], &sc.bestK[base + a], b - a + 1) > 0)
+      // The samples the depth test left: the same decision again (the same operations; a sample
+      // it took now carries this k), and the reference's test where undecided.
+      for (int i = a; i <= b; ++i) {
+        if (sc.bestK[base + i] == r.k) continue;
+        if (filterDecision(r, X[i], sc.bestT[base + i]) != Decision::Uncertain) continue;
         ++counts.filtered;
-        exactPair(dir, sc, k, i, j);
+        exactPair(dir, sc, r.k, i, j);
       }
+  }
+  for (int i = outL; i <= outR; ++i) {
+    if (a <= b && i >= a && i <= b) {
+      i = b;
+      continue;
+    }
+    const Decision d = filterDecision(r, X[i], sc.bestT[base + i]);
+    if (d == Decision::Take) {
+      sc.bestT[base + i] = (r.T + r.Tx * X[i]) * r.invDet;
+      sc.bestK[base + i] = r.k;
+    } else if (d == Decision::Uncertain) {
+      ++counts.filtered;
+      exactPair(dir, sc, r.k, i, j);
     }
   }
 }
@@ -829,7 +922,7 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
     for (int e = 0; e < 3; ++e) a.v[3 * q + e] = g_.position[3 * size_t(tri) + q][e];
   std::copy_n(&rest_[9 * size_t(tri)], 9, a.rest);
   a.hashPrefix = hashPrefix_[tri];
-  for (int h = 0; h < n; ++h) w.x[size_t(h)] = sc.colX[size_t(ia + h)];
+  std::copy_n(&sc.colX[size_t(ia)], n, w.x.begin());
 
   // The reference's t and weights of each sample's hit.
   if (dir.separable) {
@@ -845,12 +938,10 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
       w.t[size_t(h)] = hit.t;
     }
   }
+  if (!dir.separable)
+    for (int h = 0; h < n; ++h) w.keep[size_t(h)] = !(w.t[size_t(h)] < lambda);  // near (castRay)
   int kept = 0;
-  for (int h = 0; h < n; ++h) {
-    const bool keep = !(w.t[size_t(h)] < lambda);  // within a wavelength: near (castRay)
-    w.keep[size_t(h)] = keep;
-    kept += keep;
-  }
+  for (int h = 0; h < n; ++h) kept += w.keep[size_t(h)];
   counts.near += uint64_t(n - kept);
   if (kept == 0) return;
   const size_t base = size_t(j) * Scratch::kMax + size_t(ia);
@@ -865,10 +956,30 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
     return;
   }
 
-  if (lattice_ || cell_) stage(RunStage::Cell, w, n, a);
+  if (lattice_ || cell_) {
+    const double* r = a.rest;
+    for (int e = 0; e < 3; ++e)
+      a.cellMargin[e] = 0x1p-48 * ((std::abs(r[e]) + std::abs(r[3 + e])) + std::abs(r[6 + e])) * a.invCell;
+    stage(RunStage::Cell, w, n, a);
+    for (int h = 0; h < n; ++h) {
+      if (!w.exactCell[size_t(h)]) continue;
+      // Within the margin of a cell wall: the reference's b = U/det and floor(p/cell).
+      const size_t z = size_t(h);
+      const double det = w.det[z];
+      const double b0 = w.U[z] / det, b1 = w.V[z] / det, b2 = w.W[z] / det;
+      const double x = ((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6];
+      const double y = ((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7];
+      const double zz = ((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8];
+      w.cx[z] = cellIndexOf(x / a.cell), w.cy[z] = cellIndexOf(y / a.cell), w.cz[z] = cellIndexOf(zz / a.cell);
+      ++counts.exactCells;
+    }
+  }
 
   if (cell_) {
-    // The cell sources, one cache lookup per run of equal cells.
+    // One cell source per run of equal cells (a cache lookup), its waves vectorized.
+    CellWave cw{};
+    cw.y = a.y, cw.lambda = a.lambda, cw.invLambda = a.invLambda, cw.weight = a.weight;
+    int hits = 0;
     for (int h = 0; h < n;) {
       int he = h + 1;
       while (he < n && w.cx[size_t(he)] == w.cx[size_t(h)] && w.cy[size_t(he)] == w.cy[size_t(h)] &&
@@ -876,31 +987,30 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
         ++he;
       const CellSource& s = sc.cells.entries[size_t(
           cellSource(sc.cells, tri, w.cx[size_t(h)], w.cy[size_t(h)], w.cz[size_t(h)]))];
-      for (int q = h; q < he; ++q) {
-        const size_t z = size_t(q);
-        w.qx[z] = s.q.x, w.qy[z] = s.q.y, w.qz[z] = s.q.z;
-        w.nx[z] = s.normal.x, w.ny[z] = s.normal.y, w.nz[z] = s.normal.z;
-        w.front[z] = s.front, w.back[z] = s.back, w.phi[z] = s.phi;
-        w.degenerate[z] = s.degenerate;
+      if (s.degenerate) {
+        // No plane or no normal: the reference's own evaluation for these hits (rare).
+        for (int q = h; q < he; ++q) {
+          const size_t z = size_t(q);
+          w.add[z] = 0;
+          if (!w.keep[z]) continue;
+          const double det = w.det[z];
+          const double b[3] = {w.U[z] / det, w.V[z] / det, w.W[z] / det};
+          referenceHit(dir, i0, j0, ia + q, j, tri, b, w.t[z], sc, counts);
+          --kept;
+        }
+      } else {
+        cw.qx = s.q.x, cw.qy = s.q.y, cw.qz = s.q.z;
+        cw.nx = s.normal.x, cw.ny = s.normal.y, cw.nz = s.normal.z;
+        cw.front = s.front, cw.back = s.back, cw.phi = s.phi;
+        const size_t z = size_t(h);
+        (hasAvx2() ? cellWaveLoopAvx2 : cellWaveLoopDefault)(cw, &w.x[z], &w.re[z], &w.im[z],
+                                                             &w.keep[z], &w.add[z], he - h);
       }
       h = he;
     }
-    stage(RunStage::CellWave, w, n, a);
-    for (int h = 0; h < n; ++h) {
-      const size_t z = size_t(h);
-      if (w.t[z] < lambda) continue;  // counted above
-      if (w.degenerate[z]) {
-        // No plane or no normal: the reference's own evaluation for this hit (rare).
-        w.keep[z] = 0;
-        const double det = w.det[z];
-        const double b[3] = {w.U[z] / det, w.V[z] / det, w.W[z] / det};
-        referenceHit(dir, i0, j0, ia + h, j, tri, b, w.t[z], sc, counts);
-      } else if (w.keep[z]) {
-        ++counts.hit;
-      } else {
-        ++counts.near;
-      }
-    }
+    for (int h = 0; h < n; ++h) hits += w.add[size_t(h)];
+    counts.hit += uint64_t(hits);
+    counts.near += uint64_t(kept - hits);  // kept by t, dropped by |q − x| < λ
   } else {
     if (lattice_) stage(RunStage::Phase, w, n, a);
     else std::fill_n(w.phi.begin(), n, 0.0);
@@ -933,8 +1043,10 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
         w.im[size_t(h)] = wave.imag();
       }
     counts.hit += uint64_t(kept);
+    std::copy_n(w.keep.begin(), n, w.add.begin());
   }
-  (hasAvx2() ? kahanLoopAvx2 : kahanLoopDefault)(w.re.data(), w.im.data(), w.keep.data(),
+  std::fill_n(w.add.begin() + n, wholeVectors(n) - n, 0);
+  (hasAvx2() ? kahanLoopAvx2 : kahanLoopDefault)(w.re.data(), w.im.data(), w.add.data(),
                                                  &sc.sumRe[base], &sc.sumIm[base],
                                                  &sc.compRe[base], &sc.compIm[base], n);
 }
@@ -1026,6 +1138,7 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
     out.raysNear += c.near;
     out.exactFallbacks += c.fallbacks;
     out.filterExactTests += c.filtered;
+    out.exactCells += c.exactCells;
     out.candidateTests += c.tests;
   }
   return out;

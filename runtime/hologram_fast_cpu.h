@@ -71,6 +71,9 @@ struct FastCpuHologram {
   // Pairs of separable directions that the filter could not decide and that took the
   // reference's test (within its error bound of an edge, of t = tMin or of another triangle's t).
   uint64_t filterExactTests = 0;
+  // Hits whose rest point fell within the margin of a phase-cell wall: the cell index took the
+  // reference's divisions.
+  uint64_t exactCells = 0;
   unsigned threads = 0;
   int tiles = 0;
 };

@@ -59,11 +59,13 @@ Outcome expectMatchesReferenceFor(const SceneGeometry& g, const HologramSettings
   o.error = relativeError(o.fast.field, ref.field);
   EXPECT_LE(o.error, 1e-4);
   std::printf("    [fast-cpu] %dx%d stride %d offset %d,%d phase %s source %s: rays hit %llu, "
-              "||dH||/||H|| = %.3g, exact fallbacks %llu of %llu tests\n",
+              "||dH||/||H|| = %.3g, exact fallbacks %llu of %llu tests, filter left %llu tests and %llu "
+              "cells to the reference\n",
               s.width, s.height, s.stride, s.offsetA, s.offsetB,
               s.phaseField == PhaseField::Zero ? "zero" : "lattice",
               s.source == runtime::SourceModel::Cell ? "cell" : "hit", (unsigned long long)ref.raysHit, o.error, (unsigned long long)o.fast.exactFallbacks,
-              (unsigned long long)o.fast.candidateTests);
+              (unsigned long long)o.fast.candidateTests, (unsigned long long)o.fast.filterExactTests,
+              (unsigned long long)o.fast.exactCells);
   options.referenceArithmetic = true;
   const auto exact = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, options);
   EXPECT_TRUE(sameBytes(exact.field, ref.field)) << "with the reference's arithmetic the field is the reference's";
