@@ -404,7 +404,7 @@ struct CellCache {
 
 // The per-thread work space of one tile.
 struct Scratch {
-  static constexpr int kMax = kFastCpuMaxTile;
+  static constexpr int kMax = kFastCpuMaxTile;  // the row stride of the per-sample arrays
   std::vector<Candidate> candidates;
   std::vector<uint32_t> stack;
   std::array<double, kMax> colX{}, rowY{};
@@ -416,9 +416,9 @@ struct Scratch {
   std::unique_ptr<RunBatch> run = std::make_unique<RunBatch>();
   CellCache cells;
   Scratch() {
-    // One cache line beyond the tile's kMax² samples: the arrays then do not start at the same
-    // offset modulo 4 KiB (4K aliasing between the streams of one loop).
-    const size_t n = size_t(kMax) * kMax + 8;
+    // One cache line beyond the tile's samples: the arrays then do not start at the same offset
+    // modulo 4 KiB (4K aliasing between the streams of one loop).
+    const size_t n = size_t(kMax) * kFastCpuMaxTileRows + 8;
     for (auto* v : {&bestT, &sumRe, &sumIm, &compRe, &compIm}) v->assign(n, 0.0);
     bestK.assign(n, -1);
   }
@@ -1100,7 +1100,7 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
   out.height = s.height;
   out.field.assign(size_t(s.width) * s.height, {0.0, 0.0});
   const int tw = std::clamp(options.tileWidth, 1, kFastCpuMaxTile);
-  const int th = std::clamp(options.tileHeight, 1, kFastCpuMaxTile);
+  const int th = std::clamp(options.tileHeight, 1, kFastCpuMaxTileRows);
   const int tilesX = (s.width + tw - 1) / tw, tilesY = (s.height + th - 1) / th;
   const int tiles = tilesX * tilesY;
   out.tiles = tiles;

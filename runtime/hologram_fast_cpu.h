@@ -51,14 +51,17 @@ namespace holocast::runtime {
 
 struct FastCpuOptions {
   unsigned threads = 0;           // 0 = std::thread::hardware_concurrency()
-  int tileWidth = 64, tileHeight = 32;  // samples; at most kFastCpuMaxTile each
+  // Samples; at most kFastCpuMaxTile wide and kFastCpuMaxTileRows high. Wide and low: a row of
+  // a tile is where the filter's spans and the runs of one triangle live, so the per-row and
+  // per-run overheads spread over more samples (256×16 took 0.75 of 64×32's time).
+  int tileWidth = 256, tileHeight = 16;
   // The reference's arithmetic for the wave (its divisions, std::polar; for --source cell its
   // sourcePoint and shadingAmplitude per hit): then the field is bit-identical to
   // computeHologramCpu's (tests use it to check every decision and sum; slower).
   bool referenceArithmetic = false;
 };
 
-inline constexpr int kFastCpuMaxTile = 64;
+inline constexpr int kFastCpuMaxTile = 256, kFastCpuMaxTileRows = 64;
 
 struct FastCpuHologram {
   int width = 0, height = 0;

@@ -275,7 +275,7 @@ TEST(HologramFastCpu, ThreadsAndTilesDoNotChangeABit) {
     FastCpuOptions one;
     one.threads = 1;
     const auto a = runtime::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, one);
-    for (auto [threads, tw, th] : {std::tuple{3u, 32, 8}, {2u, 7, 5}, {4u, 64, 64}, {2u, 1, 1}}) {
+    for (auto [threads, tw, th] : {std::tuple{3u, 32, 8}, {2u, 7, 5}, {4u, 64, 64}, {2u, 1, 1}, {2u, 256, 3}}) {
       FastCpuOptions o;
       o.threads = threads;
       o.tileWidth = tw;
