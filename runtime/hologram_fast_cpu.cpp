@@ -53,6 +53,9 @@ struct Candidate {
   double u0 = 0, ux = 0, uy = 0, v0 = 0, vx = 0, vy = 0, w0 = 0, wx = 0, wy = 0;
   double T0 = 0, Tx = 0, Ty = 0, invDet = 0;
   double eU = 0, eV = 0, eW = 0, eT = 0;
+  // Bounds on |b_k − b*_k| per unit of |r_k| for the cell index from the affine form (the
+  // weights b_k = e_k/det of both evaluations are within kb[k] of the exact ones).
+  double kb[3] = {0, 0, 0};
 };
 
 struct TileCounts {
@@ -166,12 +169,13 @@ inline ReferenceTest referenceTest(const glm::dvec3* v, double x, double y, doub
 // is the same, as structure of arrays (the stages below vectorize over it).
 struct RunBatch {
   static constexpr size_t kLen = kFastCpuMaxTile + 8;
-  std::array<double, kLen> x, U, V, W, det, t, phi, amplitude, distance, fraction, scale, re, im;
+  std::array<double, kLen> x, X, U, V, W, det, t, phi, amplitude, distance, fraction, scale, re, im;
   std::array<uint32_t, kLen> cx, cy, cz;
 
   std::array<int32_t, kLen> keep;  // 1: t ≥ λ; 0: within a wavelength (near)
   std::array<int32_t, kLen> add;   // 1: the hit adds its wave (0 past the run's end)
   std::array<int32_t, kLen> exactCell;  // 1: the cell index takes the reference's divisions
+  int kept = 0, exact = 0;  // affineCellBody: how many keep, how many exactCell (of the first n)
 };
 
 // What the stages of one run share: its triangle (current and rest pose), its row, the pass's
@@ -183,6 +187,9 @@ struct RunArgs {
   double lambda = 0, invLambda = 0, cell = 0, invCell = 0, weight = 0;
   double cellMargin[3] = {};  // cellBody's margin per axis, in cells
   uint32_t hashPrefix = 0;
+  // affineCellBody: t ≈ (tRow + tX·X)·invDet within eT, the rest point in cells
+  // ≈ (cellA + cellB·X)·invCell within cellMargin + 2⁻⁵⁰·|v|.
+  double tRow = 0, tX = 0, invDet = 0, eT = 0, cellA[3] = {}, cellB[3] = {};
 };
 
 [[gnu::always_inline]] inline uint32_t cellIndexOf(double v) {  // phaseCellIndex(p, cell), v = p / cell
@@ -269,6 +276,39 @@ struct RunArgs {
   }
 }
 
+// --source cell without the reference's per-hit divisions: along a row the filter's affine
+// forms give t and the weights b_k = e_k/det, so the rest point is an affine function of the
+// column, (cellA + cellB·X)·(1/cell) in cells; with the bounds of Candidate::kb and eT
+// (docs/precision.md, "The filter") the cell is the reference's where the point lies farther
+// than the margin from a wall, and "near" (t < λ) is the reference's where t is farther than
+// eT from λ. The rest (`exactCell`) take the reference's test (FastPass::resolveRun).
+[[gnu::always_inline]] inline void affineCellBody(RunBatch& w, int n, const RunArgs& a) {
+  const double T = a.tRow, Tx = a.tX, invDet = a.invDet, eT = a.eT, lambda = a.lambda;
+  const double ic = a.invCell;
+  const double A0 = a.cellA[0], A1 = a.cellA[1], A2 = a.cellA[2];
+  const double B0 = a.cellB[0], B1 = a.cellB[1], B2 = a.cellB[2];
+  const double M0 = a.cellMargin[0], M1 = a.cellMargin[1], M2 = a.cellMargin[2];
+  int kept = 0, exact = 0;
+  for (int h = 0; h < wholeVectors(n); ++h) {
+    const double X = w.X[h];
+    const double t = (T + Tx * X) * invDet;
+    const double x = (A0 + B0 * X) * ic, y = (A1 + B1 * X) * ic, z = (A2 + B2 * X) * ic;
+    const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const double mx = M0 + 0x1p-50 * std::abs(x), my = M1 + 0x1p-50 * std::abs(y),
+                 mz = M2 + 0x1p-50 * std::abs(z);
+    const bool sure = (x - mx >= fx) & (x + mx < fx + 1.0) & (y - my >= fy) & (y + my < fy + 1.0) &
+                      (z - mz >= fz) & (z + mz < fz + 1.0);
+    const bool far = t - eT >= lambda, near = t + eT < lambda;
+    const bool mine = h < n;
+    w.keep[h] = far;
+    w.exactCell[h] = !(sure & far) & !near;
+    kept += mine & far;
+    exact += mine & !(sure & far) & !near;
+    w.cx[h] = cellIndexOf(x), w.cy[h] = cellIndexOf(y), w.cz[h] = cellIndexOf(z);
+  }
+  w.kept = kept, w.exact = exact;
+}
+
 // φ/2π of each hit's cell: phaseHash's last three rounds.
 [[gnu::always_inline]] inline void phaseBody(RunBatch& w, int n, const RunArgs& a) {
   const uint32_t prefix = a.hashPrefix;
@@ -335,13 +375,14 @@ HOLOCAST_CELL_WAVE_LOOP(cellWaveLoopAvx2, [[gnu::target("avx2")]])
 HOLOCAST_CELL_WAVE_LOOP(cellWaveLoopDefault, )
 #undef HOLOCAST_CELL_WAVE_LOOP
 
-enum class RunStage { HitValues, Cell, Phase, HitWave };
+enum class RunStage { HitValues, Cell, AffineCell, Phase, HitWave };
 
 template <bool kExact>
 [[gnu::always_inline]] inline void stageBody(RunStage stage, RunBatch& w, int n, const RunArgs& a) {
   switch (stage) {
     case RunStage::HitValues: hitValuesBody(w, n, a); break;
     case RunStage::Cell: cellBody(w, n, a); break;
+    case RunStage::AffineCell: affineCellBody(w, n, a); break;
     case RunStage::Phase: phaseBody(w, n, a); break;
     case RunStage::HitWave: hitWaveBody<kExact>(w, n, a); break;
   }
@@ -620,7 +661,10 @@ void FastPass::prepareFilter(const Direction& dir, int tw, int th, const Scratch
   const double zMax = std::max({std::abs(Z[0]), std::abs(Z[1]), std::abs(Z[2])});
   const double ST = SU * std::abs(Z[0]) + SV * std::abs(Z[1]) + SW * std::abs(Z[2]);
   c.eT = (k * u * ST + k * u * zMax * S) / (std::abs(det) - eDet) + 4.0 * u * zMax;
-  c.exact = !std::isfinite(c.eT);
+  c.kb[0] = k * u * (SU + S) / (std::abs(det) - eDet);
+  c.kb[1] = k * u * (SV + S) / (std::abs(det) - eDet);
+  c.kb[2] = k * u * (SW + S) / (std::abs(det) - eDet);
+  c.exact = !std::isfinite(c.eT) || !std::isfinite(c.kb[0] + c.kb[1] + c.kb[2]);
 }
 
 // The test of every (sample, candidate) pair of the tile for a direction whose dominant axis is
@@ -924,24 +968,73 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
   a.hashPrefix = hashPrefix_[tri];
   std::copy_n(&sc.colX[size_t(ia)], n, w.x.begin());
 
-  // The reference's t and weights of each sample's hit.
-  if (dir.separable) {
-    stage(RunStage::HitValues, w, n, a);
-  } else {
-    const glm::dvec3* v = &g_.position[3 * size_t(tri)];
-    for (int h = 0; h < n; ++h) {
+  const glm::dvec3* v = &g_.position[3 * size_t(tri)];
+  // The reference's U, V, W, det and t of sample h's hit.
+  auto exactValues = [&](int h) {
+    const size_t z = size_t(h);
+    if (dir.separable) {
+      const ReferenceTest r = referenceTest(v, w.x[z], a.y, a.sx, a.sy, a.sz, s_.tMin);
+      w.U[z] = r.U, w.V[z] = r.V, w.W[z] = r.W, w.det[z] = r.det, w.t[z] = r.t;
+    } else {
       const WatertightRay ray = prepareWatertightRay(samplePosition(s_, i0 + ia + h, j0 + j), dir.d);
       RayHit hit;
       intersectWatertight(ray, v[0], v[1], v[2], s_.tMin, kInfinity, hit);  // the best: a hit
-      w.U[size_t(h)] = hit.b0, w.V[size_t(h)] = hit.b1, w.W[size_t(h)] = hit.b2;
-      w.det[size_t(h)] = 1.0;  // b / 1 == b exactly
-      w.t[size_t(h)] = hit.t;
+      w.U[z] = hit.b0, w.V[z] = hit.b1, w.W[z] = hit.b2;
+      w.det[z] = 1.0;  // b / 1 == b exactly
+      w.t[z] = hit.t;
+    }
+  };
+  // The reference's cell of sample h (its b = U/det and floor(p/cell)), from exactValues.
+  auto exactCell = [&](int h) {
+    const size_t z = size_t(h);
+    const double* r = a.rest;
+    const double det = w.det[z];
+    const double b0 = w.U[z] / det, b1 = w.V[z] / det, b2 = w.W[z] / det;
+    const double x = ((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6];
+    const double y = ((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7];
+    const double zz = ((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8];
+    w.cx[z] = cellIndexOf(x / a.cell), w.cy[z] = cellIndexOf(y / a.cell), w.cz[z] = cellIndexOf(zz / a.cell);
+    ++counts.exactCells;
+  };
+
+  // --source cell on a direction the filter covers: the affine path (no per-hit division);
+  // otherwise the reference's values for every hit.
+  const bool affine = cell_ && !exact_ && dir.separable && !c.exact;
+  if (affine) {
+    const double Y = sc.rowYc[size_t(j)];
+    const double e[3] = {c.u0 + c.uy * Y, c.v0 + c.vy * Y, c.w0 + c.wy * Y};
+    const double ex[3] = {c.ux, c.vx, c.wx};
+    a.tRow = c.T0 + c.Ty * Y, a.tX = c.Tx, a.invDet = c.invDet, a.eT = c.eT;
+    const double* r = a.rest;
+    for (int axis = 0; axis < 3; ++axis) {
+      a.cellA[axis] = ((0.0 + (e[0] * c.invDet) * r[axis]) + (e[1] * c.invDet) * r[3 + axis]) +
+                      (e[2] * c.invDet) * r[6 + axis];
+      a.cellB[axis] = ((0.0 + (ex[0] * c.invDet) * r[axis]) + (ex[1] * c.invDet) * r[3 + axis]) +
+                      (ex[2] * c.invDet) * r[6 + axis];
+      const double r0 = std::abs(r[axis]), r1 = std::abs(r[3 + axis]), r2 = std::abs(r[6 + axis]);
+      a.cellMargin[axis] =
+          (((r0 * c.kb[0] + r1 * c.kb[1]) + r2 * c.kb[2]) + 0x1p-49 * ((r0 + r1) + r2)) * a.invCell;
+    }
+    std::copy_n(&sc.colXc[size_t(ia)], n, w.X.begin());
+    stage(RunStage::AffineCell, w, n, a);
+    if (w.exact > 0)
+      for (int h = 0; h < n; ++h) {
+        if (!w.exactCell[size_t(h)]) continue;
+        exactValues(h);
+        w.keep[size_t(h)] = !(w.t[size_t(h)] < lambda);
+        exactCell(h);
+      }
+  } else if (dir.separable) {
+    stage(RunStage::HitValues, w, n, a);
+  } else {
+    for (int h = 0; h < n; ++h) {
+      exactValues(h);
+      w.keep[size_t(h)] = !(w.t[size_t(h)] < lambda);  // near (castRay)
     }
   }
-  if (!dir.separable)
-    for (int h = 0; h < n; ++h) w.keep[size_t(h)] = !(w.t[size_t(h)] < lambda);  // near (castRay)
   int kept = 0;
-  for (int h = 0; h < n; ++h) kept += w.keep[size_t(h)];
+  if (affine && w.exact == 0) kept = w.kept;
+  else for (int h = 0; h < n; ++h) kept += w.keep[size_t(h)];
   counts.near += uint64_t(n - kept);
   if (kept == 0) return;
   const size_t base = size_t(j) * Scratch::kMax + size_t(ia);
@@ -956,23 +1049,14 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
     return;
   }
 
-  if (lattice_ || cell_) {
+  if (!affine && (lattice_ || cell_)) {
     const double* r = a.rest;
     for (int e = 0; e < 3; ++e)
       a.cellMargin[e] = 0x1p-48 * ((std::abs(r[e]) + std::abs(r[3 + e])) + std::abs(r[6 + e])) * a.invCell;
     stage(RunStage::Cell, w, n, a);
-    for (int h = 0; h < n; ++h) {
-      if (!w.exactCell[size_t(h)]) continue;
-      // Within the margin of a cell wall: the reference's b = U/det and floor(p/cell).
-      const size_t z = size_t(h);
-      const double det = w.det[z];
-      const double b0 = w.U[z] / det, b1 = w.V[z] / det, b2 = w.W[z] / det;
-      const double x = ((0.0 + b0 * r[0]) + b1 * r[3]) + b2 * r[6];
-      const double y = ((0.0 + b0 * r[1]) + b1 * r[4]) + b2 * r[7];
-      const double zz = ((0.0 + b0 * r[2]) + b1 * r[5]) + b2 * r[8];
-      w.cx[z] = cellIndexOf(x / a.cell), w.cy[z] = cellIndexOf(y / a.cell), w.cz[z] = cellIndexOf(zz / a.cell);
-      ++counts.exactCells;
-    }
+    // Within the margin of a cell wall: the reference's b = U/det and floor(p/cell).
+    for (int h = 0; h < n; ++h)
+      if (w.exactCell[size_t(h)]) exactCell(h);
   }
 
   if (cell_) {
@@ -980,11 +1064,33 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
     CellWave cw{};
     cw.y = a.y, cw.lambda = a.lambda, cw.invLambda = a.invLambda, cw.weight = a.weight;
     int hits = 0;
+    // Where the cells come from the affine form alone, each of cx, cy, cz is monotone along the
+    // run (floor of a monotone rounded affine function), so the end of a run of equal cells is
+    // found by bisection on the axes that change; otherwise by a scan.
+    const bool monotone = affine && w.exact == 0;
+    auto runEnd = [&](int h) {
+      if (!monotone) {
+        int he = h + 1;
+        while (he < n && w.cx[size_t(he)] == w.cx[size_t(h)] && w.cy[size_t(he)] == w.cy[size_t(h)] &&
+               w.cz[size_t(he)] == w.cz[size_t(h)])
+          ++he;
+        return he;
+      }
+      int he = n;
+      for (const auto* axis : {&w.cx, &w.cy, &w.cz}) {
+        const uint32_t v0 = (*axis)[size_t(h)];
+        if ((*axis)[size_t(he - 1)] == v0) continue;
+        int lo = h, hi = he - 1;  // axis[lo] == v0, axis[hi] != v0
+        while (hi - lo > 1) {
+          const int mid = (lo + hi) / 2;
+          ((*axis)[size_t(mid)] == v0 ? lo : hi) = mid;
+        }
+        he = hi;
+      }
+      return he;
+    };
     for (int h = 0; h < n;) {
-      int he = h + 1;
-      while (he < n && w.cx[size_t(he)] == w.cx[size_t(h)] && w.cy[size_t(he)] == w.cy[size_t(h)] &&
-             w.cz[size_t(he)] == w.cz[size_t(h)])
-        ++he;
+      const int he = runEnd(h);
       const CellSource& s = sc.cells.entries[size_t(
           cellSource(sc.cells, tri, w.cx[size_t(h)], w.cy[size_t(h)], w.cz[size_t(h)]))];
       if (s.degenerate) {
@@ -993,6 +1099,7 @@ void FastPass::resolveRun(const Direction& dir, int i0, int j0, int j, int ia, i
           const size_t z = size_t(q);
           w.add[z] = 0;
           if (!w.keep[z]) continue;
+          if (affine && !w.exactCell[z]) exactValues(q);
           const double det = w.det[z];
           const double b[3] = {w.U[z] / det, w.V[z] / det, w.W[z] / det};
           referenceHit(dir, i0, j0, ia + q, j, tri, b, w.t[z], sc, counts);

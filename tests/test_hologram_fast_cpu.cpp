@@ -58,6 +58,11 @@ Outcome expectMatchesReferenceFor(const SceneGeometry& g, const HologramSettings
   EXPECT_EQ(o.fast.raysNear, ref.raysNear);
   o.error = relativeError(o.fast.field, ref.field);
   EXPECT_LE(o.error, 1e-4);
+  // Tighter than SPEC §9: the fast arithmetic differs from the reference's only by the rounding
+  // of its reciprocals and its polynomial cis (about 1e-10 here), while a single hit given
+  // another triangle or another phase cell than the reference's (a filter decision gone wrong)
+  // moves ‖ΔH‖/‖H‖ of these small holograms by about 1e-3.
+  EXPECT_LE(o.error, 1e-9) << "a decision differs from the reference's";
   std::printf("    [fast-cpu] %dx%d stride %d offset %d,%d phase %s source %s: rays hit %llu, "
               "||dH||/||H|| = %.3g, exact fallbacks %llu of %llu tests, filter left %llu tests and %llu "
               "cells to the reference\n",

@@ -237,6 +237,8 @@ RenderResult runRender(const RenderRequest& request) {
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     takeCpuField(h, result);
     result.exactFallbacks = h.exactFallbacks;
+    result.filterExactTests = h.filterExactTests;
+    result.exactCells = h.exactCells;
     result.tiles = h.tiles;
   } else if (result.backend == Backend::Cpu) {
     result.deviceName = "cpu-reference (double)";
@@ -334,6 +336,10 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["backend"] = backendName(r.backend);
   if (!r.kernel.empty()) j["kernel"] = r.kernel;
   if (!r.kernel.empty() || r.backend == Backend::FastCpu) j["exact_fallbacks"] = r.exactFallbacks;
+  if (r.backend == Backend::FastCpu) {
+    j["filter_exact_tests"] = r.filterExactTests;
+    j["exact_cells"] = r.exactCells;
+  }
   j["scene"] = q.scenePath;
   // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.
   j["fit_m"] = q.placement.fitDistance;
