@@ -239,6 +239,7 @@ RenderResult runRender(const RenderRequest& request) {
     result.exactFallbacks = h.exactFallbacks;
     result.filterExactTests = h.filterExactTests;
     result.exactCells = h.exactCells;
+    result.candidateTests = h.candidateTests;
     result.tiles = h.tiles;
   } else if (result.backend == Backend::Cpu) {
     result.deviceName = "cpu-reference (double)";
@@ -339,6 +340,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   if (r.backend == Backend::FastCpu) {
     j["filter_exact_tests"] = r.filterExactTests;
     j["exact_cells"] = r.exactCells;
+    j["candidate_tests"] = r.candidateTests;
   }
   j["scene"] = q.scenePath;
   // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.

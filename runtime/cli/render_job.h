@@ -93,7 +93,7 @@ struct RenderResult {
                                 // coherent kernel: edge decisions left to the exact test
   // fast-cpu: (ray, triangle) pairs the filter left to the reference's test, and hits whose
   // phase cell it left to the reference's divisions (docs/precision.md, "The filter").
-  uint64_t filterExactTests = 0, exactCells = 0;
+  uint64_t filterExactTests = 0, exactCells = 0, candidateTests = 0;
   uint64_t raysEstimated = 0;       // the estimate made before starting
   double secondsEstimated = 0;
   size_t trianglesBehindPlane = 0;  // removed: they can never be hit
