@@ -1,4 +1,4 @@
-// The fast CPU hologram pass (issue 14 item 7, `--backend fast-cpu`): the same answer as the
+// The fast CPU hologram pass (`--backend fast-cpu`): the same answer as the
 // double reference (runtime/hologram_cpu.h), evaluated direction-major over tiles of samples.
 //
 // For one fan direction d the rays of all samples are parallel, so a thread takes a tile of
@@ -7,26 +7,24 @@
 // (one traversal of the BVH with the tile's bundle of parallel rays), then tests every sample of
 // the tile against that short list only.
 //
-// Exactness. The watertight test (runtime/ray_triangle.cpp) is evaluated with the very same
-// IEEE double operations as the reference, in the same order, so every (ray, triangle) decision,
-// t and barycentric weight is bit-identical to the reference's; the saving comes from the
-// structure of those operations, not from approximating them. For a direction whose dominant
-// axis is z (every fan with λ/2p ≤ 0.7), with a sample at o = (x, y, 0):
-//   A[kz] = a.z − 0 = a.z exactly, so the sheared coordinates are
-//   Ax = fl(fl(a.y − y) − fl(sx·a.z)),  Ay = fl(fl(a.x − x) − fl(sy·a.z)),
-// each a function of the sample's row alone (Ax) or its column alone (Ay). They are computed
-// once per (tile, direction, triangle) for the tile's rows and columns, and a sample then costs
-// U = Cx·By − Cy·Bx (and V, W): three products and a subtraction per edge, exactly the
-// reference's. Directions with another dominant axis (wide fans, λ/2p > 0.7) call the
-// reference's intersectWatertight per (sample, candidate): counted as exact_fallbacks.
-// docs/precision.md ("The fast CPU path") gives the argument in full, and why the candidate
-// lists lose no triangle that the reference can hit.
+// Exactness. Every decision is the reference's (runtime/ray_triangle.cpp, hologram_cpu.cpp): the
+// same rays hit, the same nearest triangle, ties and all, the same phase cell and "near". For a
+// direction whose dominant axis is z (every fan with λ/2p ≤ 0.7) the edge functions U, V, W and
+// the depth t are, in exact arithmetic, affine in the sample's position; they are evaluated so
+// from coefficients formed once per (tile, direction, triangle), with bounds on their distance
+// from the reference's rounded values, and a pair (sample, triangle) whose sign or depth order
+// the bounds cannot decide takes the reference's own operations. Along a row the signs form
+// spans (the edge values are monotone in the column), so a row costs a few evaluations at the
+// spans' ends and a depth test inside. Directions with another dominant axis (wide fans) call
+// the reference's intersectWatertight per pair: counted as exact_fallbacks. docs/precision.md
+// ("The fast CPU path", "The filter") gives the bounds and why no candidate is lost.
 //
-// The wave: the reference's amplitude (shadingAmplitude), rest-pose weights U/det and phase cell
-// floor(p/cell) in double (bit-identical); then t·(1/λ) + φ, weight·A/t by one reciprocal, and
+// The wave, per run of samples in a row whose nearest triangle is the same: the reference's t
+// and weights where needed, the rest point's phase cell from reciprocals (or, for --source cell,
+// from the affine form) with a margin, the reference's divisions inside it; t·(1/λ) + φ and
 // exp(2πi·cycles) by a double polynomial (error below 1e-13) instead of std::polar, in
-// branch-free structure-of-arrays batches that GCC vectorizes (an AVX2 version chosen at run
-// time); ‖ΔH‖/‖H‖ ≈ 1e-10. --source cell (SPEC §5b): the cell's point source, weights, normal,
+// branch-free structure-of-arrays stages that GCC vectorizes (an AVX2 version chosen at run
+// time); ‖ΔH‖/‖H‖ ≈ 1e-10. --source cell (SPEC §5b): the cell's point source, normal,
 // amplitudes and φ are computed once per (triangle, cell) into a per-thread cache; per hit only
 // |q − x| (the reference's bits, so the same "near" decisions), the phase and the scale remain.
 // Kahan sums per sample in the reference's order. Amplitudes that are constant per (triangle,

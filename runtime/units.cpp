@@ -64,13 +64,43 @@ constexpr std::array kDurationUnits{
 struct Quantity {
   const char* noun;         // "a length"
   const char* exampleUnit;  // used in "e.g. 8um"
+  const char* siUnit;       // what a number with an exponent most likely means: "8e-6" → "8e-6m"
   const char* unitList;     // for messages
   std::span<const Unit> units;
 };
 
-const Quantity kLength{"a length", "um", "km, m, cm, mm, um, nm, pm", kLengthUnits};
-const Quantity kAngle{"an angle", "deg", "rad, mrad, urad, deg, arcmin, arcsec", kAngleUnits};
-const Quantity kDuration{"a duration", "s", "s, ms, us, ns, min, h", kDurationUnits};
+const Quantity kLength{"a length", "um", "m", "km, m, cm, mm, um, nm, pm", kLengthUnits};
+const Quantity kAngle{"an angle", "deg", "rad", "rad, mrad, urad, deg, arcmin, arcsec", kAngleUnits};
+const Quantity kDuration{"a duration", "s", "s", "s, ms, us, ns, min, h", kDurationUnits};
+
+// A bare number written in scientific notation ("8e-6") is most likely SI (metres, radians,
+// seconds): the hint gives it that unit and, for a length, the same value in the unit that
+// reads best ("8e-6m, i.e. 8um"), never the example unit glued to it ("8e-6um" would be a
+// million times smaller than what was meant).
+std::string siHint(const Quantity& q, std::string_view text) {
+  std::string hint = std::string(text) + q.siUnit;
+  double value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value) || value == 0)
+    return hint;
+  if (&q == &kLength) {
+    for (const Unit& u : kLengthUnits) {
+      if (u.name.front() < 0) continue;  // the ASCII names only (not µm, μm)
+      const double scaled = value / std::pow(10.0, u.exponentShift);
+      if (std::abs(scaled) >= 1.0 && std::abs(scaled) < 1000.0) {
+        char buffer[64];
+        std::snprintf(buffer, sizeof buffer, "%.6g%.*s", scaled, int(u.name.size()), u.name.data());
+        if (u.name != q.siUnit) hint += std::string(", i.e. ") + buffer;
+        break;
+      }
+    }
+  } else if (&q == &kAngle) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, ", i.e. %.6gdeg", value * 180.0 / kPi);
+    hint += buffer;
+  }
+  return hint;
+}
 
 // The user's text, quoted for a one-line message: control bytes become \xNN.
 std::string quoted(std::string_view text) {
@@ -185,10 +215,10 @@ double parseQuantity(const std::string& text, const std::string& option, const Q
     fail(option, quoted(text) + " is not a number with a unit, e.g. " + example);
   }
   if (decimal.unit.empty()) {
-    std::string number(decimal.mantissa);
-    if (decimal.exponent != 0 || decimal.exponentOverflow) number = text;
-    fail(option, quoted(text) + " needs a unit, e.g. " + number + quantity.exampleUnit + " (" +
-                     quantity.unitList + ")");
+    const bool scientific = decimal.exponent != 0 || decimal.exponentOverflow;
+    const std::string hint = scientific ? siHint(quantity, text)
+                                        : std::string(decimal.mantissa) + quantity.exampleUnit;
+    fail(option, quoted(text) + " needs a unit, e.g. " + hint + " (" + quantity.unitList + ")");
   }
   const Unit* unit = findUnit(quantity, decimal.unit);
   if (unit == nullptr) {

@@ -68,6 +68,17 @@ TEST(ParseLength, RefusesABareNumberAndSuggestsAUnit) {
   EXPECT_NE(lengthError("-4").find("needs a unit"), std::string::npos);
 }
 
+// Someone typing SI metres ("8e-6") must not be told "8e-6um", a million times smaller.
+TEST(ParseLength, AScientificBareNumberIsHintedInSiUnits) {
+  EXPECT_EQ(lengthError("8e-6").rfind("--pitch: '8e-6' needs a unit, e.g. 8e-6m, i.e. 8um (", 0), 0u)
+      << lengthError("8e-6");
+  EXPECT_EQ(lengthError("6.35e-7").find("e.g. 6.35e-7m, i.e. 635nm"), lengthError("6.35e-7").find("e.g."))
+      << lengthError("6.35e-7");
+  EXPECT_EQ(lengthError("8e-6").find("8e-6um"), std::string::npos) << lengthError("8e-6");
+  EXPECT_NE(angleError("1.7e-4").find("e.g. 1.7e-4rad, i.e. 0.00974028deg"), std::string::npos)
+      << angleError("1.7e-4");
+}
+
 TEST(ParseLength, RefusesUnknownUnitsAndTrailingJunk) {
   for (const char* text :
        {"8furlong", "8umx", "8um3", "8mm.", "8M", "8Mm", "8e", "8e+", "5em", "8m/s", "0x10m"}) {

@@ -59,12 +59,12 @@ const char* backendName(Backend backend) {
 
 double expectedRaysPerSecond(const std::string& type, Backend backend) {
   // Measured orders of magnitude (README, Speed): lavapipe ~4e6 rays/s per core, the CPU
-  // reference ~9e6; GPUs are taken at a conservative guess. fast-cpu: 3.5e7 rays per CPU-second
-  // (measured 2026-12-21 on the README render, 1920x1080 interactive: 3.6e7 with --source cell,
-  // the default there, 5.6e7 with hit; README, Speed).
+  // reference ~9e6; GPUs are taken at a conservative guess. fast-cpu: 8e7 rays per CPU-second
+  // (measured 2026-12-21 with the filter on the README render, 1920x1080 interactive, --source
+  // cell: 1.0e8 per CPU-second, on a shared machine; README, Speed).
   const double cores = std::max(1u, std::thread::hardware_concurrency());
   if (backend == Backend::Cpu) return 8e6 * cores;
-  if (backend == Backend::FastCpu) return 3.5e7 * cores;
+  if (backend == Backend::FastCpu) return 8e7 * cores;
   if (type == "cpu") return 4e6 * cores;
   if (type == "integrated") return 2e8;
   if (type == "discrete") return 2e9;
