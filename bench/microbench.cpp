@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "runtime/bvh.h"
+#include "runtime/propagation.h"
 
 namespace {
 
@@ -100,5 +101,24 @@ void BM_BruteForce(benchmark::State& state) {
 BENCHMARK(BM_BruteForce)->Arg(10'000);
 
 }  // namespace
+
+// The CPU angular-spectrum propagation (runtime/propagation.h) of a 512×512 field (padded to
+// 1024×1024) over 20 mm: what `holocast reconstruct` does per depth on the CPU path.
+void BM_Propagate512(benchmark::State& state) {
+  holocast::runtime::ComplexField field;
+  field.width = field.height = 512;
+  field.pitch = 8e-6;
+  field.wavelength = 635e-9;
+  field.values.assign(512 * 512, {0.0, 0.0});
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (auto& v : field.values) v = {unit(rng), unit(rng)};
+  for (auto _ : state) {
+    auto out = holocast::runtime::propagate(field, 20e-3);
+    benchmark::DoNotOptimize(out.values.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 512 * 512);
+}
+BENCHMARK(BM_Propagate512)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -332,19 +332,18 @@ TEST(Propagation, IntensityAndEnergy) {
   EXPECT_DOUBLE_EQ(energy(field), 26.0 * 1e-10);
 }
 
-TEST(Propagation, Timing512) {
+// The README-sized case's building block at 512×512, padded to 1024×1024 (its time is
+// holocast_microbench's BM_Propagate512): the output keeps the input's size and grid, and a
+// smooth field's energy, which the band-limited transfer function keeps where nothing leaves
+// the window.
+TEST(Propagation, PaddedTransformKeepsSizeGridAndEnergy) {
   ComplexField field = smoothRandomField(512, 512, 3);
-  propagate(field, 20e-3);  // warm the allocator
-  const auto start = std::chrono::steady_clock::now();
   ComplexField out = propagate(field, 20e-3);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  RecordProperty("seconds_512_padded_1024", sci(seconds));
-  std::printf("propagate 512x512 (padded 1024x1024): %.3f s\n", seconds);
-  // Measured ~0.05 s on one core; the bound only catches a gross regression on a busy machine.
-  EXPECT_LT(seconds, 3.0);
   EXPECT_EQ(out.width, 512);
   EXPECT_EQ(out.height, 512);
+  EXPECT_EQ(out.pitch, field.pitch);
+  EXPECT_EQ(out.wavelength, field.wavelength);
+  EXPECT_NEAR(energy(out) / energy(field), 1.0, 1e-3);
 }
 
 std::string errorOf(const std::function<void()>& call, ErrorKind kind) {

@@ -2,7 +2,6 @@
 // CPU path (runtime::propagate, KISS FFT in float), with the validation layer on.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -71,10 +70,6 @@ void expectError(ErrorKind kind, F&& f) {
   } catch (const Error& e) {
     EXPECT_EQ(int(e.kind()), int(kind)) << e.what();
   }
-}
-
-double seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
 // 96 × 72 (padded 192 × 144), distances from 1 mm, where the band limit is inactive, to 0.2 m,
@@ -301,38 +296,6 @@ TEST(PropagationGpu, BadSizesAndInputsThrow) {
     EXPECT_LE(
         relativeError(pass.propagate(field, 1e-3).values, runtime::propagate(field, 1e-3).values),
         1e-5);
-  }
-  EXPECT_NO_VALIDATION(*ctx);
-}
-
-// Not part of the suite (seconds to minutes on lavapipe): the README-sized field.
-// Run with --gtest_also_run_disabled_tests --gtest_filter='PropagationGpu.DISABLED_FullHd*'.
-TEST(PropagationGpu, DISABLED_FullHdTiming) {
-  const ComplexField field = randomField(1920, 1080, 5, 0.15, 6);
-  auto ctx = makeValidatedContext();
-  {
-    auto t0 = std::chrono::steady_clock::now();
-    gpu::PropagationPass pass(*ctx, 1920, 1080);
-    const double init = seconds(t0);
-    std::printf("[ propagation ] 1920x1080 -> %dx%d on %s: construction (VkFFT plan) %.2f s\n",
-                pass.paddedWidth(), pass.paddedHeight(), ctx->info().name.c_str(), init);
-    ComplexField gpu;
-    for (double z : {0.125, 0.175, 0.125}) {
-      t0 = std::chrono::steady_clock::now();
-      gpu = pass.propagate(field, z);
-      std::printf("[ propagation ] propagate z=%.3f m: %.2f s\n", z, seconds(t0));
-    }
-    t0 = std::chrono::steady_clock::now();
-    auto stack = pass.propagateStack(field, {0.1, 0.125, 0.15, 0.175});
-    std::printf("[ propagation ] propagateStack of 4: %.2f s\n", seconds(t0));
-    t0 = std::chrono::steady_clock::now();
-    ComplexField cpu = runtime::propagate(field, 0.125);
-    std::printf("[ propagation ] CPU propagate z=0.125 m: %.2f s\n", seconds(t0));
-    const double error = relativeError(gpu.values, cpu.values);
-    std::printf(
-        "[ propagation ] 1920x1080 z=0.125 m: GPU vs CPU %.2e; stack plane vs propagate %.2e\n",
-        error, relativeError(stack[1].values, gpu.values));
-    EXPECT_LE(error, 1e-5);
   }
   EXPECT_NO_VALIDATION(*ctx);
 }

@@ -293,10 +293,13 @@ TEST(PyramidsScene, HologramCameraSitsAtTheOriginUnrotated) {
   EXPECT_TRUE(camera.scale.empty() && camera.matrix.empty());
 }
 
+#ifndef HOLOCAST_SOURCE_DIR
+#error "tests/CMakeLists.txt defines HOLOCAST_SOURCE_DIR: the tests compare against committed files"
+#endif
+
 TEST(PyramidsScene, CommittedSampleFileIsWhatMakePyramidsWrites) {
-#ifdef HOLOCAST_SOURCE_DIR
   const std::string committed = std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf";
-  if (!fs::exists(committed)) GTEST_SKIP() << committed << " not present";
+  ASSERT_TRUE(fs::exists(committed)) << committed << " is part of the repository";
   TempFile file(".gltf");
   GltfBuilder builder;
   buildPyramidsScene(builder);
@@ -307,9 +310,6 @@ TEST(PyramidsScene, CommittedSampleFileIsWhatMakePyramidsWrites) {
   };
   EXPECT_EQ(slurp(file.path()), slurp(committed))
       << "regenerate with ./build/make_pyramids samples/scenes/pyramids.gltf";
-#else
-  GTEST_SKIP() << "HOLOCAST_SOURCE_DIR not defined";
-#endif
 }
 
 TEST(MakePyramid, IsClosedOutwardWoundAndApexUp) {

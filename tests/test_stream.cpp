@@ -277,9 +277,15 @@ TEST(Stream, BenchStreamReportsTheStagesAndTheOverheadAsJson) {
   EXPECT_EQ(j["width"], 32);
   EXPECT_EQ(j["frames_measured"], 2);  // the first frame (pipeline creation) is left out
   for (const char* key : {"hologram_ms", "encode_ms", "upload_ms", "sinks_ms", "frame_ms", "overhead_ms"})
-    EXPECT_GE(j[key].get<double>(), 0.0) << key;
+    ASSERT_TRUE(j.contains(key) && j[key].is_number()) << key;
+  // Every stage that does work takes time, and the frame holds them: the pass, the encoding and
+  // the sinks run within it, and the overhead is the frame beyond the pass (medians, so with
+  // some slack).
   EXPECT_GT(j["hologram_ms"].get<double>(), 0.0);
   EXPECT_GT(j["encode_ms"].get<double>(), 0.0);
+  EXPECT_GE(j["frame_ms"].get<double>(), j["hologram_ms"].get<double>());
+  EXPECT_GE(j["frame_ms"].get<double>(), j["encode_ms"].get<double>());
+  EXPECT_LE(j["overhead_ms"].get<double>(), j["frame_ms"].get<double>());
   // The overhead is the frame beyond the pass: it covers the encoding at least.
   EXPECT_GE(j["overhead_ms"].get<double>(), j["encode_ms"].get<double>() * 0.99);
   EXPECT_EQ(j["target_overhead_ms"], 2.0);

@@ -430,7 +430,10 @@ TEST_F(UsbMock, TimeoutIsAClearErrorAndReturnsInTime) {
   EXPECT_TRUE(contains(what, "did not respond within 200 ms")) << what;
   EXPECT_TRUE(contains(what, "reading the reply to Firmware Version")) << what;
   EXPECT_TRUE(contains(what, kDevnode)) << what;
-  EXPECT_LT(seconds, 5.0);
+  // It waited for the 200 ms it was given, and not for libusb's default or forever (the bound
+  // leaves a loaded CI machine ten times the timeout).
+  EXPECT_GE(seconds, 0.19);
+  EXPECT_LT(seconds, 2.0);
 }
 
 TEST_F(UsbMock, StallIsAPipeError) {
