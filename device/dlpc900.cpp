@@ -111,7 +111,6 @@ Message readFirmwareVersion(uint8_t sequence) { return readCommand(kFirmwareVers
 Message readHardwareStatus(uint8_t sequence) { return readCommand(kHardwareStatus, sequence); }
 Message readSystemStatus(uint8_t sequence) { return readCommand(kSystemStatus, sequence); }
 Message readMainStatus(uint8_t sequence) { return readCommand(kMainStatus, sequence); }
-Message readDisplayMode(uint8_t sequence) { return readCommand(kDisplayMode, sequence); }
 
 Message setPowerMode(PowerMode mode, uint8_t sequence, bool replyRequested) {
   return write(kPowerMode, {static_cast<uint8_t>(mode)}, sequence, replyRequested);

@@ -109,7 +109,6 @@ Message setPowerMode(PowerMode mode, uint8_t sequence, bool replyRequested = tru
 // pattern, 3 pattern on-the-fly (checked against TI's LCR_SetMode and API_DisplayMode_t).
 enum class DisplayMode : uint8_t { Video = 0, Pattern = 1, VideoPattern = 2, OnTheFly = 3 };
 Message setDisplayMode(DisplayMode mode, uint8_t sequence, bool replyRequested = true);
-Message readDisplayMode(uint8_t sequence);
 
 // Pattern Display Start/Stop (0x1A24), byte 0 bits 1:0: 0 stop, 1 pause, 2 start (checked
 // against TI's LCR_PatternDisplay).

@@ -342,8 +342,4 @@ std::vector<uint8_t> rgbPng(const Canvas& canvas) {
   return pngBytes(canvas.pixels(), canvas.width(), canvas.height(), 3);
 }
 
-void writeRgbPng(const std::string& path, const Canvas& canvas) {
-  writePng(path, canvas.pixels(), canvas.width(), canvas.height(), 3);
-}
-
 }  // namespace holocast::runtime

@@ -83,9 +83,8 @@ struct LogLogChart {
 // and the notes, one line each.
 Canvas renderLogLogChart(const LogLogChart& chart);
 
-// PNG bytes of the canvas (8-bit RGB); writeRgbPng writes them atomically (writeFileAtomically).
+// PNG bytes of the canvas (8-bit RGB).
 std::vector<uint8_t> rgbPng(const Canvas& canvas);
-void writeRgbPng(const std::string& path, const Canvas& canvas);
 
 // The label of the decade 10^k on an axis: "1e-5" … "0.001", "0.01", "0.1", "1", "10", "100",
 // "1e3" ….

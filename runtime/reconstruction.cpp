@@ -97,43 +97,6 @@ std::vector<uint8_t> toneMap(std::span<const double> intensity, double white) {
   return out;
 }
 
-double focusMeasure(std::span<const double> intensity, int width, int height, int x0, int y0,
-                    int x1, int y1, int smoothing) {
-  auto at = [&](int i, int j) {
-    i = std::clamp(i, 0, width - 1);
-    j = std::clamp(j, 0, height - 1);
-    return intensity[size_t(j) * size_t(width) + size_t(i)];
-  };
-  x0 = std::clamp(x0, 0, width);
-  x1 = std::clamp(x1, 0, width);
-  y0 = std::clamp(y0, 0, height);
-  y1 = std::clamp(y1, 0, height);
-  if (x1 - x0 < 3 || y1 - y0 < 3) return 0;
-  // Box-filtered region (with its 1-pixel border for the differences).
-  const int w = x1 - x0 + 2, h = y1 - y0 + 2;
-  std::vector<double> box(size_t(w) * size_t(h), 0.0);
-  const double n = double((2 * smoothing + 1) * (2 * smoothing + 1));
-  for (int j = 0; j < h; ++j)
-    for (int i = 0; i < w; ++i) {
-      double sum = 0;
-      for (int dy = -smoothing; dy <= smoothing; ++dy)
-        for (int dx = -smoothing; dx <= smoothing; ++dx) sum += at(x0 - 1 + i + dx, y0 - 1 + j + dy);
-      box[size_t(j) * size_t(w) + size_t(i)] = sum / n;
-    }
-  double gradient = 0, sum = 0;
-  for (int j = 1; j < h - 1; ++j)
-    for (int i = 1; i < w - 1; ++i) {
-      auto b = [&](int x, int y) { return box[size_t(y) * size_t(w) + size_t(x)]; };
-      const double gx = 0.5 * (b(i + 1, j) - b(i - 1, j)), gy = 0.5 * (b(i, j + 1) - b(i, j - 1));
-      gradient += gx * gx + gy * gy;
-      sum += b(i, j);
-    }
-  const double count = double(w - 2) * double(h - 2);
-  if (sum <= 0) return 0;
-  const double mean = sum / count;
-  return gradient / count / (mean * mean);
-}
-
 GrayImage contactSheet(const std::vector<GrayImage>& tiles, const std::vector<std::string>& labels,
                        int columns) {
   GrayImage sheet;

@@ -57,14 +57,6 @@ double whiteLevel(std::span<const std::vector<double>> images, double percentile
 // 8-bit gray by the rule above.
 std::vector<uint8_t> toneMap(std::span<const double> intensity, double white);
 
-// A focus measure of the region [x0, x1) × [y0, y1) of an intensity image: the mean squared
-// gradient (central differences) over the squared mean intensity, so that it does not depend
-// on brightness; largest where edges are sharpest. The image is first box-filtered over
-// (2·smoothing + 1)² pixels, so that speckle finer than that (which is as sharp in every plane
-// of a diffuse object's reconstruction) does not drown the edges of the object's texture.
-double focusMeasure(std::span<const double> intensity, int width, int height, int x0, int y0,
-                    int x1, int y1, int smoothing = 0);
-
 // A labelled contact sheet: tiles (8-bit gray, all tileWidth × tileHeight) in rows of `columns`,
 // each with its label written under it. Returns the sheet's gray pixels and sets its size.
 struct GrayImage {
