@@ -119,6 +119,12 @@ void check(VkResult r, const char* what) {
                                        std::to_string(int(r)) + ")");
 }
 
+// An enumeration into an array: VK_INCOMPLETE (the list grew between the two calls) still filled
+// what was asked for.
+void checkList(VkResult r, const char* what) {
+  if (r != VK_INCOMPLETE) check(r, what);
+}
+
 }  // namespace
 
 GlfwSession::GlfwSession() { acquireGlfw(); }
@@ -276,15 +282,18 @@ void DisplaySink::Impl::createVulkan(bool validation) {
 
   // A device with a queue that can copy (any queue can) and present to this surface.
   uint32_t devices = 0;
-  vkEnumeratePhysicalDevices(instance, &devices, nullptr);
+  check(vkEnumeratePhysicalDevices(instance, &devices, nullptr), "vkEnumeratePhysicalDevices");
   std::vector<VkPhysicalDevice> list(devices);
-  vkEnumeratePhysicalDevices(instance, &devices, list.data());
+  checkList(vkEnumeratePhysicalDevices(instance, &devices, list.data()), "vkEnumeratePhysicalDevices");
+  list.resize(devices);
   for (VkPhysicalDevice pd : list) {
     uint32_t families = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &families, nullptr);
     for (uint32_t f = 0; f < families && physical == VK_NULL_HANDLE; ++f) {
       VkBool32 canPresent = VK_FALSE;
-      vkGetPhysicalDeviceSurfaceSupportKHR(pd, f, surface, &canPresent);
+      // A family whose support cannot be queried (device lost) is one that cannot present.
+      if (vkGetPhysicalDeviceSurfaceSupportKHR(pd, f, surface, &canPresent) != VK_SUCCESS)
+        canPresent = VK_FALSE;
       if (canPresent) {
         physical = pd;
         family = f;
@@ -360,9 +369,12 @@ void DisplaySink::Impl::createSwapchain() {
   if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT))
     throw Error(ErrorKind::Device, "display: the swapchain images cannot be copied to");
   uint32_t count = 0;
-  vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, nullptr);
+  check(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, nullptr),
+        "vkGetPhysicalDeviceSurfaceFormatsKHR");
   std::vector<VkSurfaceFormatKHR> formats(count);
-  vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, formats.data());
+  checkList(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, formats.data()),
+            "vkGetPhysicalDeviceSurfaceFormatsKHR");
+  formats.resize(count);
   format = VK_FORMAT_UNDEFINED;
   VkColorSpaceKHR colorSpace = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
   for (const VkSurfaceFormatKHR& f : formats)
@@ -404,9 +416,11 @@ void DisplaySink::Impl::createSwapchain() {
   check(vkCreateSwapchainKHR(device, &sci, nullptr, &created), "vkCreateSwapchainKHR");
   destroySwapchain();
   swapchain = created;
-  vkGetSwapchainImagesKHR(device, swapchain, &count, nullptr);
+  check(vkGetSwapchainImagesKHR(device, swapchain, &count, nullptr), "vkGetSwapchainImagesKHR");
   this->images.resize(count);
-  vkGetSwapchainImagesKHR(device, swapchain, &count, this->images.data());
+  checkList(vkGetSwapchainImagesKHR(device, swapchain, &count, this->images.data()),
+            "vkGetSwapchainImagesKHR");
+  this->images.resize(count);
   rendered.resize(count, VK_NULL_HANDLE);
   VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
   for (VkSemaphore& s : rendered) check(vkCreateSemaphore(device, &semaphore, nullptr, &s), "vkCreateSemaphore");
@@ -414,7 +428,9 @@ void DisplaySink::Impl::createSwapchain() {
 
 void DisplaySink::Impl::destroySwapchain() {
   if (!device) return;
-  vkDeviceWaitIdle(device);
+  // Nothing may be in flight on what is destroyed; a lost device (the only failure) has nothing
+  // in flight either, and its objects are destroyed all the same.
+  (void)vkDeviceWaitIdle(device);
   for (VkSemaphore s : rendered)
     if (s) vkDestroySemaphore(device, s, nullptr);
   rendered.clear();
@@ -425,7 +441,7 @@ void DisplaySink::Impl::destroySwapchain() {
 
 void DisplaySink::Impl::destroy() {
   if (device) {
-    vkDeviceWaitIdle(device);
+    (void)vkDeviceWaitIdle(device);  // as in destroySwapchain: teardown goes on after a loss
     destroySwapchain();
     if (mapped) vkUnmapMemory(device, stagingMemory);
     if (staging) vkDestroyBuffer(device, staging, nullptr);
@@ -617,7 +633,7 @@ void DisplaySink::present(const Frame& frame) {
   if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) {
     // Shown or not, the swapchain no longer fits the window: rebuild it for the next frame.
     if (r == VK_ERROR_OUT_OF_DATE_KHR) ++d.dropped;
-    vkWaitForFences(d.device, 1, &d.fence, VK_TRUE, kTimeoutNs);
+    check(vkWaitForFences(d.device, 1, &d.fence, VK_TRUE, kTimeoutNs), "vkWaitForFences");
     d.createSwapchain();
     return;
   }
