@@ -44,6 +44,16 @@ struct Fan {
   double phaseCell = 0;          // resolved cell size
 };
 
+// The strided fan's rays per axis from offset a (SPEC §6): m = a, a + s, … < N, that is
+// ⌈(N − a)/s⌉; and per sample, both axes, before evanescent directions are left out.
+inline int stridedRaysPerAxis(int n, int offset, int stride) {
+  return n > offset ? (n - 1 - offset) / stride + 1 : 0;
+}
+inline uint64_t stridedRaysPerSample(const HologramSettings& s, const Fan& fan) {
+  return uint64_t(stridedRaysPerAxis(fan.n, s.offsetA, s.stride)) *
+         uint64_t(stridedRaysPerAxis(fan.n, s.offsetB, s.stride));
+}
+
 // Validates the settings (SPEC §10: λ/2p ≥ 1, non-positive sizes, pitch or step, stride 0, offset
 // out of range, N < 1) and throws Error(Usage) naming the option at fault.
 Fan makeFan(const HologramSettings& settings);

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "runtime/statistics.h"
 #include "runtime/cli/commands.h"
 #include "runtime/cli/render_job.h"
 #include "runtime/error.h"
@@ -75,10 +76,7 @@ std::vector<const BenchKernel*> selectedKernels(const BenchOptions& o) {
   return list;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
 
 std::string human(double v) {
   char buf[32];
@@ -92,7 +90,7 @@ std::string human(double v) {
 uint64_t fanRaysPerSample(const RenderRequest& q) {
   const runtime::Fan fan = runtime::makeFan(q.settings);
   const auto& s = q.settings;
-  return uint64_t((fan.n - 1 - s.offsetA) / s.stride + 1) * uint64_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  return runtime::stridedRaysPerSample(s, fan);
 }
 
 // One kernel's timing on one scene.

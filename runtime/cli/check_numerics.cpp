@@ -633,8 +633,7 @@ NumericsResult evaluateNumericsCase(const NumericsCase& c, const NumericsFields&
   r.triangles = c.geometry.triangleCount();
   const runtime::Fan fan = runtime::makeFan(s);
   r.fanN = fan.n;
-  r.raysPerSample = uint64_t((fan.n - 1 - s.offsetA) / s.stride + 1) *
-                    uint64_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  r.raysPerSample = runtime::stridedRaysPerSample(s, fan);
   r.referenceCast = f.referenceCast;
   r.referenceHit = f.referenceHit;
   r.referenceNear = f.referenceNear;

@@ -23,6 +23,7 @@
 #include "runtime/progress.h"
 #include "runtime/text.h"
 #include "runtime/units.h"
+#include "runtime/statistics.h"
 
 namespace holocast::cli {
 
@@ -388,10 +389,7 @@ int runInfoCommand(const InfoOptions& o) {
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
 
 int runAnimBench(const BenchOptions& o) {
   const std::string path = o.scene.empty() ? std::string(HOLOCAST_ANIM_BENCH_SCENE) : o.scene;

@@ -122,9 +122,7 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
   uint64_t rays = 0;
   if (cpu || plain || bounds.empty()) {
     const auto& s = q.settings;
-    rays = uint64_t(s.width) * s.height *
-           uint64_t((r.fan.n - 1 - s.offsetA) / s.stride + 1) *
-           uint64_t((r.fan.n - 1 - s.offsetB) / s.stride + 1);
+    rays = uint64_t(s.width) * s.height * runtime::stridedRaysPerSample(s, r.fan);
     if (plain && q.sampleLimit > 0)
       rays = rays / (uint64_t(s.width) * s.height) * std::min<uint64_t>(q.sampleLimit, uint64_t(s.width) * s.height);
     if (!cpu && !plain && bounds.empty()) rays = 0;  // an empty scene casts nothing
@@ -328,9 +326,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["rays_near"] = r.raysNear;
   j["rays_estimated"] = r.raysEstimated;
   j["triangles_behind_plane"] = r.trianglesBehindPlane;
-  j["rays_full_fan"] = uint64_t(s.width) * s.height *
-                       uint64_t((r.fan.n - s.offsetA + s.stride - 1) / s.stride) *
-                       uint64_t((r.fan.n - s.offsetB + s.stride - 1) / s.stride);
+  j["rays_full_fan"] = uint64_t(s.width) * s.height * runtime::stridedRaysPerSample(s, r.fan);
   j["seconds"] = r.seconds;
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;

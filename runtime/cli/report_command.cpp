@@ -29,6 +29,7 @@
 #include "runtime/progress.h"
 #include "runtime/reconstruction.h"
 #include "runtime/units.h"
+#include "runtime/statistics.h"
 
 namespace holocast::cli {
 
@@ -94,12 +95,7 @@ const char* sourceName(runtime::SourceModel m) {
   return m == runtime::SourceModel::Cell ? "cell" : "hit";
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using runtime::median;
 
 double meanOf(const std::vector<double>& v) {
   double sum = 0;
@@ -112,7 +108,7 @@ double meanOf(const std::vector<double>& v) {
   return n ? sum / double(n) : kNaN;
 }
 
-int raysPerAxis(int n, int stride) { return (n + stride - 1) / stride; }
+int raysPerAxis(int n, int stride) { return runtime::stridedRaysPerAxis(n, 0, stride); }
 
 // The scene as runRender places it (same import, pose, fit and plane filter), cut into objects.
 std::vector<Object> sceneObjects(const RenderRequest& q, const runtime::Fan& fan,

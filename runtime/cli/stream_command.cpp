@@ -27,6 +27,7 @@
 #include "runtime/hologram_output.h"
 #include "runtime/progress.h"
 #include "runtime/units.h"
+#include "runtime/statistics.h"
 
 namespace holocast::cli {
 
@@ -38,11 +39,7 @@ using json = nlohmann::json;
 std::atomic<bool> gInterrupted{false};
 extern "C" void onInterrupt(int) { gInterrupted = true; }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
 
 using FrameLog = engine::FrameInfo;
 
