@@ -37,14 +37,23 @@ pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 # --- shaders: GLSL -> SPIR-V at build time, embedded as uint32_t arrays --------------------------
 set(HOLOCAST_SHADER_DIR ${CMAKE_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${HOLOCAST_SHADER_DIR})
+# holocast_shader(NAME [SUFFIX S DEFINES D...]): a second compilation of the same source with
+# preprocessor defines (e.g. the float-float variant, SUFFIX _ff DEFINES HOLOCAST_FP64=0), as
+# its own symbol NAME_S (hologram_comp_ff).
 function(holocast_shader name)
+  cmake_parse_arguments(ARG "" "SUFFIX" "DEFINES" ${ARGN})
   set(src ${CMAKE_SOURCE_DIR}/gpu/shaders/${name})
-  set(spv ${HOLOCAST_SHADER_DIR}/${name}.spv)
+  set(spv ${HOLOCAST_SHADER_DIR}/${name}${ARG_SUFFIX}.spv)
   string(REPLACE "." "_" symbol ${name})
+  set(symbol ${symbol}${ARG_SUFFIX})
   set(header ${HOLOCAST_SHADER_DIR}/${symbol}.h)
+  set(defines)
+  foreach(d ${ARG_DEFINES})
+    list(APPEND defines -D${d})
+  endforeach()
   add_custom_command(
     OUTPUT ${spv}
-    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}
+    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR} ${defines}
             --depfile ${spv}.d -o ${spv} ${src}
     DEPFILE ${spv}.d
     DEPENDS ${src}
@@ -62,6 +71,10 @@ holocast_shader(kinoform.comp)
 holocast_shader(slm_encode.comp)
 holocast_shader(hologram_resolve.comp)
 holocast_shader(hologram_plain.comp)
+# Devices without shaderFloat64: the exact path in float-float (docs/precision.md).
+holocast_shader(hologram.comp SUFFIX _ff DEFINES HOLOCAST_FP64=0)
+holocast_shader(hologram_coherent.comp SUFFIX _ff DEFINES HOLOCAST_FP64=0)
+holocast_shader(hologram_resolve.comp SUFFIX _ff DEFINES HOLOCAST_FP64=0)
 add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
 
 # --- libraries -------------------------------------------------------------------------------------

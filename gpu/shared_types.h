@@ -11,6 +11,24 @@ namespace holocast::gpu {
 using uint = uint32_t;
 #endif
 
+// HC_F64: a real the host gives in double. The shaders are compiled twice (CMakeLists.txt):
+// HOLOCAST_FP64 = 1 (the default) reads it as a double; HOLOCAST_FP64 = 0, for devices without
+// shaderFloat64, as a float-float pair vec2(hi, lo) (gpu/shaders/float_float.glsl), which the
+// host packs into the same 8 bytes (hi = float(x), lo = float(x − hi)). vec2 and double have the
+// same size and alignment (8) in std140 and std430, so every offset below holds for both.
+#ifdef __cplusplus
+#define HC_F64 double
+#else
+#ifndef HOLOCAST_FP64
+#define HOLOCAST_FP64 1
+#endif
+#if HOLOCAST_FP64
+#define HC_F64 double
+#else
+#define HC_F64 vec2
+#endif
+#endif
+
 #define HC_WORKGROUP_X 8
 #define HC_WORKGROUP_Y 8
 #define HC_BVH_STACK 64
@@ -74,14 +92,14 @@ struct LightGpu {
 // Uniform parameters of one hologram dispatch (std140-compatible: scalars only, in order of
 // decreasing alignment within each group).
 struct HologramParams {
-  double pitch;          // metres
-  double invWavelength;  // 1/λ, 1/metres
-  double weight;         // s² · Δθ² (SPEC §4, §6)
-  double phaseCell;      // metres
-  double boundsMinX, boundsMinY, boundsMinZ;  // scene bounds in the hologram frame
-  double boundsMaxX, boundsMaxY, boundsMaxZ;
-  double tMin;           // nearest accepted hit distance, metres
-  double nearLimit;      // a nearest hit closer than this (one wavelength) contributes nothing
+  HC_F64 pitch;          // metres
+  HC_F64 invWavelength;  // 1/λ, 1/metres
+  HC_F64 weight;         // s² · Δθ² (SPEC §4, §6)
+  HC_F64 phaseCell;      // metres
+  HC_F64 boundsMinX, boundsMinY, boundsMinZ;  // scene bounds in the hologram frame
+  HC_F64 boundsMaxX, boundsMaxY, boundsMaxZ;
+  HC_F64 tMin;           // nearest accepted hit distance, metres
+  HC_F64 nearLimit;      // a nearest hit closer than this (one wavelength) contributes nothing
   uint width, height;    // hologram samples
   uint fanN, stride;     // rays per axis of the full fan; stride s
   uint offsetA, offsetB; // stride offset (a, b)
@@ -106,8 +124,8 @@ struct TilePush {
 struct RayRecord {
   uint triangle;  // original index of the nearest hit, or 0xFFFFFFFF for a miss / evanescent
   uint wasCast;   // 1 if the ray was cast (not evanescent)
-  double t;       // hit distance, metres
-  double cycles;  // t/λ + φ/2π: the ray's phase in cycles, before reduction
+  HC_F64 t;       // hit distance, metres
+  HC_F64 cycles;  // t/λ + φ/2π: the ray's phase in cycles, before reduction
 };
 
 #define HC_SAMPLE_RUNNING 0u
@@ -120,8 +138,8 @@ struct RayRecord {
 // nextRay and keeps adding to the same double sum, so the result does not depend on how the
 // work was split (lavapipe ends any shader after 65535 loop iterations in all).
 struct SampleAccum {
-  double re, im;
-  double errorRe, errorIm;  // Kahan compensation of the running sum (negated lost low bits)
+  HC_F64 re, im;
+  HC_F64 errorRe, errorIm;  // Kahan compensation of the running sum (negated lost low bits)
   uint raysCast;
   uint raysHit;
   uint nextRay;   // index into the sample's (strided, culled) ray sequence

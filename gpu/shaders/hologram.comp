@@ -17,6 +17,7 @@ layout(local_size_x = HC_WORKGROUP_X, local_size_y = HC_WORKGROUP_Y) in;
 
 #include "gpu/shaders/hologram_common.glsl"
 
+#if HOLOCAST_FP64
 void main() {
   uint i = gl_GlobalInvocationID.x;
   uint localRow = gl_GlobalInvocationID.y;
@@ -132,3 +133,103 @@ void main() {
   else if (spent < tile.loopBudget) state.status = HC_SAMPLE_TRUNCATED;
   samples[slot] = state;
 }
+#else
+// Without shaderFloat64 (HOLOCAST_FP64 = 0): the same walk in float-float (docs/precision.md,
+// "Without FP64: float-float"). The sample's sum is a float-float sum of the float waves in the
+// same fixed order; its error, ≈ N·2^-48 of the sum's magnitude for N rays, stays below 1e-8
+// for the widest fans, so no Kahan compensation is kept (errorRe, errorIm stay 0).
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  uint localRow = gl_GlobalInvocationID.y;
+  if (i >= P.width || localRow >= tile.rows) return;
+  uint slot = localRow * P.width + i;
+  SampleAccum state = samples[slot];
+  if (state.status != HC_SAMPLE_RUNNING) return;
+  uint j = tile.row0 + localRow;
+  mat3x2 origin = sampleOrigin(i, j);
+
+  uvec2 mWindow = uvec2(P.offsetA, P.fanN - 1u);
+  uvec2 nWindow = uvec2(P.offsetB, P.fanN - 1u);
+  if (P.cull != 0u && !kRayDump) sampleWindows(origin, mWindow, nWindow);
+  uint mCount = windowCount(mWindow);
+  uint total = mCount * windowCount(nWindow);
+
+  uint spent = 0u;
+  uint k = state.nextRay;
+  vec2 sumRe = state.re, sumIm = state.im;
+  uint stack[HC_BVH_STACK];
+  while (k < total && spent < tile.loopBudget) {
+    uint n = nWindow.x + (k / mCount) * P.stride;
+    uint m = mWindow.x + (k % mCount) * P.stride;
+    ++k;
+    ++spent;
+    bool dumping = kRayDump && i == tile.dumpColumn;
+    if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, vec2(0.0), vec2(0.0));
+    mat3x2 d;
+    if (!fanDirection(m, n, d)) continue;  // evanescent (SPEC §2)
+    ++state.raysCast;
+    if (dumping) dump[k - 1u].wasCast = 1u;
+    Ray ray = prepareRay(origin, d);
+    vec3 fd = ff3Hi(d);
+    vec3 inv = vec3(1.0) / vec3(abs(fd.x) < 1e-30 ? 1e-30 : fd.x, abs(fd.y) < 1e-30 ? 1e-30 : fd.y,
+                                abs(fd.z) < 1e-30 ? 1e-30 : fd.z);
+
+    const vec2 far = vec2(1.0e30, 0.0);
+    vec2 tBest = far;
+    uint bestTri = 0xFFFFFFFFu, bestOriginal = 0xFFFFFFFFu;
+    mat3x2 bestB = mat3x2(0.0);
+    int sp = 0;
+    stack[sp++] = 0u;
+    while (sp > 0) {
+      ++spent;
+      BvhNode node = nodes[stack[--sp]];
+      if (!hitBox(node, origin, inv, ray.kz, P.tMin, tBest)) continue;
+      if (node.count > 0u) {
+        for (uint t = node.first; t < node.first + node.count; ++t) {
+          ++spent;
+          vec2 tHit;
+          mat3x2 b;
+          if (!intersectTriangle(ray, t, P.tMin, far, tHit, b)) continue;
+          uint original = shading[t].originalIndex;
+          if (ffLess(tHit, tBest) || (ffEqual(tHit, tBest) && original < bestOriginal)) {
+            tBest = tHit;
+            bestTri = t;
+            bestOriginal = original;
+            bestB = b;
+          }
+        }
+      } else {
+        BvhNode a = nodes[node.first], c = nodes[node.first + 1u];
+        vec3 delta = vec3(c.minX + c.maxX - a.minX - a.maxX, c.minY + c.maxY - a.minY - a.maxY,
+                          c.minZ + c.maxZ - a.minZ - a.maxZ);
+        bool aFirst = dot(delta, fd) > 0.0;
+        stack[sp++] = aFirst ? node.first + 1u : node.first;
+        stack[sp++] = aFirst ? node.first : node.first + 1u;
+      }
+    }
+    if (bestTri == 0xFFFFFFFFu) continue;
+    if (ffLess(tBest, P.nearLimit)) {  // within a wavelength of the sample: no point source there
+      ++state.raysNear;
+      continue;
+    }
+    vec2 cycles;
+    vec2 wave;
+    if (!contribution(bestTri, origin, d, tBest, bestB, wave, cycles)) {
+      ++state.raysNear;  // --source cell: the cell's point within a wavelength of the sample
+      continue;
+    }
+    ++state.raysHit;
+    sumRe = ffAddFloat(sumRe, wave.x);
+    sumIm = ffAddFloat(sumIm, wave.y);
+    if (dumping) dump[k - 1u] = RayRecord(bestOriginal, 1u, tBest, cycles);
+  }
+  state.re = sumRe;
+  state.im = sumIm;
+  state.errorRe = vec2(0.0);
+  state.errorIm = vec2(0.0);
+  state.nextRay = k;
+  if (k >= total) state.status = HC_SAMPLE_DONE;
+  else if (spent < tile.loopBudget) state.status = HC_SAMPLE_TRUNCATED;
+  samples[slot] = state;
+}
+#endif

@@ -16,12 +16,20 @@ layout(constant_id = 5) const bool kCellSource = false;   // SPEC §5b --source 
 
 layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
+#if HOLOCAST_FP64
 layout(std430, set = 0, binding = 2) readonly buffer PositionsBlock { double positions[]; };
+#else
+layout(std430, set = 0, binding = 2) readonly buffer PositionsBlock { vec2 positions[]; };
+#endif
 layout(std430, set = 0, binding = 3) readonly buffer ShadingBlock { TriangleShading shading[]; };
 layout(std430, set = 0, binding = 4) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
 layout(std430, set = 0, binding = 5) readonly buffer TexelsBlock { float texels[]; };
 layout(std430, set = 0, binding = 6) readonly buffer LightsBlock { LightGpu lights[]; };
+#if HOLOCAST_FP64
 layout(std430, set = 0, binding = 7) readonly buffer SinesBlock { double sines[]; };
+#else
+layout(std430, set = 0, binding = 7) readonly buffer SinesBlock { vec2 sines[]; };
+#endif
 layout(std430, set = 0, binding = 8) buffer AccumBlock { SampleAccum samples[]; };
 
 layout(std430, set = 0, binding = 9) writeonly buffer DumpBlock { RayRecord dump[]; };
@@ -30,6 +38,10 @@ layout(std430, set = 0, binding = 10) readonly buffer NormalsBlock {
 };
 
 layout(push_constant) uniform TileBlock { TilePush tile; };
+
+#if !HOLOCAST_FP64
+#include "gpu/shaders/float_float.glsl"
+#endif
 
 const float kPi = 3.14159265358979;
 
@@ -43,6 +55,7 @@ uint lowbias32(uint x) {
   return x;
 }
 
+#if HOLOCAST_FP64
 uint phaseCellIndex(double p, double cell) {
   double c = floor(p / cell);
   if (!(c > -2147483648.0lf)) c = -2147483648.0lf;
@@ -75,7 +88,46 @@ vec2 cisCycles(double cycles) {
   if (quadrant == 2) return vec2(-c, -s);
   return vec2(s, -c);
 }
+#else
+// floor(p / cell) in float-float, clamped to int like the reference's double. The pair's value
+// is an integer with both halves integers, so int(hi) + int(lo) is exact; near ±2^31 the halves
+// are combined in wrapping unsigned arithmetic.
+uint phaseCellIndex(vec2 p, vec2 cell) {
+  vec2 c = ffFloor(ffDiv(p, cell));
+  if (!(c.x > -2147483648.0)) return c.y > 0.0 ? 0x80000000u + uint(int(c.y)) : 0x80000000u;
+  if (c.x >= 2147483648.0) return c.y < 0.0 ? 0x80000000u + uint(int(c.y)) : 0x7FFFFFFFu;
+  return uint(int(c.x) + int(c.y));
+}
 
+// φ/2π in cycles: 24 bits over 2^24, exact in a float.
+float phaseCycles(uint phaseId, mat3x2 rest) {
+  uint h = lowbias32(P.seed ^ 0x9e3779b9u);
+  h = lowbias32(h ^ phaseId);
+  h = lowbias32(h ^ phaseCellIndex(rest[0], P.phaseCell));
+  h = lowbias32(h ^ phaseCellIndex(rest[1], P.phaseCell));
+  h = lowbias32(h ^ phaseCellIndex(rest[2], P.phaseCell));
+  return float(h >> 8) * (1.0 / 16777216.0);
+}
+
+// (cos 2πx, sin 2πx) as in the double variant: the fraction of a cycle and the quadrant are
+// taken in float-float (error ≈ 2^-48 of the cycle count), then the float polynomials.
+vec2 cisCycles(vec2 cycles) {
+  vec2 f = ffSub(cycles, ffFloor(cycles));  // [0, 1)
+  vec2 y = f * 4.0;                          // exact: a power of two
+  float q = ffFloor(ffAddFloat(y, 0.5)).x;   // quadrant 0..4
+  float r = (ffAddFloat(y, -q).x) * 1.5707963267948966;  // [-π/4, π/4]
+  float r2 = r * r;
+  float s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0)))));
+  float c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 - r2 / 3628800.0))));
+  int quadrant = int(q) & 3;
+  if (quadrant == 0) return vec2(c, s);
+  if (quadrant == 1) return vec2(-s, c);
+  if (quadrant == 2) return vec2(-c, -s);
+  return vec2(s, -c);
+}
+#endif
+
+#if HOLOCAST_FP64
 // ---- Watertight ray/triangle test (runtime/ray_triangle.cpp, same order of operations) ---------
 struct Ray {
   dvec3 origin;
@@ -135,6 +187,72 @@ bool intersectTriangle(Ray ray, uint tri, double tMin, double tMax, out double t
   b = dvec3(U / det, V / det, W / det);
   return true;
 }
+#else
+// The watertight test in float-float: the reference's formulas in the reference's order, each
+// operation carrying 48 bits instead of 53. Watertightness survives: an edge shared by two
+// triangles gets its edge function from the same sheared vertex coordinates in the opposite
+// order, and float-float products commute and sums negate exactly (both error-free
+// transformations are symmetric), so the two triangles see exactly opposite signs.
+struct Ray {
+  mat3x2 origin;
+  int kx, ky, kz;
+  vec2 sx, sy, sz;
+};
+
+Ray prepareRay(mat3x2 origin, mat3x2 d) {
+  Ray ray;
+  ray.origin = origin;
+  vec2 ax = ffAbs(d[0]), ay = ffAbs(d[1]), az = ffAbs(d[2]);
+  ray.kz = ffLess(ay, ax) ? (ffLess(az, ax) ? 0 : 2) : (ffLess(az, ay) ? 1 : 2);
+  ray.kx = (ray.kz + 1) % 3;
+  ray.ky = (ray.kx + 1) % 3;
+  if (d[ray.kz].x < 0.0) {
+    int swap = ray.kx;
+    ray.kx = ray.ky;
+    ray.ky = swap;
+  }
+  ray.sx = ffDiv(d[ray.kx], d[ray.kz]);
+  ray.sy = ffDiv(d[ray.ky], d[ray.kz]);
+  ray.sz = ffDiv(vec2(1.0, 0.0), d[ray.kz]);
+  return ray;
+}
+
+mat3x2 vertex(uint tri, int v) {
+  uint base = tri * 9u + uint(v) * 3u;
+  return mat3x2(positions[base], positions[base + 1u], positions[base + 2u]);
+}
+
+// Returns true and sets t, b (barycentrics) when tMin < t < tMax.
+bool intersectTriangle(Ray ray, uint tri, vec2 tMin, vec2 tMax, out vec2 t, out mat3x2 b) {
+  mat3x2 A = ff3Sub(vertex(tri, 0), ray.origin);
+  mat3x2 B = ff3Sub(vertex(tri, 1), ray.origin);
+  mat3x2 C = ff3Sub(vertex(tri, 2), ray.origin);
+  vec2 Ax = ffSub(A[ray.kx], ffMul(ray.sx, A[ray.kz]));
+  vec2 Ay = ffSub(A[ray.ky], ffMul(ray.sy, A[ray.kz]));
+  vec2 Bx = ffSub(B[ray.kx], ffMul(ray.sx, B[ray.kz]));
+  vec2 By = ffSub(B[ray.ky], ffMul(ray.sy, B[ray.kz]));
+  vec2 Cx = ffSub(C[ray.kx], ffMul(ray.sx, C[ray.kz]));
+  vec2 Cy = ffSub(C[ray.ky], ffMul(ray.sy, C[ray.kz]));
+  vec2 U = ffSub(ffMul(Cx, By), ffMul(Cy, Bx));
+  vec2 V = ffSub(ffMul(Ax, Cy), ffMul(Ay, Cx));
+  vec2 W = ffSub(ffMul(Bx, Ay), ffMul(By, Ax));
+  t = vec2(0.0);
+  b = mat3x2(0.0);
+  // Normalized pairs: the sign of the value is the sign of hi.
+  if ((U.x < 0.0 || V.x < 0.0 || W.x < 0.0) && (U.x > 0.0 || V.x > 0.0 || W.x > 0.0)) return false;
+  vec2 det = ffAdd(ffAdd(U, V), W);
+  if (det.x == 0.0) return false;
+  vec2 Az = ffMul(ray.sz, A[ray.kz]);
+  vec2 Bz = ffMul(ray.sz, B[ray.kz]);
+  vec2 Cz = ffMul(ray.sz, C[ray.kz]);
+  vec2 T = ffAdd(ffAdd(ffMul(U, Az), ffMul(V, Bz)), ffMul(W, Cz));
+  vec2 tt = ffDiv(T, det);
+  if (!(ffLess(tMin, tt) && ffLess(tt, tMax))) return false;
+  t = tt;
+  b = mat3x2(ffDiv(U, det), ffDiv(V, det), ffDiv(W, det));
+  return true;
+}
+#endif
 
 // ---- Float slab test against a padded node box (runtime/bvh.cpp hitBox, same rule) ----------
 // The ray's line must meet the box (any t), and the box's slab along the watertight test's kz
@@ -144,6 +262,7 @@ bool intersectTriangle(Ray ray, uint tri, double tMin, double tMax, out double t
 float widenTowardPlus(float t) { return t * (t >= 0.0 ? 1.000000476837158 : 0.999999523162842); }
 float widenTowardMinus(float t) { return t * (t >= 0.0 ? 0.999999523162842 : 1.000000476837158); }
 
+#if HOLOCAST_FP64
 bool hitBox(BvhNode n, dvec3 o, vec3 inv, int kz, double tMin, double tMax) {
   vec3 lo = vec3(dvec3(n.minX, n.minY, n.minZ) - o);
   vec3 hi = vec3(dvec3(n.maxX, n.maxY, n.maxZ) - o);
@@ -155,6 +274,21 @@ bool hitBox(BvhNode n, dvec3 o, vec3 inv, int kz, double tMin, double tMax) {
   float leave = widenTowardPlus(tFar[kz]);
   return lineEnter <= lineLeave && double(enter) <= tMax && double(leave) >= tMin;
 }
+#else
+bool hitBox(BvhNode n, mat3x2 o, vec3 inv, int kz, vec2 tMin, vec2 tMax) {
+  vec3 lo = vec3(ffSub(ffFromFloat(n.minX), o[0]).x, ffSub(ffFromFloat(n.minY), o[1]).x,
+                 ffSub(ffFromFloat(n.minZ), o[2]).x);
+  vec3 hi = vec3(ffSub(ffFromFloat(n.maxX), o[0]).x, ffSub(ffFromFloat(n.maxY), o[1]).x,
+                 ffSub(ffFromFloat(n.maxZ), o[2]).x);
+  vec3 t0 = lo * inv, t1 = hi * inv;
+  vec3 tNear = min(t0, t1), tFar = max(t0, t1);
+  float lineEnter = widenTowardMinus(max(max(tNear.x, tNear.y), tNear.z));
+  float lineLeave = widenTowardPlus(min(min(tFar.x, tFar.y), tFar.z));
+  float enter = widenTowardMinus(tNear[kz]);
+  float leave = widenTowardPlus(tFar[kz]);
+  return lineEnter <= lineLeave && floatLessEqualFF(enter, tMax) && floatGreaterEqualFF(leave, tMin);
+}
+#endif
 
 // ---- Texture and shading (SPEC §3) ----------------------------------------------------------
 int wrapIndex(int i, int size, uint mode) {
@@ -190,6 +324,7 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
+#if HOLOCAST_FP64
 // SPEC §5b --source cell: the centre of the lattice cell that the ray hit (rest pose), projected
 // onto the rest triangle's plane as weights w of its vertices; the same weights of the current
 // vertices place the point source. Same formulas and order as runtime/hologram_cpu.cpp
@@ -280,11 +415,107 @@ bool contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out dvec2 
   wave = scale * dvec2(cis);
   return true;
 }
+#else
+// The rest point b·r in float-float, from the file's float rest positions.
+vec2 ffWeighted(mat3x2 b, float r0, float r1, float r2) {
+  return ffAdd(ffAdd(ffMulFloat(b[0], r0), ffMulFloat(b[1], r1)), ffMulFloat(b[2], r2));
+}
+
+// SPEC §5b --source cell, as the double variant (same formulas and order), in float-float.
+mat3x2 cellWeights(TriangleShading s, mat3x2 rest, mat3x2 b) {
+  vec2 cell = P.phaseCell;
+  mat3x2 centre = mat3x2(ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[0], cell))), 0.5), cell),
+                         ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[1], cell))), 0.5), cell),
+                         ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[2], cell))), 0.5), cell));
+  mat3x2 r0 = ff3FromFloats(vec3(s.r0x, s.r0y, s.r0z));
+  mat3x2 e1 = ff3Sub(ff3FromFloats(vec3(s.r1x, s.r1y, s.r1z)), r0);
+  mat3x2 e2 = ff3Sub(ff3FromFloats(vec3(s.r2x, s.r2y, s.r2z)), r0);
+  mat3x2 w = ff3Sub(centre, r0);
+  vec2 d11 = ff3Dot(e1, e1), d12 = ff3Dot(e1, e2), d22 = ff3Dot(e2, e2);
+  vec2 d1122 = ffMul(d11, d22);
+  vec2 den = ffSub(d1122, ffMul(d12, d12));
+  if (!ffLess(ffMulFloat(d1122, 1e-12), den)) return b;
+  vec2 w1 = ff3Dot(w, e1), w2 = ff3Dot(w, e2);
+  vec2 beta1 = ffDiv(ffSub(ffMul(d22, w1), ffMul(d12, w2)), den);
+  vec2 beta2 = ffDiv(ffSub(ffMul(d11, w2), ffMul(d12, w1)), den);
+  return mat3x2(ffSub(ffSub(vec2(1.0, 0.0), beta1), beta2), beta1, beta2);
+}
+
+// The contribution of one ray, as the double variant. The phase (r/λ + φ/2π) is float-float;
+// the wave's scale weight·A/r needs only float (amplitude errors add linearly, ~1e-7).
+bool contribution(uint tri, mat3x2 origin, mat3x2 d, vec2 t, mat3x2 b, out vec2 wave,
+                  out vec2 cyclesOut) {
+  TriangleShading s = shading[tri];
+  TriangleNormals tn = triNormals[tri];
+  mat3x2 rest = mat3x2(0.0);
+  if (kPhaseLattice || kCellSource)
+    rest = mat3x2(ffWeighted(b, s.r0x, s.r1x, s.r2x), ffWeighted(b, s.r0y, s.r1y, s.r2y),
+                  ffWeighted(b, s.r0z, s.r1z, s.r2z));
+  mat3x2 w = b;
+  mat3x2 source = ff3Add(origin, ff3Scale(t, d));
+  vec2 r = t;
+  vec3 fd = ff3Hi(d);
+  if (kCellSource) {
+    w = cellWeights(s, rest, b);
+    mat3x2 v0 = vertex(tri, 0), v1 = vertex(tri, 1), v2 = vertex(tri, 2);
+    for (int k = 0; k < 3; ++k)
+      source[k] = ffAdd(ffAdd(ffMul(w[0], v0[k]), ffMul(w[1], v1[k])), ffMul(w[2], v2[k]));
+    mat3x2 toPoint = ff3Sub(source, origin);
+    r = ffSqrt(ff3Dot(toPoint, toPoint));
+    if (r.x > 0.0) fd = ff3Hi(toPoint) / r.x;
+    cyclesOut = vec2(0.0);
+    wave = vec2(0.0);
+    if (ffLess(r, P.nearLimit)) return false;
+  }
+  vec3 fb = ff3Hi(w);
+  vec3 normal = vec3(0.0);
+  if (kVertexNormals && (tn.flags & 1u) != 0u)
+    normal = fb.x * vec3(tn.n0x, tn.n0y, tn.n0z) + fb.y * vec3(tn.n1x, tn.n1y, tn.n1z) +
+             fb.z * vec3(tn.n2x, tn.n2y, tn.n2z);
+  if (dot(normal, normal) == 0.0) {
+    mat3x2 p0 = vertex(tri, 0);
+    normal = cross(ff3Hi(ff3Sub(vertex(tri, 1), p0)), ff3Hi(ff3Sub(vertex(tri, 2), p0)));
+  }
+  float len = length(normal);
+  normal = len > 0.0 ? normal / len : -fd;
+  if (dot(normal, fd) > 0.0) normal = -normal;
+
+  vec2 uv = vec2(0.0);
+  if (kTextures && (tn.flags & 2u) != 0u)
+    uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
+  float rho = materialLuminance(s.material, uv);
+
+  vec3 point = ff3Hi(source);
+  float direct = 0.0;
+  for (uint l = 0u; l < P.lightCount; ++l) {
+    LightGpu light = lights[l];
+    vec3 v = vec3(light.x, light.y, light.z);
+    if (kPointLights && light.type == 1u) {
+      vec3 toLight = v - point;
+      float distance = length(toLight);
+      if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
+      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
+    } else if (light.type == 0u) {
+      direct += light.intensity * max(dot(v, normal), 0.0);
+    }
+  }
+  float intensity = rho * (P.ka * P.ambient + P.kd * direct);
+  float amplitude = sqrt(max(intensity, 0.0));
+
+  vec2 cycles = ffMul(r, P.invWavelength);
+  if (kPhaseLattice) cycles = ffAddFloat(cycles, phaseCycles(s.phaseId, rest));
+  cyclesOut = cycles;
+  vec2 cis = cisCycles(cycles);
+  wave = (P.weight.x * amplitude / r.x) * cis;
+  return true;
+}
+#endif
 
 // ---- Culling: the fan's rays that can meet the scene bounds --------------------------------
 // A unit direction's x component is the ray's sin θ_m (SPEC §2), so a ray can meet the box only
 // if sin θ_m lies in the range of x/|q − o| over the box, which is exact per axis because
 // x/sqrt(x² + B) is monotonic in x and in B.
+#if HOLOCAST_FP64
 double minSquare(double lo, double hi) { return (lo <= 0.0lf && hi >= 0.0lf) ? 0.0lf : min(lo * lo, hi * hi); }
 double maxSquare(double lo, double hi) { return max(lo * lo, hi * hi); }
 
@@ -316,6 +547,71 @@ uvec2 window(double lo, double hi, uint offset) {
   if (first >= past) return uvec2(1u, 0u);
   return uvec2(first, past - 1u);
 }
+#else
+vec2 minSquare(vec2 lo, vec2 hi) {
+  return (lo.x <= 0.0 && hi.x >= 0.0) ? vec2(0.0) : ffMin(ffMul(lo, lo), ffMul(hi, hi));
+}
+vec2 maxSquare(vec2 lo, vec2 hi) { return ffMax(ffMul(lo, lo), ffMul(hi, hi)); }
+
+// The cosine range in float-float (a window edge moves only for a sine within ~1e-14 of it,
+// far inside the window's margin of 1e-12).
+mat2 cosineRange(vec2 lo, vec2 hi, vec2 otherMin2, vec2 otherMax2, vec2 near2, vec2 far2) {
+  vec2 bMin = ffAdd(otherMin2, near2), bMax = ffAdd(otherMax2, far2);
+  vec2 lo2 = ffMul(lo, lo), hi2 = ffMul(hi, hi);
+  vec2 low = ffDiv(lo, ffSqrt(ffAdd(lo2, lo.x >= 0.0 ? bMax : bMin)));
+  vec2 high = ffDiv(hi, ffSqrt(ffAdd(hi2, hi.x >= 0.0 ? bMin : bMax)));
+  return mat2(low, high);
+}
+
+// First fan index m with sines[m] >= value (N if none).
+uint lowerBound(vec2 value) {
+  uint lo = 0u, hi = P.fanN;
+  while (lo < hi) {
+    uint mid = (lo + hi) / 2u;
+    if (ffLess(sines[mid], value)) lo = mid + 1u; else hi = mid;
+  }
+  return lo;
+}
+
+// Fan index window [first, last] (inclusive; first > last = empty) aligned to the stride.
+uvec2 window(mat2 range, uint offset) {
+  const float margin = 1e-12;
+  vec2 lo = ffAddFloat(range[0], -margin), hi = ffAddFloat(range[1], margin);
+  uint first = lowerBound(lo);
+  uint past = lowerBound(hi);
+  while (past < P.fanN && ffLessEqual(sines[past], hi)) ++past;
+  uint s = P.stride;
+  first += (offset + s - first % s) % s;
+  if (first >= past) return uvec2(1u, 0u);
+  return uvec2(first, past - 1u);
+}
+
+// The sample's two windows (m along x, n along y), as the double variant's main computes them.
+void sampleWindows(mat3x2 origin, inout uvec2 mWindow, inout uvec2 nWindow) {
+  vec2 x0 = ffSub(P.boundsMinX, origin[0]), x1 = ffSub(P.boundsMaxX, origin[0]);
+  vec2 y0 = ffSub(P.boundsMinY, origin[1]), y1 = ffSub(P.boundsMaxY, origin[1]);
+  vec2 near2 = ffMul(P.boundsMaxZ, P.boundsMaxZ), far2 = ffMul(P.boundsMinZ, P.boundsMinZ);
+  mat2 ux = cosineRange(x0, x1, minSquare(y0, y1), maxSquare(y0, y1), near2, far2);
+  mat2 uy = cosineRange(y0, y1, minSquare(x0, x1), maxSquare(x0, x1), near2, far2);
+  mWindow = window(ux, P.offsetA);
+  nWindow = window(uy, P.offsetB);
+}
+
+// The sample position (x, y, 0) of column i, row j: (i − (W−1)/2)·p, exact in float before the
+// product with the pitch.
+mat3x2 sampleOrigin(uint i, uint j) {
+  return mat3x2(ffMulFloat(P.pitch, float(i) - 0.5 * float(P.width - 1u)),
+                ffMulFloat(P.pitch, 0.5 * float(P.height - 1u) - float(j)), vec2(0.0));
+}
+
+// The fan direction (sin θm, sin θn, −√(1 − …)); false when evanescent (SPEC §2).
+bool fanDirection(uint m, uint n, out mat3x2 d) {
+  vec2 sx = sines[m], sy = sines[n];
+  vec2 q = ffSub(ffSub(vec2(1.0, 0.0), ffMul(sx, sx)), ffMul(sy, sy));
+  d = mat3x2(sx, sy, ffNeg(ffSqrt(q)));
+  return q.x > 0.0;
+}
+#endif
 
 // Number of fan indices in the inclusive window w that the stride visits.
 uint windowCount(uvec2 w) { return w.x > w.y ? 0u : (w.y - w.x) / P.stride + 1u; }

@@ -17,7 +17,14 @@
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) buffer Samples { SampleAccum samples[]; };
+#if HOLOCAST_FP64
 layout(std430, binding = 1) buffer Sum { dvec2 sum[]; };
+#else
+// Without shaderFloat64: the running sum as float-float pairs (re hi, re lo, im hi, im lo), the
+// same 16 bytes per sample (gpu/shaders/float_float.glsl).
+#include "gpu/shaders/float_float.glsl"
+layout(std430, binding = 1) buffer Sum { vec4 sum[]; };
+#endif
 layout(std430, binding = 2) writeonly buffer Mean { vec2 mean[]; };
 layout(std430, binding = 3) buffer Status { ResolveStatus status; };
 layout(push_constant) uniform Push { ResolvePush pc; };
@@ -33,10 +40,22 @@ void main() {
     uint state = samples[k].status;
     if (state == HC_SAMPLE_TRUNCATED) atomicOr(status.truncated, 1u);
     if (state == HC_SAMPLE_DONE) {
+#if HOLOCAST_FP64
       dvec2 value = dvec2(samples[k].re, samples[k].im);
       dvec2 s = pc.reset != 0u ? value : sum[pc.firstSum + k] + value;
       sum[pc.firstSum + k] = s;
       mean[pc.firstMean + k] = vec2(s / double(pc.accumulated));
+#else
+      vec2 re = samples[k].re, im = samples[k].im;
+      if (pc.reset == 0u) {
+        vec4 old = sum[pc.firstSum + k];
+        re = ffAdd(old.xy, re);
+        im = ffAdd(old.zw, im);
+      }
+      sum[pc.firstSum + k] = vec4(re, im);
+      vec2 count = ffFromFloat(float(pc.accumulated));
+      mean[pc.firstMean + k] = vec2(ffDiv(re, count).x, ffDiv(im, count).x);
+#endif
       casts = samples[k].raysCast;
       hit = samples[k].raysHit;
       nears = samples[k].raysNear;
