@@ -13,4 +13,12 @@ namespace holocast::gpu {
 enum class HologramKernel { PerRay, Coherent, Plain };
 const char* kernelName(HologramKernel kernel);  // "per-ray", "coherent", "plain"
 
+// The arithmetic of a kernel's exact path (docs/precision.md):
+//  Float64:    double, as the CPU reference (needs the device's shaderFloat64);
+//  FloatFloat: float-float pairs (48-bit significands), the same shader source compiled with
+//              HOLOCAST_FP64=0, for devices without shaderFloat64 or with HOLOCAST_NO_FP64 set;
+//  Auto:       Float64 where the context may use double (DeviceInfo::float64), else FloatFloat.
+enum class KernelPrecision { Auto, Float64, FloatFloat };
+const char* precisionName(KernelPrecision precision);  // "fp64", "float-float", "auto"
+
 }  // namespace holocast::gpu

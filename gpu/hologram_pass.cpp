@@ -7,8 +7,11 @@
 
 #include "gpu/shared_types.h"
 #include "hologram_coherent_comp.h"  // generated: hologram_coherent_comp_spv
+#include "hologram_coherent_comp_ff.h"  // generated: the float-float variant
 #include "hologram_comp.h"  // generated: hologram_comp_spv
+#include "hologram_comp_ff.h"  // generated: the float-float variant
 #include "hologram_resolve_comp.h"  // generated: hologram_resolve_comp_spv
+#include "hologram_resolve_comp_ff.h"  // generated: the float-float variant
 #include "runtime/error.h"
 
 namespace holocast::gpu {
@@ -26,18 +29,37 @@ constexpr uint32_t kBindings = 11;
 
 constexpr size_t kPositionBytes = 9 * sizeof(double);  // per triangle
 
+// A double as the float-float pair (hi, lo) that the float-float shaders read in its 8 bytes
+// (gpu/shared_types.h, HC_F64): hi = float(x), lo = float(x − hi). x − hi is exact in double, so
+// the pair holds x to 2^-48 relative (48 of its 53 bits).
+double packFloatFloat(double x) {
+  const float pair[2] = {float(x), float(x - double(float(x)))};
+  double packed;
+  std::memcpy(&packed, pair, sizeof(packed));
+  return packed;
+}
+
+double unpackFloatFloat(double packed) {
+  float pair[2];
+  std::memcpy(pair, &packed, sizeof(pair));
+  return double(pair[0]) + double(pair[1]);
+}
+
 uint32_t slotTriangle(const runtime::Bvh& bvh, uint32_t k) {
   return bvh.primIndex.empty() ? k : bvh.primIndex[k];
 }
 
 // The per-triangle records of slot k (original triangle slotTriangle(bvh, k)).
-void slotPositions(const SceneGeometry& g, uint32_t t, double out[9]) {
+// Packed as float-float pairs for the float-float variant (same 72 bytes per triangle).
+void slotPositions(const SceneGeometry& g, uint32_t t, double out[9], bool floatFloat) {
   for (int v = 0; v < 3; ++v) {
     const glm::dvec3& p = g.position[3 * t + v];
     out[3 * v + 0] = p.x;
     out[3 * v + 1] = p.y;
     out[3 * v + 2] = p.z;
   }
+  if (floatFloat)
+    for (int k = 0; k < 9; ++k) out[k] = packFloatFloat(out[k]);
 }
 
 TriangleNormals slotNormals(const SceneGeometry& g, uint32_t t) {
@@ -102,6 +124,15 @@ const char* kernelName(HologramKernel kernel) {
   return "?";
 }
 
+const char* precisionName(KernelPrecision precision) {
+  switch (precision) {
+    case KernelPrecision::Float64: return "fp64";
+    case KernelPrecision::FloatFloat: return "float-float";
+    case KernelPrecision::Auto: return "auto";
+  }
+  return "?";
+}
+
 SceneFeatures sceneFeatures(const SceneGeometry& g) {
   SceneFeatures f;
   for (const auto& l : g.lights) f.pointLights |= l.type == runtime::LightType::Point;
@@ -133,9 +164,15 @@ int bvhDepth(const runtime::Bvh& bvh) {
 }
 
 HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const runtime::Bvh& bvh,
-                           HologramKernel kernel)
+                           HologramKernel kernel, KernelPrecision precision)
     : ctx_(ctx), features_(sceneFeatures(g)), bounds_(g.bounds) {
   setKernel(kernel);
+  if (precision == KernelPrecision::Float64 && !ctx.info().float64)
+    throw Error(ErrorKind::Device, "device '" + ctx.info().name + "' is used without shaderFloat64" +
+                                       (ctx.info().shaderFloat64 ? " (HOLOCAST_NO_FP64)" : "") +
+                                       ": the fp64 hologram kernels cannot run on it");
+  floatFloat_ = precision == KernelPrecision::FloatFloat ||
+                (precision == KernelPrecision::Auto && !ctx.info().float64);
   triangleCount_ = uint32_t(g.triangleCount());
   nodeCount_ = uint32_t(bvh.nodes.size());
   checkDepth(bvh);
@@ -147,7 +184,7 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
   std::vector<TriangleShading> shading(triangleCount_);
   for (uint32_t k = 0; k < triangleCount_; ++k) {
     uint32_t t = slotTriangle(bvh, k);
-    slotPositions(g, t, &positions[9 * size_t(k)]);
+    slotPositions(g, t, &positions[9 * size_t(k)], floatFloat_);
     normals[k] = slotNormals(g, t);
     shading[k] = slotShading(g, t);
   }
@@ -249,8 +286,13 @@ VkShaderModule HologramPass::module(HologramKernel kernel) {
   VkShaderModule& m = coherent ? coherentModule_ : module_;
   if (m) return m;
   VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  smci.codeSize = coherent ? sizeof(hologram_coherent_comp_spv) : sizeof(hologram_comp_spv);
-  smci.pCode = coherent ? hologram_coherent_comp_spv : hologram_comp_spv;
+  if (floatFloat_) {
+    smci.codeSize = coherent ? sizeof(hologram_coherent_comp_ff_spv) : sizeof(hologram_comp_ff_spv);
+    smci.pCode = coherent ? hologram_coherent_comp_ff_spv : hologram_comp_ff_spv;
+  } else {
+    smci.codeSize = coherent ? sizeof(hologram_coherent_comp_spv) : sizeof(hologram_comp_spv);
+    smci.pCode = coherent ? hologram_coherent_comp_spv : hologram_comp_spv;
+  }
   HC_VK_CHECK(vkCreateShaderModule(ctx_.device(), &smci, nullptr, &m));
   return m;
 }
@@ -343,7 +385,7 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
       if (p.target == &positions_) {
         for (uint32_t k = 0; k < n; ++k) {
           double record[9];
-          slotPositions(g, slotTriangle(bvh, k), record);
+          slotPositions(g, slotTriangle(bvh, k), record, floatFloat_);
           std::memcpy(dst + k * kPositionBytes, record, kPositionBytes);
         }
       } else if (p.target == &normals_) {
@@ -502,21 +544,23 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     return out;
   }
 
+  // The reals as the variant reads them: doubles, or float-float pairs in their 8 bytes.
+  auto real = [&](double x) { return floatFloat_ ? packFloatFloat(x) : x; };
   HologramParams params{};
-  params.pitch = s.pitch;
-  params.invWavelength = 1.0 / s.wavelength;
-  params.weight = fan.weight;
-  params.phaseCell = fan.phaseCell;
-  params.boundsMinX = bounds_.min.x;
-  params.boundsMinY = bounds_.min.y;
-  params.boundsMinZ = bounds_.min.z;
-  params.boundsMaxX = bounds_.max.x;
-  params.boundsMaxY = bounds_.max.y;
+  params.pitch = real(s.pitch);
+  params.invWavelength = real(1.0 / s.wavelength);
+  params.weight = real(fan.weight);
+  params.phaseCell = real(fan.phaseCell);
+  params.boundsMinX = real(bounds_.min.x);
+  params.boundsMinY = real(bounds_.min.y);
+  params.boundsMinZ = real(bounds_.min.z);
+  params.boundsMaxX = real(bounds_.max.x);
+  params.boundsMaxY = real(bounds_.max.y);
   // Only z < 0 can be hit (rays leave z = 0 toward -z); clipping keeps the window exact for a
   // mesh that crosses the plane.
-  params.boundsMaxZ = std::min(bounds_.max.z, 0.0);
-  params.tMin = s.tMin;
-  params.nearLimit = s.wavelength;
+  params.boundsMaxZ = real(std::min(bounds_.max.z, 0.0));
+  params.tMin = real(s.tMin);
+  params.nearLimit = real(s.wavelength);
   params.width = uint32_t(s.width);
   params.height = uint32_t(s.height);
   params.fanN = uint32_t(fan.n);
@@ -535,7 +579,9 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
 
   Buffer uniform(ctx_, sizeof(params), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
   std::memcpy(uniform.mapped(), &params, sizeof(params));
-  Buffer sines = uploadStorageBuffer(ctx_, fan.sines.data(), fan.sines.size() * sizeof(double));
+  std::vector<double> sineValues(fan.sines.begin(), fan.sines.end());
+  for (double& v : sineValues) v = real(v);
+  Buffer sines = uploadStorageBuffer(ctx_, sineValues.data(), sineValues.size() * sizeof(double));
 
   // Band height: bounded by the storage-buffer range, then adapted to ~0.3 s per dispatch.
   const VkDeviceSize rowBytes = VkDeviceSize(s.width) * sizeof(SampleAccum);
@@ -543,6 +589,7 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   int rowsByMemory = int(std::max<VkDeviceSize>(1, maxBytes / rowBytes));
   const bool coherent = kernel_ == HologramKernel::Coherent;
   out.kernel = kernel_;
+  out.floatFloat = floatFloat_;
   const int groupX = coherent ? HC_COHERENT_TILE : HC_WORKGROUP_X;
   const int groupY = coherent ? HC_COHERENT_TILE : HC_WORKGROUP_Y;
   rowsByMemory = std::min<int>(rowsByMemory, int(ctx_.info().maxComputeWorkGroupCount[1]) * groupY);
@@ -564,9 +611,13 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     resolveStatus = static_cast<ResolveStatus*>(status.mapped());
     *resolveStatus = ResolveStatus{};
     if (!resolve_)
-      resolve_ = std::make_unique<ComputeKernel>(ctx_, hologram_resolve_comp_spv,
-                                                 sizeof(hologram_resolve_comp_spv), 4,
-                                                 uint32_t(sizeof(ResolvePush)));
+      resolve_ = floatFloat_
+                     ? std::make_unique<ComputeKernel>(ctx_, hologram_resolve_comp_ff_spv,
+                                                       sizeof(hologram_resolve_comp_ff_spv), 4,
+                                                       uint32_t(sizeof(ResolvePush)))
+                     : std::make_unique<ComputeKernel>(ctx_, hologram_resolve_comp_spv,
+                                                       sizeof(hologram_resolve_comp_spv), 4,
+                                                       uint32_t(sizeof(ResolvePush)));
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(ctx_.physicalDevice(), &props);
     alignment = std::max<VkDeviceSize>(16, props.limits.minStorageBufferOffsetAlignment);
@@ -689,7 +740,9 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
       for (int r = 0; r < rows; ++r)
         for (int i = 0; i < s.width; ++i) {
           const SampleAccum& a = accum[size_t(r) * s.width + i];
-          out.field[size_t(row + r) * s.width + i] = {float(a.re), float(a.im)};
+          out.field[size_t(row + r) * s.width + i] =
+              floatFloat_ ? std::complex<float>(float(unpackFloatFloat(a.re)), float(unpackFloatFloat(a.im)))
+                          : std::complex<float>(float(a.re), float(a.im));
           out.raysCast += a.raysCast;
           out.raysHit += a.raysHit;
           out.raysNear += a.raysNear;
@@ -700,6 +753,11 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     if (dump) {
       const auto* records = static_cast<const RayRecord*>(dumpBuffer.mapped());
       dump->records->assign(records, records + mCount * nCount);
+      if (floatFloat_)
+        for (RayRecord& r : *dump->records) {
+          r.t = unpackFloatFloat(r.t);
+          r.cycles = unpackFloatFloat(r.cycles);
+        }
     }
     out.dispatches += passes;
     // Next band: as many rows as fit the target time per dispatch at the speed just measured.

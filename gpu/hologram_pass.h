@@ -42,6 +42,7 @@ struct GpuHologram {
   // Coherent kernel, compute() only (0 otherwise): ray/triangle edge decisions the float filter
   // could not make and left to the exact double test (docs/precision.md).
   uint64_t exactFallbacks = 0;
+  bool floatFloat = false;  // computed by the float-float variant (no shaderFloat64)
 };
 
 // Which shader features a scene uses (issue 2: leave out what a scene does not need).
@@ -101,8 +102,12 @@ class HologramPass {
   // Throws Error(Device) when the BVH is deeper than the shader's stack (HC_BVH_STACK).
   // `bvh` must be built over `geometry.position` (slot order = bvh.primIndex order).
   // `kernel`: see HologramKernel (Plain: Error(Usage)); setKernel() changes it later.
+  // `precision`: fixed for the pass's life (the position buffer is laid out for it); Float64 on a
+  // context without double (DeviceInfo::float64 false) is Error(Device). A DeviceField holds the
+  // running sum in the format of the pass that accumulates into it: use it with one precision.
   HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
-               HologramKernel kernel = HologramKernel::PerRay);
+               HologramKernel kernel = HologramKernel::PerRay,
+               KernelPrecision precision = KernelPrecision::Auto);
   ~HologramPass();
   HologramPass(const HologramPass&) = delete;
   HologramPass& operator=(const HologramPass&) = delete;
@@ -165,6 +170,7 @@ class HologramPass {
 
   const SceneFeatures& features() const { return features_; }
   HologramKernel kernel() const { return kernel_; }
+  bool floatFloat() const { return floatFloat_; }
   void setKernel(HologramKernel kernel);
   uint32_t triangleCount() const { return triangleCount_; }
   uint32_t nodeCount() const { return nodeCount_; }
@@ -190,6 +196,7 @@ class HologramPass {
   Buffer staging_;  // host-visible, persistent, for update(); grown on demand
   uint64_t bytesUploaded_ = 0;
   HologramKernel kernel_ = HologramKernel::PerRay;
+  bool floatFloat_ = false;
   VkShaderModule module_ = VK_NULL_HANDLE, coherentModule_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
   VkPipelineLayout pipelineLayout_ = VK_NULL_HANDLE;

@@ -146,6 +146,7 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
     if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
       info.deviceLocalBytes += mem.memoryHeaps[h].size;
   info.shaderFloat64 = features.shaderFloat64 == VK_TRUE;
+  info.float64 = info.shaderFloat64 && !float64Disabled();
   uint32_t qcount = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &qcount, nullptr);
   std::vector<VkQueueFamilyProperties> families(qcount);
@@ -169,6 +170,19 @@ std::string lower(std::string s) {
 }
 
 }  // namespace
+
+void requireFloat64(const VulkanContext& ctx, const std::string& what, const std::string& why) {
+  if (ctx.info().float64) return;
+  throw Error(ErrorKind::Device, what + " needs shaderFloat64, which device '" + ctx.info().name +
+                                     (ctx.info().shaderFloat64 ? "' is used without (HOLOCAST_NO_FP64)"
+                                                               : "' lacks") +
+                                     ": " + why);
+}
+
+bool float64Disabled() {
+  const char* v = std::getenv("HOLOCAST_NO_FP64");
+  return v && *v && std::strcmp(v, "0") != 0;
+}
 
 std::vector<DeviceInfo> listDevices() {
   VkInstance instance = createInstance(false);
@@ -248,19 +262,16 @@ VulkanContext::VulkanContext(const std::string& selectorArgument, bool validatio
           }
         if (chosen < 0) throwUsage("--device: no Vulkan device matches '" + selector + "' (see holocast info)");
       }
-      if (!infos[chosen].shaderFloat64)
-        throw Error(ErrorKind::Device, "device '" + infos[chosen].name +
-                                           "' lacks shaderFloat64, needed for the phase "
-                                           "precision of SPEC 9 (docs/precision.md)");
       if (!infos[chosen].hasComputeQueue)
         throw Error(ErrorKind::Device, "device '" + infos[chosen].name + "' has no compute queue");
     } else {
+      // By type; within a type, a device with shaderFloat64 first (its pass is faster).
       int bestRank = 99;
       for (auto& d : infos) {
-        if (!d.shaderFloat64 || !d.hasComputeQueue) continue;
+        if (!d.hasComputeQueue) continue;
         VkPhysicalDeviceProperties p;
         vkGetPhysicalDeviceProperties(devices[d.index], &p);
-        int rank = typeRank(p.deviceType);
+        int rank = 2 * typeRank(p.deviceType) + (d.float64 ? 0 : 1);
         if (rank < bestRank) {
           bestRank = rank;
           chosen = int(d.index);
@@ -268,7 +279,7 @@ VulkanContext::VulkanContext(const std::string& selectorArgument, bool validatio
       }
       if (chosen < 0)
         throw Error(ErrorKind::Device,
-                    "Vulkan: no device with shaderFloat64 and a compute queue (see holocast info)");
+                    "Vulkan: no device with a compute queue (see holocast info)");
     }
     physical_ = devices[chosen];
     info_ = infos[chosen];
@@ -300,7 +311,7 @@ VulkanContext::VulkanContext(const std::string& selectorArgument, bool validatio
     qci.queueCount = 1;
     qci.pQueuePriorities = &priority;
     VkPhysicalDeviceFeatures features{};
-    features.shaderFloat64 = VK_TRUE;
+    features.shaderFloat64 = info_.float64 ? VK_TRUE : VK_FALSE;
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;

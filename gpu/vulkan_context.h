@@ -3,8 +3,10 @@
 // Device choice (issue 2): a discrete GPU first, then integrated, then virtual, then CPU
 // (lavapipe); `selector` (--device NAME|INDEX) overrides: an index into listDevices(), or a
 // case-insensitive substring of the device name. An empty selector takes HOLOCAST_DEVICE's
-// value when that is set (scripts/gpu-check). The device must offer shaderFloat64 (the
-// phase is formed in double: docs/precision.md).
+// value when that is set (scripts/gpu-check). shaderFloat64 is not required: the hologram pass
+// has a float-float variant for devices without it (docs/precision.md, "Without FP64:
+// float-float"); HOLOCAST_NO_FP64=1 makes a device that has it be treated as one that has not
+// (the feature is then not even enabled, so a double in any shader is a validation error).
 // Validation: with `validation` true (the tests set HOLOCAST_VALIDATION=1) the Khronos
 // validation layer is enabled and every message of warning or error severity is recorded;
 // tests assert that none was. A missing layer is then an error, not a silent skip.
@@ -36,9 +38,22 @@ struct DeviceInfo {
   uint32_t maxComputeWorkGroupInvocations = 0;
   uint32_t maxPushConstantsSize = 0;
   uint64_t deviceLocalBytes = 0;
-  bool shaderFloat64 = false;
+  bool shaderFloat64 = false;  // what the device offers
+  // What holocast uses: shaderFloat64 and not HOLOCAST_NO_FP64. False: the hologram pass runs
+  // its float-float variant; the passes that need double (kinoform and SLM encoders, VkFFT
+  // propagation) refuse or leave the work to the CPU.
+  bool float64 = false;
   bool hasComputeQueue = false;
 };
+
+// HOLOCAST_NO_FP64 is set to something other than "" or "0": treat every device as lacking
+// shaderFloat64 (read at each call, so a test may set it before creating a context).
+bool float64Disabled();
+
+class VulkanContext;
+// Throws Error(Device), one line, when `ctx` may not use double (DeviceInfo::float64 false):
+// "<what> needs shaderFloat64: <why>". For the passes without a float-float variant.
+void requireFloat64(const VulkanContext& ctx, const std::string& what, const std::string& why);
 
 // Lists the Vulkan devices (creates a short-lived instance). Throws if there is no loader/ICD.
 std::vector<DeviceInfo> listDevices();

@@ -267,6 +267,9 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
                   "Ray-triangle tests the plain kernel may run per render (default 2e9); above, it is "
                   "timed on part of the samples, or skipped")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-fp64", o.noFp64,
+                "Also time each exact GPU kernel's float-float variant (what a device without "
+                "shaderFloat64 runs) beside its fp64 one, on the same device");
   cmd->add_flag("--no-accuracy", o.noAccuracy,
                 "Skip each kernel's ||dH||/||H|| against the CPU reference (at up to 96x54)");
   return cmd;
@@ -364,7 +367,10 @@ int runInfoCommand(const InfoOptions& o) {
                     {"max_compute_workgroup_invocations", d.maxComputeWorkGroupInvocations},
                     {"device_local_bytes", d.deviceLocalBytes},
                     {"shader_float64", d.shaderFloat64},
-                    {"usable", d.shaderFloat64 && d.hasComputeQueue}});
+                    // What the hologram pass uses: double, or float-float without it.
+                    {"fp64", d.float64},
+                    {"hologram_precision", d.float64 ? "fp64" : "float-float"},
+                    {"usable", d.hasComputeQueue}});
   }
   if (o.json) {
     std::cout << list.dump(2) << "\n";
@@ -375,13 +381,15 @@ int runInfoCommand(const InfoOptions& o) {
     std::printf("[%u] %s (%s, Vulkan %u.%u, driver %s)%s\n", d.index, d.name.c_str(),
                 d.type.c_str(), VK_VERSION_MAJOR(d.apiVersion), VK_VERSION_MINOR(d.apiVersion),
                 d.driver.c_str(),
-                d.shaderFloat64 ? "" : "  -- unusable: no shaderFloat64");
+                d.hasComputeQueue ? "" : "  -- unusable: no compute queue");
     std::printf("    storage buffer range %.0f MiB, workgroups %u x %u x %u, invocations %u, "
-                "device-local memory %.1f GiB, float64 %s\n",
+                "device-local memory %.1f GiB, fp64: %s\n",
                 d.maxStorageBufferRange / 1048576.0, d.maxComputeWorkGroupCount[0],
                 d.maxComputeWorkGroupCount[1], d.maxComputeWorkGroupCount[2],
                 d.maxComputeWorkGroupInvocations, d.deviceLocalBytes / 1073741824.0,
-                d.shaderFloat64 ? "yes" : "no");
+                d.float64 ? "yes"
+                : d.shaderFloat64 ? "no (float-float path; HOLOCAST_NO_FP64 is set)"
+                                  : "no (float-float path)");
   }
   return 0;
 }

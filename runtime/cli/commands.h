@@ -66,6 +66,9 @@ struct BenchOptions {
   // The plain kernel's cap in ray-triangle tests: above it, it is timed on part of the samples
   // (all cost the same), or skipped when even 64 samples exceed 4x the cap.
   double plainCap = 2e9;
+  // --no-fp64: time each exact GPU kernel also as its float-float variant (rows "per-ray
+  // (float-float)", "coherent (float-float)"), on the same device.
+  bool noFp64 = false;
   bool noAccuracy = false;  // --no-accuracy: skip the ||dH||/||H|| of each kernel vs the CPU
 };
 

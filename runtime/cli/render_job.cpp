@@ -40,7 +40,8 @@ Backend resolveBackend(Backend backend, const std::string& device) {
   if (!device.empty()) return Backend::Vulkan;
   try {
     for (const gpu::DeviceInfo& d : gpu::listDevices())
-      if (d.type != "cpu" && d.shaderFloat64 && d.hasComputeQueue) return Backend::Vulkan;
+      // With or without shaderFloat64 (the float-float kernels, docs/precision.md).
+      if (d.type != "cpu" && d.hasComputeQueue) return Backend::Vulkan;
   } catch (const std::exception&) {
     // No Vulkan loader or driver: the CPU it is.
   }
@@ -273,7 +274,8 @@ RenderResult runRender(const RenderRequest& request) {
       result.tiles = h.tiles;
     } else {
       gpu::HologramPass pass(ctx, geometry, bvh,
-                            resolveKernel(request.kernel, ctx, geometry.triangleCount()));
+                            resolveKernel(request.kernel, ctx, geometry.triangleCount()),
+                            request.precision);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
       gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
@@ -286,6 +288,7 @@ RenderResult runRender(const RenderRequest& request) {
       result.culled = h.culled;
       result.kernel = gpu::kernelName(h.kernel);
       result.exactFallbacks = h.exactFallbacks;
+      result.floatFloat = h.floatFloat;
     }
     throwOnValidationMessages(ctx);
   }
@@ -333,6 +336,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["device"] = r.deviceName;
   j["backend"] = backendName(r.backend);
   if (!r.kernel.empty()) j["kernel"] = r.kernel;
+  if (!r.kernel.empty() && r.kernel != "plain") j["precision"] = r.floatFloat ? "float-float" : "fp64";
   if (!r.kernel.empty() || r.backend == Backend::FastCpu) j["exact_fallbacks"] = r.exactFallbacks;
   j["scene"] = q.scenePath;
   // What placed and posed the scene, so that `reconstruct --truth` can draw what it shows.

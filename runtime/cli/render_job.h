@@ -62,6 +62,9 @@ struct RenderRequest {
   runtime::PlacementOptions placement;  // fitHalfAngle is filled from the fan
   Backend backend = Backend::Vulkan;
   Kernel kernel = Kernel::Auto;
+  // The exact kernels' arithmetic: Auto follows the device (double if it may use it); FloatFloat
+  // forces the float-float variant (bench --no-fp64 times both on one device).
+  gpu::KernelPrecision precision = gpu::KernelPrecision::Auto;
   std::string device;        // --device NAME|INDEX; empty = automatic
   bool progress = false;     // draw a progress bar on stderr
   int maxTileRows = 0;       // 0 = automatic
@@ -98,6 +101,7 @@ struct RenderResult {
   double setupSeconds = 0;   // import, geometry, BVH, device and upload
   std::string deviceName;
   std::string kernel;            // kernelName() of the kernel that ran ("" for the CPU backends)
+  bool floatFloat = false;       // the Vulkan kernel ran its float-float variant (no fp64)
   size_t samplesComputed = 0;    // width x height, or the sampleLimit
   Backend backend = Backend::Vulkan;  // the one that ran (Auto resolved)
   runtime::Fan fan;
