@@ -22,6 +22,8 @@ struct KinoformPush {
 
 KinoformEncoder::KinoformEncoder(VulkanContext& ctx, int width, int height)
     : ctx_(ctx), width_(width), height_(height) {
+  requireFloat64(ctx, "the GPU kinoform encoder",
+                 "it quantizes the phase exactly against double-double boundaries");
   if (width < 1 || height < 1)
     throw Error(ErrorKind::Internal, "KinoformEncoder: size " + std::to_string(width) + "x" +
                                          std::to_string(height) + " is not at least 1x1");

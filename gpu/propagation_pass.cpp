@@ -450,6 +450,7 @@ std::vector<runtime::ComplexField> PropagationPass::Impl::run(
 PropagationPass::PropagationPass(VulkanContext& ctx, int width, int height,
                                  const runtime::PropagationOptions& options)
     : impl_(std::make_unique<Impl>(ctx)) {
+  requireFloat64(ctx, "the Vulkan propagation", "VkFFT runs it in double precision");
   impl_->init(width, height, options);  // on a throw, ~Impl releases what was made
 }
 

@@ -33,6 +33,8 @@ struct SpecConstants {
 
 SlmEncoder::SlmEncoder(VulkanContext& ctx, const device::SlmEncoding& encoding)
     : ctx_(ctx), encoding_(encoding) {
+  requireFloat64(ctx, "the GPU SLM encoder",
+                 "its phase (a double atan2) and carriers are the CPU's double arithmetic");
   encoding_.validate();
   samples_ = size_t(encoding_.width) * size_t(encoding_.height);
   const uint64_t range = ctx.info().maxStorageBufferRange;

@@ -193,6 +193,11 @@ int runReconstructCommand(const ReconstructOptions& o) {
   std::string propagationDevice = "cpu (KISS FFT, float)";
   if (o.propagation == "vulkan") {
     ctx = std::make_unique<gpu::VulkanContext>(o.render.device, validationRequested());
+    // Without double on the device (VkFFT's transforms are double) the CPU's KISS FFT does it.
+    if (!ctx->info().float64)
+      propagationDevice = "cpu (KISS FFT, float; " + ctx->info().name + " without shaderFloat64)";
+  }
+  if (o.propagation == "vulkan" && ctx->info().float64) {
     pass = std::make_unique<gpu::PropagationPass>(*ctx, first.width, first.height);
     propagate = [&](const runtime::ComplexField& f, double z) { return pass->propagate(f, z); };
     propagationDevice = ctx->info().name + " (VkFFT, double)";

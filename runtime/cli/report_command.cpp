@@ -619,11 +619,15 @@ int runReportCommand(const ReportOptions& o) {
   std::string deviceType = "cpu";
   if (!cpuBackend) {
     ctx = std::make_unique<gpu::VulkanContext>(base.device, validationRequested());
+    deviceType = ctx->info().type;
+  }
+  if (ctx && ctx->info().float64) {
     pass = std::make_unique<gpu::PropagationPass>(*ctx, bs.width, bs.height);
     propagate = [&](const runtime::ComplexField& f, double z) { return pass->propagate(f, z); };
     propagationDevice = ctx->info().name + " (VkFFT, double)";
-    deviceType = ctx->info().type;
   } else {
+    // The CPU's KISS FFT: for --backend cpu, and on a device without double (VkFFT is double).
+    if (ctx) propagationDevice = "cpu (KISS FFT, float; " + ctx->info().name + " without shaderFloat64)";
     propagate = [](const runtime::ComplexField& f, double z) { return runtime::propagate(f, z); };
   }
 
