@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -30,6 +31,7 @@ struct BenchKernel {
   Kernel kernel;
   bool exact;      // meets SPEC §9 against the CPU reference (plain does not)
   bool byDefault;
+  bool floatFloat = false;  // the float-float variant, even on a device with shaderFloat64
 };
 
 const std::vector<BenchKernel>& benchKernels() {
@@ -39,6 +41,10 @@ const std::vector<BenchKernel>& benchKernels() {
       {"coherent", Backend::Vulkan, Kernel::Coherent, true, true},
       {"fast-cpu", Backend::FastCpu, Kernel::Auto, true, true},
       {"cpu", Backend::Cpu, Kernel::Auto, true, false},  // the double reference
+      // bench --no-fp64 (or --kernels naming them): each exact GPU kernel's float-float variant,
+      // timed beside its fp64 one on the same device (docs/precision.md).
+      {"per-ray (float-float)", Backend::Vulkan, Kernel::PerRay, true, false, true},
+      {"coherent (float-float)", Backend::Vulkan, Kernel::Coherent, true, false, true},
   };
   return kernels;
 }
@@ -71,6 +77,17 @@ std::vector<const BenchKernel*> selectedKernels(const BenchOptions& o) {
   } else {
     for (const BenchKernel& k : benchKernels())
       if (k.byDefault) list.push_back(&k);
+  }
+  // --no-fp64: each exact Vulkan kernel's float-float row right after its own.
+  if (o.noFp64) {
+    std::vector<const BenchKernel*> both;
+    for (const BenchKernel* k : list) {
+      both.push_back(k);
+      if (k->backend != Backend::Vulkan || !k->exact || k->floatFloat) continue;
+      const BenchKernel* ff = &findKernel(std::string(k->name) + " (float-float)");
+      if (std::find(list.begin(), list.end(), ff) == list.end()) both.push_back(ff);
+    }
+    list = both;
   }
   return list;
 }
@@ -150,6 +167,7 @@ RenderRequest requestFor(const RenderRequest& base, const BenchKernel& k) {
   RenderRequest q = base;
   q.backend = k.backend;
   q.kernel = k.kernel;
+  if (k.floatFloat) q.precision = gpu::KernelPrecision::FloatFloat;
   return q;
 }
 
@@ -180,7 +198,8 @@ KernelRun timeKernel(const RenderRequest& base, const BenchKernel& k, int repeat
       run.setupSeconds = result.setupSeconds;
       run.raysCast = result.raysCast;
       run.raysHit = result.raysHit;
-      run.device = result.deviceName;
+      // A kernel that ran float-float says so (HOLOCAST_NO_FP64, or a device without fp64).
+      run.device = result.deviceName + (result.floatFloat && !k.floatFloat ? " (float-float)" : "");
       run.samplesTimed = result.samplesComputed > 0 ? result.samplesComputed : run.samples;
       if (field) *field = std::move(result.field);
     }
@@ -354,21 +373,23 @@ int runKernelsBench(const BenchOptions& o) {
   std::printf("bench: %s (%zu triangles), %dx%d samples, fan %d, stride %d (%s), %llu rays per sample\n",
               scene.c_str(), triangles, s.width, s.height, fan.n, s.stride, base.quality.c_str(),
               static_cast<unsigned long long>(raysPerSample));
-  std::printf("  %-9s %10s %11s %11s %11s %9s %10s %10s  %s\n", "kernel", "seconds", "rays cast",
+  int nameWidth = 9;
+  for (const KernelRun& r : runs) nameWidth = std::max(nameWidth, int(std::strlen(r.kernel->name)));
+  std::printf("  %-*s %10s %11s %11s %11s %9s %10s %10s  %s\n", nameWidth, "kernel", "seconds", "rays cast",
               "rays hit", "rays/s", "vs plain", "vs per-ray", "|dH|/|H|", "device");
   for (size_t k = 0; k < runs.size(); ++k) {
     const KernelRun& r = runs[k];
     if (r.skipped) {
-      std::printf("  %-9s %s\n", r.kernel->name, r.note.c_str());
+      std::printf("  %-*s %s\n", nameWidth, r.kernel->name, r.note.c_str());
       continue;
     }
     char err[32] = "-";
     if (r.relError >= 0) std::snprintf(err, sizeof err, "%.2g", r.relError);
-    std::printf("  %-9s %10.2f %11s %11s %11s %9s %10s %10s  %s\n", r.kernel->name, r.secondsMedian,
+    std::printf("  %-*s %10.2f %11s %11s %11s %9s %10s %10s  %s\n", nameWidth, r.kernel->name, r.secondsMedian,
                 human(double(r.raysCast)).c_str(), human(double(r.raysHit)).c_str(),
                 human(r.raysPerSecond()).c_str(), fmtRatio(list[k]["ratio_vs_plain"]).c_str(),
                 fmtRatio(list[k]["ratio_vs_per_ray"]).c_str(), err, r.device.c_str());
-    if (!r.note.empty()) std::printf("  %-9s (%s)\n", "", r.note.c_str());
+    if (!r.note.empty()) std::printf("  %-*s (%s)\n", nameWidth, "", r.note.c_str());
   }
   std::printf("  seconds: median of %d; vs X: X's seconds per sample over this kernel's (> 1: faster);\n"
               "  |dH|/|H|: against the double CPU reference at %dx%d\n",
