@@ -24,8 +24,9 @@ namespace {
 double luminance(const glm::dvec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
 // 0 params, 1 nodes, 2 positions, 3 shading, 4 materials, 5 texels, 6 lights, 7 sines,
-// 8 accumulators, 9 ray dump, 10 normals (hologram.comp).
-constexpr uint32_t kBindings = 11;
+// 8 accumulators, 9 ray dump, 10 normals (hologram.comp); the float-float variant also reads
+// 11 the positions and 12 the sines (then the pitch and the cell) as the reference's doubles.
+constexpr uint32_t kBindings = 13;
 
 constexpr size_t kPositionBytes = 9 * sizeof(double);  // per triangle
 
@@ -222,6 +223,11 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
   };
   upload(nodes_, bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode));
   upload(positions_, positions.data(), positions.size() * sizeof(double));
+  if (floatFloat_) {  // the same positions as doubles, for the exact phase-cell fallback
+    for (uint32_t k = 0; k < triangleCount_; ++k)
+      slotPositions(g, slotTriangle(bvh, k), &positions[9 * size_t(k)], false);
+    upload(exactPositions_, positions.data(), positions.size() * sizeof(double));
+  }
   upload(normals_, normals.data(), normals.size() * sizeof(TriangleNormals));
   upload(shading_, shading.data(), shading.size() * sizeof(TriangleShading));
   upload(materials_, materials.data(), materials.size() * sizeof(MaterialGpu));
@@ -358,6 +364,7 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
   };
   std::vector<Part> parts;
   if (positions) parts.push_back({&positions_, n * kPositionBytes});
+  if (positions && floatFloat_) parts.push_back({&exactPositions_, n * kPositionBytes});
   if (normals) parts.push_back({&normals_, n * sizeof(TriangleNormals)});
   if (topology) parts.push_back({&shading_, n * sizeof(TriangleShading)});
   if (nodes) parts.push_back({&nodes_, bvh.nodes.size() * sizeof(BvhNode)});
@@ -382,10 +389,11 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
     auto* base = static_cast<unsigned char*>(staging_.mapped());
     for (const Part& p : parts) {
       unsigned char* dst = base + p.offset;
-      if (p.target == &positions_) {
+      if (p.target == &positions_ || p.target == &exactPositions_) {
+        const bool packed = floatFloat_ && p.target == &positions_;
         for (uint32_t k = 0; k < n; ++k) {
           double record[9];
-          slotPositions(g, slotTriangle(bvh, k), record, floatFloat_);
+          slotPositions(g, slotTriangle(bvh, k), record, packed);
           std::memcpy(dst + k * kPositionBytes, record, kPositionBytes);
         }
       } else if (p.target == &normals_) {
@@ -582,6 +590,15 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   std::vector<double> sineValues(fan.sines.begin(), fan.sines.end());
   for (double& v : sineValues) v = real(v);
   Buffer sines = uploadStorageBuffer(ctx_, sineValues.data(), sineValues.size() * sizeof(double));
+  // The float-float variant's exact fallback: the sines, the pitch and the cell as doubles.
+  std::vector<double> exactValues(fan.sines.begin(), fan.sines.end());
+  exactValues.push_back(s.pitch);
+  exactValues.push_back(fan.phaseCell);
+  Buffer exactSines = floatFloat_ ? uploadStorageBuffer(ctx_, exactValues.data(),
+                                                        exactValues.size() * sizeof(double))
+                                  : Buffer();
+  const VkBuffer exactSinesHandle = floatFloat_ ? exactSines.handle() : sines.handle();
+  const VkBuffer exactPositionsHandle = floatFloat_ ? exactPositions_.handle() : positions_.handle();
 
   // Band height: bounded by the storage-buffer range, then adapted to ~0.3 s per dispatch.
   const VkDeviceSize rowBytes = VkDeviceSize(s.width) * sizeof(SampleAccum);
@@ -643,7 +660,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
       {materials_.handle(), 0, VK_WHOLE_SIZE}, {texels_.handle(), 0, VK_WHOLE_SIZE},
       {lights_.handle(), 0, VK_WHOLE_SIZE},    {sines.handle(), 0, VK_WHOLE_SIZE},
       {output.handle(), 0, VK_WHOLE_SIZE},    {dumpBuffer.handle(), 0, VK_WHOLE_SIZE},
-      {normals_.handle(), 0, VK_WHOLE_SIZE}};
+      {normals_.handle(), 0, VK_WHOLE_SIZE},  {exactPositionsHandle, 0, VK_WHOLE_SIZE},
+      {exactSinesHandle, 0, VK_WHOLE_SIZE}};
   VkWriteDescriptorSet writes[kBindings];
   for (uint32_t b = 0; b < kBindings; ++b) {
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -662,8 +680,12 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
   // devices get a budget that only bounds one dispatch's length.
   // The coherent kernel's loops are uniform over the workgroup (its budget counts what a SIMD
   // batch runs, invocation 0's traversal included), so it may spend more per dispatch.
+  // The float-float variant's exact phase-cell fallback runs ~60 loop iterations for a ray
+  // near a cell wall; the per-ray kernel charges them to its budget, the coherent one cannot
+  // (its budget must stay uniform over the workgroup while the fallback is per sample), so its
+  // budget leaves room for one fallback per direction (a direction costs at least 3).
   const uint32_t loopBudget =
-      ctx_.info().type == "cpu" ? (coherent ? 16000u : 6000u) : (1u << 22);
+      ctx_.info().type == "cpu" ? (coherent ? (floatFloat_ ? 3000u : 16000u) : 6000u) : (1u << 22);
   auto* accum = static_cast<SampleAccum*>(output.mapped());  // null on the streaming path
 
   int row = dump ? dump->row : 0;

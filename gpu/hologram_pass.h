@@ -134,7 +134,8 @@ class HologramPass {
 
   // Per-frame geometry update: uploads the buffers `change` names, read from `geometry` and
   // `bvh` (which must be the frame's geometry and a tree over its positions), and nothing else.
-  //   positions -> the double position buffer, in slot order: triangles x 72 bytes;
+  //   positions -> the double position buffer, in slot order: triangles x 72 bytes (the
+  //                float-float variant: twice, as float-float pairs and as doubles);
   //                also takes geometry.bounds for the culling window (no upload).
   //   normals   -> vertex normals + flags (TriangleNormals): triangles x 40 bytes.
   //   nodes     -> bvh.nodes: nodes x 32 bytes.
@@ -193,6 +194,7 @@ class HologramPass {
   uint32_t triangleCount_ = 0, nodeCount_ = 0, lightCount_ = 0;
   std::vector<uint32_t> primIndex_;  // the slot order last uploaded (empty: identity)
   Buffer nodes_, positions_, normals_, shading_, materials_, texels_, lights_;
+  Buffer exactPositions_;  // float-float variant only: the positions as doubles (exact fallback)
   Buffer staging_;  // host-visible, persistent, for update(); grown on demand
   uint64_t bytesUploaded_ = 0;
   HologramKernel kernel_ = HologramKernel::PerRay;

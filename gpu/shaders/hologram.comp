@@ -147,6 +147,8 @@ void main() {
   if (state.status != HC_SAMPLE_RUNNING) return;
   uint j = tile.row0 + localRow;
   mat3x2 origin = sampleOrigin(i, j);
+  gSampleI = i;
+  gSampleJ = j;
 
   uvec2 mWindow = uvec2(P.offsetA, P.fanN - 1u);
   uvec2 nWindow = uvec2(P.offsetB, P.fanN - 1u);
@@ -214,7 +216,12 @@ void main() {
     }
     vec2 cycles;
     vec2 wave;
-    if (!contribution(bestTri, origin, d, tBest, bestB, wave, cycles)) {
+    gRayM = m;
+    gRayN = n;
+    const bool contributes = contribution(bestTri, origin, d, tBest, bestB, wave, cycles);
+    spent += gExactSteps;  // the exact phase-cell fallback's loop iterations, if it ran
+    gExactSteps = 0u;
+    if (!contributes) {
       ++state.raysNear;  // --source cell: the cell's point within a wavelength of the sample
       continue;
     }
@@ -227,6 +234,7 @@ void main() {
   state.im = sumIm;
   state.errorRe = vec2(0.0);
   state.errorIm = vec2(0.0);
+  state.exactFallbacks += gExactCells;
   state.nextRay = k;
   if (k >= total) state.status = HC_SAMPLE_DONE;
   else if (spent < tile.loopBudget) state.status = HC_SAMPLE_TRUNCATED;

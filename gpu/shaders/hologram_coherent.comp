@@ -449,6 +449,8 @@ void main() {
   const bool running = valid && state.status == HC_SAMPLE_RUNNING;
 
   mat3x2 origin = sampleOrigin(i, j);
+  gSampleI = i;
+  gSampleJ = j;
   const mat3x2 tileOrigin = sampleOrigin(i0, jFirst);
   // The tile's rectangle of sample positions (x lo, y lo, x hi, y hi).
   const vec4 rect = vec4(tileOrigin[0].x, sampleOrigin(iLast, jLast)[1].x,
@@ -638,6 +640,8 @@ void main() {
     }
     vec2 cycles;
     vec2 wave;
+    gRayM = m;
+    gRayN = n;
     if (!contribution(bestTri, origin, d, tBest, bestB, wave, cycles)) {
       ++state.raysNear;  // --source cell: the cell's point within a wavelength of the sample
       continue;
@@ -653,6 +657,7 @@ void main() {
     state.im = sumIm;
     state.errorRe = vec2(0.0);
     state.errorIm = vec2(0.0);
+    state.exactFallbacks += gExactCells;
   }
   state.nextRay = k;
   if (state.status == HC_SAMPLE_RUNNING) {

@@ -20,6 +20,10 @@ layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[
 layout(std430, set = 0, binding = 2) readonly buffer PositionsBlock { double positions[]; };
 #else
 layout(std430, set = 0, binding = 2) readonly buffer PositionsBlock { vec2 positions[]; };
+// The positions and sines as the reference's doubles (bit patterns), read only by the exact
+// phase-cell fallback (restCellIndex); exactSines[fanN] is the pitch, [fanN + 1] the cell.
+layout(std430, set = 0, binding = 11) readonly buffer ExactPositionsBlock { uvec2 exactPositions[]; };
+layout(std430, set = 0, binding = 12) readonly buffer ExactSinesBlock { uvec2 exactSines[]; };
 #endif
 layout(std430, set = 0, binding = 3) readonly buffer ShadingBlock { TriangleShading shading[]; };
 layout(std430, set = 0, binding = 4) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
@@ -41,6 +45,7 @@ layout(push_constant) uniform TileBlock { TilePush tile; };
 
 #if !HOLOCAST_FP64
 #include "gpu/shaders/float_float.glsl"
+#include "gpu/shaders/soft_double.glsl"
 #endif
 
 const float kPi = 3.14159265358979;
@@ -89,23 +94,131 @@ vec2 cisCycles(double cycles) {
   return vec2(s, -c);
 }
 #else
-// floor(p / cell) in float-float, clamped to int like the reference's double. The pair's value
-// is an integer with both halves integers, so int(hi) + int(lo) is exact; near ±2^31 the halves
-// are combined in wrapping unsigned arithmetic.
-uint phaseCellIndex(vec2 p, vec2 cell) {
-  vec2 c = ffFloor(ffDiv(p, cell));
+// floor of a float-float pair that is an integer, both halves integers, as int clamped like the
+// reference's double: int(hi) + int(lo) is exact; near ±2^31 the halves are combined in wrapping
+// unsigned arithmetic.
+uint ffCellIndex(vec2 c) {
   if (!(c.x > -2147483648.0)) return c.y > 0.0 ? 0x80000000u + uint(int(c.y)) : 0x80000000u;
   if (c.x >= 2147483648.0) return c.y < 0.0 ? 0x80000000u + uint(int(c.y)) : 0x7FFFFFFFu;
   return uint(int(c.x) + int(c.y));
 }
 
+// The ray that contribution() is evaluating, for the exact fallback below (set by main).
+uint gSampleI = 0u, gSampleJ = 0u, gRayM = 0u, gRayN = 0u;
+uint gExactCells = 0u;  // phase-cell decisions taken by the fallback (added to exactFallbacks)
+uint gExactSteps = 0u;  // its interpreter steps (loop iterations the per-ray kernel charges)
+
+// The fallback's program: step k computes register 25 + k = op(register a, register b).
+const int kExactBase = 25;
+uint gOp[64];
+int gA[64], gB[64];
+int gSteps = 0;
+int emit(uint op, int a, int b) {
+  gOp[gSteps] = op;
+  gA[gSteps] = a;
+  gB[gSteps] = b;
+  return kExactBase + gSteps++;
+}
+
+// The reference's cells floor(rest / cell) of the current ray's hit on triangle `tri`, from the
+// reference's own double operations (runtime/ray_triangle.cpp and hologram_cpu.cpp, in their
+// order) on the doubles the host gave, emulated in integers (soft_double.glsl). The operations
+// run as a small program through one loop, so each is inlined once. False if a value left the
+// normal range (the caller then keeps the float-float cells).
+bool exactCells(uint tri, TriangleShading s, out uvec3 cells) {
+  sdOk = true;
+  uvec2 reg[kExactBase + 64];
+  reg[0] = uvec2(0u, 0x3FF00000u);  // 1
+  reg[1] = exactSines[P.fanN];      // pitch
+  reg[2] = exactSines[P.fanN + 1u];  // cell
+  // (i − (W−1)/2) and ((H−1)/2 − j) are exact in float, hence exact as doubles.
+  reg[3] = sdFromFloat(float(gSampleI) - 0.5 * float(P.width - 1u));
+  reg[4] = sdFromFloat(0.5 * float(P.height - 1u) - float(gSampleJ));
+  reg[5] = exactSines[gRayM];
+  reg[6] = exactSines[gRayN];
+  for (int k = 0; k < 9; ++k) reg[7 + k] = exactPositions[9u * tri + uint(k)];
+  const float rest[9] = float[9](s.r0x, s.r0y, s.r0z, s.r1x, s.r1y, s.r1z, s.r2x, s.r2y, s.r2z);
+  for (int k = 0; k < 9; ++k) reg[16 + k] = sdFromFloat(rest[k]);
+  gSteps = 0;
+  const int ox = emit(kSdMul, 3, 1), oy = emit(kSdMul, 4, 1);
+  // d = (sx, sy, −√((1 − sx²) − sy²)); the ray's axes follow from it (step 6), so the rest of
+  // the program is emitted there.
+  const int dz = emit(kSdNegSqrt, emit(kSdSub, emit(kSdSub, 0, emit(kSdMul, 5, 5)), emit(kSdMul, 6, 6)), 0);
+  int q[3];
+  for (int k = 0; k < gSteps; ++k) {
+    reg[kExactBase + k] = sdApply(gOp[k], reg[gA[k]], reg[gB[k]]);
+    if (kExactBase + k != dz) continue;
+    const int d[3] = int[3](5, 6, dz), o[3] = int[3](ox, oy, -1);
+    int kz = sdAbsLess(reg[6], reg[5]) ? (sdAbsLess(reg[dz], reg[5]) ? 0 : 2)
+                                       : (sdAbsLess(reg[dz], reg[6]) ? 1 : 2);
+    int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
+    if (sdNegative(reg[d[kz]])) {
+      int swap = kx;
+      kx = ky;
+      ky = swap;
+    }
+    const int sx = emit(kSdDiv, d[kx], d[kz]), sy = emit(kSdDiv, d[ky], d[kz]);
+    int X[3], Y[3];
+    for (int w = 0; w < 3; ++w) {
+      int v[3];
+      for (int c = 0; c < 3; ++c)  // v − o; o.z = 0 leaves z as it is (x − 0 = x exactly)
+        v[c] = o[c] < 0 ? 7 + 3 * w + c : emit(kSdSub, 7 + 3 * w + c, o[c]);
+      X[w] = emit(kSdSub, v[kx], emit(kSdMul, sx, v[kz]));
+      Y[w] = emit(kSdSub, v[ky], emit(kSdMul, sy, v[kz]));
+    }
+    const int U = emit(kSdSub, emit(kSdMul, X[2], Y[1]), emit(kSdMul, Y[2], X[1]));
+    const int V = emit(kSdSub, emit(kSdMul, X[0], Y[2]), emit(kSdMul, Y[0], X[2]));
+    const int W = emit(kSdSub, emit(kSdMul, X[1], Y[0]), emit(kSdMul, Y[1], X[0]));
+    const int det = emit(kSdAdd, emit(kSdAdd, U, V), W);
+    const int b0 = emit(kSdDiv, U, det), b1 = emit(kSdDiv, V, det), b2 = emit(kSdDiv, W, det);
+    for (int c = 0; c < 3; ++c)
+      q[c] = emit(kSdDiv, emit(kSdAdd, emit(kSdAdd, emit(kSdMul, b0, 16 + c), emit(kSdMul, b1, 19 + c)),
+                               emit(kSdMul, b2, 22 + c)),
+                  2);
+  }
+  gExactSteps += uint(gSteps);
+  cells = uvec3(sdFloorIndex(reg[q[0]]), sdFloorIndex(reg[q[1]]), sdFloorIndex(reg[q[2]]));
+  return sdOk;
+}
+
+// floor(rest / cell) per axis as the reference decides it. The float-float quotient carries ~46
+// good bits; it settles the cell unless it lies within 2^-30 (relative, and absolute below 1)
+// of a cell wall, where the reference's own 53-bit rounding decides. For generic rays that has
+// a probability of ~10^-9 per axis, but every ray of a structured family can land there when
+// geometry lies on the walls: the fan's central ray sx = 0 from samples at multiples of the
+// cell (cell = pitch in the hit model) onto an object placed at a multiple of a half pitch, or a
+// face in a plane x = k·cell. Those rays take the reference's arithmetic (exactCells), so their
+// cells, and the phase-lattice term, are the reference's. An axis on which all three rest
+// vertices are 0 (a face in a coordinate plane) is certain: the reference's b·r is ±0 there.
+uvec3 restCells(uint tri, TriangleShading s, mat3x2 rest) {
+  uvec3 cells;
+  bool doubt = false;
+  const bvec3 flatZero = bvec3(s.r0x == 0.0 && s.r1x == 0.0 && s.r2x == 0.0,
+                               s.r0y == 0.0 && s.r1y == 0.0 && s.r2y == 0.0,
+                               s.r0z == 0.0 && s.r1z == 0.0 && s.r2z == 0.0);
+  for (int k = 0; k < 3; ++k) {
+    const vec2 x = ffDiv(rest[k], P.phaseCell);
+    cells[k] = flatZero[k] ? 0u : ffCellIndex(ffFloor(x));
+    const vec2 nearest = ffFloor(ffAddFloat(x, 0.5));
+    if (!flatZero[k] && abs(ffSub(x, nearest).x) <= 9.3132257e-10 * max(1.0, abs(x.x))) doubt = true;
+  }
+  if (doubt) {
+    uvec3 exact;
+    if (exactCells(tri, s, exact)) {
+      cells = exact;
+      ++gExactCells;
+    }
+  }
+  return cells;
+}
+
 // φ/2π in cycles: 24 bits over 2^24, exact in a float.
-float phaseCycles(uint phaseId, mat3x2 rest) {
+float phaseCycles(uint phaseId, uvec3 cells) {
   uint h = lowbias32(P.seed ^ 0x9e3779b9u);
   h = lowbias32(h ^ phaseId);
-  h = lowbias32(h ^ phaseCellIndex(rest[0], P.phaseCell));
-  h = lowbias32(h ^ phaseCellIndex(rest[1], P.phaseCell));
-  h = lowbias32(h ^ phaseCellIndex(rest[2], P.phaseCell));
+  h = lowbias32(h ^ cells.x);
+  h = lowbias32(h ^ cells.y);
+  h = lowbias32(h ^ cells.z);
   return float(h >> 8) * (1.0 / 16777216.0);
 }
 
@@ -422,11 +535,11 @@ vec2 ffWeighted(mat3x2 b, float r0, float r1, float r2) {
 }
 
 // SPEC §5b --source cell, as the double variant (same formulas and order), in float-float.
-mat3x2 cellWeights(TriangleShading s, mat3x2 rest, mat3x2 b) {
+mat3x2 cellWeights(TriangleShading s, uvec3 cells, mat3x2 b) {
   vec2 cell = P.phaseCell;
-  mat3x2 centre = mat3x2(ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[0], cell))), 0.5), cell),
-                         ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[1], cell))), 0.5), cell),
-                         ffMul(ffAddFloat(ffFromInt(int(phaseCellIndex(rest[2], cell))), 0.5), cell));
+  mat3x2 centre = mat3x2(ffMul(ffAddFloat(ffFromInt(int(cells.x)), 0.5), cell),
+                         ffMul(ffAddFloat(ffFromInt(int(cells.y)), 0.5), cell),
+                         ffMul(ffAddFloat(ffFromInt(int(cells.z)), 0.5), cell));
   mat3x2 r0 = ff3FromFloats(vec3(s.r0x, s.r0y, s.r0z));
   mat3x2 e1 = ff3Sub(ff3FromFloats(vec3(s.r1x, s.r1y, s.r1z)), r0);
   mat3x2 e2 = ff3Sub(ff3FromFloats(vec3(s.r2x, s.r2y, s.r2z)), r0);
@@ -448,15 +561,18 @@ bool contribution(uint tri, mat3x2 origin, mat3x2 d, vec2 t, mat3x2 b, out vec2 
   TriangleShading s = shading[tri];
   TriangleNormals tn = triNormals[tri];
   mat3x2 rest = mat3x2(0.0);
-  if (kPhaseLattice || kCellSource)
+  uvec3 cells = uvec3(0u);  // the rest point's lattice cell
+  if (kPhaseLattice || kCellSource) {
     rest = mat3x2(ffWeighted(b, s.r0x, s.r1x, s.r2x), ffWeighted(b, s.r0y, s.r1y, s.r2y),
                   ffWeighted(b, s.r0z, s.r1z, s.r2z));
+    cells = restCells(tri, s, rest);
+  }
   mat3x2 w = b;
   mat3x2 source = ff3Add(origin, ff3Scale(t, d));
   vec2 r = t;
   vec3 fd = ff3Hi(d);
   if (kCellSource) {
-    w = cellWeights(s, rest, b);
+    w = cellWeights(s, cells, b);
     mat3x2 v0 = vertex(tri, 0), v1 = vertex(tri, 1), v2 = vertex(tri, 2);
     for (int k = 0; k < 3; ++k)
       source[k] = ffAdd(ffAdd(ffMul(w[0], v0[k]), ffMul(w[1], v1[k])), ffMul(w[2], v2[k]));
@@ -503,7 +619,7 @@ bool contribution(uint tri, mat3x2 origin, mat3x2 d, vec2 t, mat3x2 b, out vec2 
   float amplitude = sqrt(max(intensity, 0.0));
 
   vec2 cycles = ffMul(r, P.invWavelength);
-  if (kPhaseLattice) cycles = ffAddFloat(cycles, phaseCycles(s.phaseId, rest));
+  if (kPhaseLattice) cycles = ffAddFloat(cycles, phaseCycles(s.phaseId, cells));
   cyclesOut = cycles;
   vec2 cis = cisCycles(cycles);
   wave = (P.weight.x * amplitude / r.x) * cis;
