@@ -1,12 +1,16 @@
 // The Vulkan hologram pass against the double CPU reference (SPEC §9: ‖ΔH‖/‖H‖ ≤ 1e-4), on
 // scenes that exercise each part of SPEC §2–§6, with the validation layer on.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "gpu/hologram_pass.h"
 #include "runtime/bvh.h"
+#include "runtime/error.h"
 #include "runtime/hologram_cpu.h"
 #include "tests/test_support.h"
 
@@ -415,6 +419,102 @@ TEST(HologramKernels, CoherentEqualsPerRayInComputeAccumulateAndUpdate) {
     EXPECT_LE(test::relativeError(c.field, d.field), 1e-6);
   }
   EXPECT_NO_VALIDATION(*ctx);
+}
+
+// Without FP64: HOLOCAST_NO_FP64=1 makes the context treat the device as lacking shaderFloat64
+// (the feature is not enabled, so a double left in a shader would be a validation error) and
+// the pass runs its float-float variant. Set for one scope, then restored.
+class NoFp64 {
+ public:
+  NoFp64() {
+    const char* old = std::getenv("HOLOCAST_NO_FP64");
+    had_ = old != nullptr;
+    if (had_) old_ = old;
+    setenv("HOLOCAST_NO_FP64", "1", 1);
+  }
+  ~NoFp64() {
+    if (had_) setenv("HOLOCAST_NO_FP64", old_.c_str(), 1);
+    else unsetenv("HOLOCAST_NO_FP64");
+  }
+
+ private:
+  bool had_ = false;
+  std::string old_;
+};
+
+// The float-float kernels against the double CPU reference, both source models, on the
+// pyramids (rays through shared edges and the apex included) and the textured CesiumMan: the
+// field within SPEC §9's 1e-4, the same rays cast as the fp64 kernel, and the same rays hit
+// (a ray that the 48-bit test decides differently from the 53-bit one near a silhouette edge
+// would change the count by one: docs/precision.md measures none on these scenes).
+TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
+  struct Case {
+    const char* name;
+    SceneGeometry geometry;
+    int width, height;  // CesiumMan smaller: its CPU reference costs 400 times the triangles
+  };
+  std::vector<Case> cases;
+  cases.push_back({"pyramids", geometryOf(pyramids()), 20, 12});
+  {
+    // CesiumMan (4.7k textured, skinned triangles) fitted to the fan at 50 mm, as --fit does.
+    runtime::PlacementOptions placement;
+    placement.fitDistance = 0.05;
+    placement.fitHalfAngle = runtime::makeFan(smallSettings()).thetaMax;
+    cases.push_back({"CesiumMan", runtime::buildSceneGeometry(
+                                      runtime::importGltf(std::string(HOLOCAST_TEST_DATA) +
+                                                          "/gltf-samples/CesiumMan/CesiumMan.glb"),
+                                      placement),
+                     12, 8});
+  }
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    HologramSettings s = smallSettings();
+    s.width = c.width;
+    s.height = c.height;
+    s.cellDistance = runtime::cellReferenceDistance(c.geometry.bounds);
+    const auto fan = runtime::makeFan(s);
+    const runtime::Bvh bvh = runtime::buildBvh(c.geometry.position);
+    for (runtime::SourceModel source : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+      SCOPED_TRACE(source == runtime::SourceModel::Cell ? "source cell" : "source hit");
+      s.source = source;
+      const auto cpu = runtime::computeHologramCpu(c.geometry, bvh, s, fan);
+      gpu::GpuHologram fp64;
+      {
+        auto ctx = makeValidatedContext();
+        gpu::HologramPass pass(*ctx, c.geometry, bvh, gKernel);
+        fp64 = pass.compute(s, fan);
+      }
+      NoFp64 off;
+      auto ctx = makeValidatedContext();
+      EXPECT_FALSE(ctx->info().float64);
+      {
+        gpu::HologramPass pass(*ctx, c.geometry, bvh, gKernel);
+        EXPECT_TRUE(pass.floatFloat());
+        EXPECT_THROW(gpu::HologramPass(*ctx, c.geometry, bvh, gKernel, gpu::KernelPrecision::Float64),
+                     Error);
+        const auto ff = pass.compute(s, fan);
+        EXPECT_TRUE(ff.floatFloat);
+        const double error = relativeError(ff.field, cpu.field);
+        std::printf("  [%s, %s, %s] float-float |dH|/|H| = %.3g against the cpu (fp64 kernel: "
+                    "%.3g); rays cast %llu, hit %llu (cpu %llu)\n",
+                    c.name, gpu::kernelName(gKernel),
+                    source == runtime::SourceModel::Cell ? "cell" : "hit", error,
+                    relativeError(fp64.field, cpu.field), (unsigned long long)ff.raysCast,
+                    (unsigned long long)ff.raysHit, (unsigned long long)cpu.raysHit);
+        EXPECT_GT(cpu.raysHit, 0u);
+        EXPECT_LE(error, 1e-4);
+        EXPECT_EQ(ff.raysCast, fp64.raysCast);
+        EXPECT_EQ(ff.raysHit, cpu.raysHit);
+        EXPECT_EQ(ff.raysNear, cpu.raysNear);
+
+        // The streaming path (the float-float resolve): one sub-frame's mean is the field.
+        gpu::DeviceField field(*ctx, s.width, s.height);
+        pass.accumulate(s, fan, field, true);
+        EXPECT_LE(relativeError(field.download(), ff.field), 1e-6);
+      }
+      EXPECT_NO_VALIDATION(*ctx);
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, HologramGpu,
