@@ -3,6 +3,10 @@
 // of runtime/ray_triangle.cpp, the box test, shading and a ray's contribution (SPEC §3–§5), and
 // the culling windows. Included after `#version`, the extensions and gpu/shared_types.h.
 // Precision: docs/precision.md.
+// Two variants from this one source: HOLOCAST_FP64 = 1 (the default: double, as the reference)
+// and HOLOCAST_FP64 = 0 (devices without shaderFloat64: every double of the exact path is a
+// float-float pair, gpu/shaders/float_float.glsl). Each function that touches a double has its
+// two forms side by side under #if HOLOCAST_FP64, the double one exactly as it was.
 #ifndef HOLOCAST_HOLOGRAM_COMMON_GLSL
 #define HOLOCAST_HOLOGRAM_COMMON_GLSL
 
