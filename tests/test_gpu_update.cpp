@@ -124,14 +124,17 @@ TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
   auto ctx = makeValidatedContext();
   {
     HologramPass pass(*ctx, a, bvhA);
+    // The float-float variant (no FP64) keeps the positions twice: as pairs and as doubles.
+    const uint64_t positionBytes = pass.floatFloat() ? 144 : 72;
+    const uint32_t positionBuffers = pass.floatFloat() ? 2 : 1;
     ASSERT_EQ(pass.features().vertexNormals, gpu::sceneFeatures(b).vertexNormals);
     const gpu::GpuHologram first = pass.compute(s, fan);
     const uint64_t before = pass.bytesUploaded();
     UploadStats stats = pass.update(b, bvhB, kMoved);
-    EXPECT_EQ(stats.bytes, n * 72 + n * sizeof(gpu::TriangleNormals) +
+    EXPECT_EQ(stats.bytes, n * positionBytes + n * sizeof(gpu::TriangleNormals) +
                                bvhB.nodes.size() * sizeof(gpu::BvhNode));
-    EXPECT_EQ(stats.bytes, n * 112 + bvhB.nodes.size() * 32);
-    EXPECT_EQ(stats.buffers, 3u);
+    EXPECT_EQ(stats.bytes, n * (positionBytes + 40) + bvhB.nodes.size() * 32);
+    EXPECT_EQ(stats.buffers, 2u + positionBuffers);
     EXPECT_EQ(pass.bytesUploaded(), before + stats.bytes);
     const gpu::GpuHologram second = pass.compute(s, fan);
     EXPECT_TRUE(sameBytes(second, expected)) << "an updated pass must equal a fresh one";
@@ -143,7 +146,7 @@ TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
     EXPECT_LE(relativeError(second.field, cpu.field), 1e-4);
     // And back to the first frame (the staging buffer is reused): the first field again.
     stats = pass.update(a, bvhA, kMoved);
-    EXPECT_EQ(stats.bytes, n * 112 + bvhA.nodes.size() * 32);
+    EXPECT_EQ(stats.bytes, n * (positionBytes + 40) + bvhA.nodes.size() * 32);
     EXPECT_TRUE(sameBytes(pass.compute(s, fan), first));
   }
   EXPECT_NO_VALIDATION(*ctx);
@@ -160,13 +163,14 @@ TEST(GpuUpdate, RebuiltFrameMatchesFreshPass) {
   auto ctx = makeValidatedContext();
   {
     HologramPass pass(*ctx, a, bvhA);
+    const uint64_t positionBytes = pass.floatFloat() ? 144 : 72;  // float-float: twice
     const gpu::GpuHologram first = pass.compute(s, fan);
     const UploadStats stats = pass.update(b, bvhB, kRebuilt);
     // Positions, normals, the re-sorted static shading and the new nodes; no materials, lights.
-    EXPECT_EQ(stats.bytes, n * 72 + n * sizeof(gpu::TriangleNormals) +
+    EXPECT_EQ(stats.bytes, n * positionBytes + n * sizeof(gpu::TriangleNormals) +
                                n * sizeof(gpu::TriangleShading) +
                                bvhB.nodes.size() * sizeof(gpu::BvhNode));
-    EXPECT_EQ(stats.buffers, 4u);
+    EXPECT_EQ(stats.buffers, pass.floatFloat() ? 5u : 4u);
     EXPECT_EQ(pass.nodeCount(), bvhB.nodes.size());
     const gpu::GpuHologram second = pass.compute(s, fan);
     EXPECT_TRUE(sameBytes(second, expected));
@@ -230,8 +234,9 @@ TEST(GpuUpdate, EachFlagUploadsItsBufferOnly) {
   auto ctx = makeValidatedContext();
   {
     HologramPass pass(*ctx, a, bvhA);
+    const uint64_t positionBytes = pass.floatFloat() ? 144 : 72;  // float-float: twice
     // Construction: every buffer (no textures here: no texels).
-    EXPECT_EQ(pass.bytesUploaded(), n * 72 + n * sizeof(gpu::TriangleNormals) +
+    EXPECT_EQ(pass.bytesUploaded(), n * positionBytes + n * sizeof(gpu::TriangleNormals) +
                                         n * sizeof(gpu::TriangleShading) + nodes * 32 +
                                         a.materials.size() * sizeof(gpu::MaterialGpu) +
                                         lights * sizeof(gpu::LightGpu));
@@ -239,19 +244,20 @@ TEST(GpuUpdate, EachFlagUploadsItsBufferOnly) {
       const char* name;
       GeometryChange change;
       uint64_t bytes;
+      uint32_t buffers;
     };
     const Case cases[] = {
-        {"positions", {.positions = true}, n * 72},
-        {"normals", {.normals = true}, n * 40},
-        {"nodes", {.nodes = true}, nodes * 32},
-        {"lights", {.lights = true}, lights * 32},
+        {"positions", {.positions = true}, n * positionBytes, pass.floatFloat() ? 2u : 1u},
+        {"normals", {.normals = true}, n * 40, 1u},
+        {"nodes", {.nodes = true}, nodes * 32, 1u},
+        {"lights", {.lights = true}, lights * 32, 1u},
     };
     uint64_t total = pass.bytesUploaded();
     for (const Case& c : cases) {
       SCOPED_TRACE(c.name);
       const UploadStats stats = pass.update(b, bvhB, c.change);
       EXPECT_EQ(stats.bytes, c.bytes);
-      EXPECT_EQ(stats.buffers, 1u);
+      EXPECT_EQ(stats.buffers, c.buffers);
       total += c.bytes;
       EXPECT_EQ(pass.bytesUploaded(), total);
     }
