@@ -62,12 +62,11 @@ struct TileCounts {
   uint64_t cast = 0, hit = 0, near = 0, fallbacks = 0, tests = 0, filtered = 0, exactCells = 0;
 };
 
-// One row of samples against one candidate: the filter's decision per sample, branch-free so
-// that it vectorizes (an AVX2 clone is chosen at run time where the CPU has it). take: the
-// reference surely hits this triangle at t > tMin, strictly nearer than the sample's best so
-// far; skip: it surely does not take it; neither: the sample is left as it is and counted, and
-// the row is then redone with the reference's test for those samples (FastPass::separableTests).
-// bestT holds, per sample, a value within eT of the reference's t of its best triangle.
+// The filter's decision for one sample of a row against one candidate (the row's constant parts
+// u, v, w, T; the slopes along the row; the bounds). take: the reference surely hits this
+// triangle at t > tMin, strictly nearer than the sample's best so far; skip: it surely does not
+// take it; neither: the reference's test decides (FastPass::filterRowSpans). bestT holds, per
+// sample, a value within eT of the reference's t of its best triangle.
 struct FilterRow {
   double u, v, w, T, ux, vx, wx, Tx, invDet, eU, eV, eW, eT, tMin;
   int32_t k;

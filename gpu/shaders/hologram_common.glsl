@@ -441,6 +441,38 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
+// SPEC §3's amplitude sqrt(ρ·(ka·ambient + kd·Σ lights)) at the point source (float: amplitude
+// errors add linearly, ~1e-7), for both precisions: `normal` is the interpolated vertex normal
+// or the face's (any length; zero turns it into −view), turned toward −fd (the view).
+float shadedAmplitude(TriangleNormals tn, TriangleShading s, vec3 fb, vec3 normal, vec3 fd,
+                      vec3 point) {
+  float len = length(normal);
+  normal = len > 0.0 ? normal / len : -fd;
+  if (dot(normal, fd) > 0.0) normal = -normal;
+
+  vec2 uv = vec2(0.0);
+  if (kTextures && (tn.flags & 2u) != 0u)
+    uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
+  float rho = materialLuminance(s.material, uv);
+
+  float direct = 0.0;
+  for (uint l = 0u; l < P.lightCount; ++l) {
+    LightGpu light = lights[l];
+    vec3 v = vec3(light.x, light.y, light.z);
+    if (kPointLights && light.type == 1u) {
+      vec3 toLight = v - point;
+      float distance = length(toLight);
+      if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
+      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
+    } else if (light.type == 0u) {
+      direct += light.intensity * max(dot(v, normal), 0.0);
+    }
+  }
+  float intensity = rho * (P.ka * P.ambient + P.kd * direct);
+  float amplitude = sqrt(max(intensity, 0.0));
+  return amplitude;
+}
+
 #if HOLOCAST_FP64
 // SPEC §5b --source cell: the centre of the lattice cell that the ray hit (rest pose), projected
 // onto the rest triangle's plane as weights w of its vertices; the same weights of the current
@@ -498,31 +530,7 @@ bool contribution(uint tri, dvec3 origin, dvec3 d, double t, dvec3 b, out dvec2 
     dvec3 p0 = vertex(tri, 0);
     normal = vec3(cross(vertex(tri, 1) - p0, vertex(tri, 2) - p0));
   }
-  float len = length(normal);
-  normal = len > 0.0 ? normal / len : -fd;
-  if (dot(normal, fd) > 0.0) normal = -normal;
-
-  vec2 uv = vec2(0.0);
-  if (kTextures && (tn.flags & 2u) != 0u)
-    uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
-  float rho = materialLuminance(s.material, uv);
-
-  vec3 point = vec3(source);
-  float direct = 0.0;
-  for (uint l = 0u; l < P.lightCount; ++l) {
-    LightGpu light = lights[l];
-    vec3 v = vec3(light.x, light.y, light.z);
-    if (kPointLights && light.type == 1u) {
-      vec3 toLight = v - point;
-      float distance = length(toLight);
-      if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
-    } else if (light.type == 0u) {
-      direct += light.intensity * max(dot(v, normal), 0.0);
-    }
-  }
-  float intensity = rho * (P.ka * P.ambient + P.kd * direct);
-  float amplitude = sqrt(max(intensity, 0.0));
+  float amplitude = shadedAmplitude(tn, s, fb, normal, fd, vec3(source));
 
   double cycles = r * P.invWavelength;
   if (kPhaseLattice) cycles += phaseCycles(s.phaseId, rest);
@@ -596,31 +604,7 @@ bool contribution(uint tri, mat3x2 origin, mat3x2 d, vec2 t, mat3x2 b, out vec2 
     mat3x2 p0 = vertex(tri, 0);
     normal = cross(ff3Hi(ff3Sub(vertex(tri, 1), p0)), ff3Hi(ff3Sub(vertex(tri, 2), p0)));
   }
-  float len = length(normal);
-  normal = len > 0.0 ? normal / len : -fd;
-  if (dot(normal, fd) > 0.0) normal = -normal;
-
-  vec2 uv = vec2(0.0);
-  if (kTextures && (tn.flags & 2u) != 0u)
-    uv = fb.x * vec2(s.u0, s.v0) + fb.y * vec2(s.u1, s.v1) + fb.z * vec2(s.u2, s.v2);
-  float rho = materialLuminance(s.material, uv);
-
-  vec3 point = ff3Hi(source);
-  float direct = 0.0;
-  for (uint l = 0u; l < P.lightCount; ++l) {
-    LightGpu light = lights[l];
-    vec3 v = vec3(light.x, light.y, light.z);
-    if (kPointLights && light.type == 1u) {
-      vec3 toLight = v - point;
-      float distance = length(toLight);
-      if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
-    } else if (light.type == 0u) {
-      direct += light.intensity * max(dot(v, normal), 0.0);
-    }
-  }
-  float intensity = rho * (P.ka * P.ambient + P.kd * direct);
-  float amplitude = sqrt(max(intensity, 0.0));
+  float amplitude = shadedAmplitude(tn, s, fb, normal, fd, ff3Hi(source));
 
   vec2 cycles = ffMul(r, P.invWavelength);
   if (kPhaseLattice) cycles = ffAddFloat(cycles, phaseCycles(s.phaseId, cells));
