@@ -64,6 +64,19 @@ uint lowbias32(uint x) {
   return x;
 }
 
+// (cos, sin) of q·π/2 + r for r in [−π/4, π/4] and the quadrant q (0..4; 4 is 0): float Taylor
+// polynomials to ~1e-7. The callers reduce the cycle count exactly first, in their precision.
+vec2 cisQuadrant(float r, float q) {
+  float r2 = r * r;
+  float s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0)))));
+  float c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 - r2 / 3628800.0))));
+  int quadrant = int(q) & 3;
+  if (quadrant == 0) return vec2(c, s);
+  if (quadrant == 1) return vec2(-s, c);
+  if (quadrant == 2) return vec2(-c, -s);
+  return vec2(s, -c);
+}
+
 #if HOLOCAST_FP64
 uint phaseCellIndex(double p, double cell) {
   double c = floor(p / cell);
@@ -88,14 +101,7 @@ vec2 cisCycles(double cycles) {
   double y = f * 4.0lf;
   double q = floor(y + 0.5lf);        // quadrant 0..4
   float r = float((y - q) * 1.5707963267948966lf);  // [-π/4, π/4]
-  float r2 = r * r;
-  float s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0)))));
-  float c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 - r2 / 3628800.0))));
-  int quadrant = int(q) & 3;
-  if (quadrant == 0) return vec2(c, s);
-  if (quadrant == 1) return vec2(-s, c);
-  if (quadrant == 2) return vec2(-c, -s);
-  return vec2(s, -c);
+  return cisQuadrant(r, float(q));
 }
 #else
 // floor of a float-float pair that is an integer, both halves integers, as int clamped like the
@@ -233,14 +239,7 @@ vec2 cisCycles(vec2 cycles) {
   vec2 y = f * 4.0;                          // exact: a power of two
   float q = ffFloor(ffAddFloat(y, 0.5)).x;   // quadrant 0..4
   float r = (ffAddFloat(y, -q).x) * 1.5707963267948966;  // [-π/4, π/4]
-  float r2 = r * r;
-  float s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0)))));
-  float c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 - r2 / 3628800.0))));
-  int quadrant = int(q) & 3;
-  if (quadrant == 0) return vec2(c, s);
-  if (quadrant == 1) return vec2(-s, c);
-  if (quadrant == 2) return vec2(-c, -s);
-  return vec2(s, -c);
+  return cisQuadrant(r, q);
 }
 #endif
 
