@@ -56,14 +56,7 @@ runtime::Aabb fitReferenceBounds(const runtime::Scene& scene, const AnimationSel
                                  const runtime::PlacementOptions& placement);
 
 // What a frame changed, for the uploads of the hologram pass.
-struct FrameChange {
-  bool positions = false;  // triangle positions (and so the bounds)
-  bool normals = false;    // vertex normals and their flags
-  bool nodes = false;      // BVH node boxes (refit)
-  bool topology = false;   // the BVH was rebuilt: slot order and node count changed
-  bool lights = false;     // a light moved
-  bool any() const { return positions || normals || nodes || topology || lights; }
-};
+using FrameChange = runtime::GeometryChange;
 
 struct FrameStats {
   uint64_t frame = 0;               // 0 for the first advance()

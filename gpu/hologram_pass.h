@@ -54,18 +54,7 @@ struct SceneFeatures {
 SceneFeatures sceneFeatures(const runtime::SceneGeometry& geometry);
 
 // What changed in a frame's geometry since the last upload (HologramPass::update).
-struct GeometryChange {
-  bool positions = false;  // vertex positions (SceneGeometry::position) and bounds
-  bool normals = false;    // vertex normals and per-triangle flags (SceneGeometry::normal, flags)
-  bool nodes = false;      // BVH node boxes, same topology (a refit): same node count and primIndex
-  bool lights = false;     // SceneGeometry::lights (their count may change)
-  // The BVH was rebuilt: primIndex (the slot order) and the node count may have changed. Implies
-  // positions, normals and nodes, and re-sorts and re-uploads the static per-triangle data
-  // (texcoords, rest positions, material, phase id, original index) too.
-  bool topology = false;
-
-  bool any() const { return positions || normals || nodes || lights || topology; }
-};
+using GeometryChange = runtime::GeometryChange;
 
 // What one update() (or the construction) sent to the device: data bytes (not padding) and the
 // number of buffers written.

@@ -101,6 +101,22 @@ struct SceneGeometry {
   size_t triangleCount() const { return material.size(); }
 };
 
+// What changed in a SceneGeometry (and its BVH) since it was last handed on: what an animated
+// frame changed (anim::AnimatedScene::advance) is what the hologram pass uploads
+// (gpu::HologramPass::update).
+struct GeometryChange {
+  bool positions = false;  // vertex positions (SceneGeometry::position) and bounds
+  bool normals = false;    // vertex normals and per-triangle flags (SceneGeometry::normal, flags)
+  bool nodes = false;      // BVH node boxes, same topology (a refit): same node count and primIndex
+  bool lights = false;     // SceneGeometry::lights (their count may change)
+  // The BVH was rebuilt: primIndex (the slot order) and the node count may have changed. Implies
+  // positions, normals and nodes, and re-sorts and re-uploads the static per-triangle data
+  // (texcoords, rest positions, material, phase id, original index) too.
+  bool topology = false;
+
+  bool any() const { return positions || normals || nodes || lights || topology; }
+};
+
 // Reusable work space of updateSceneGeometry (so a frame loop does not allocate).
 struct GeometryScratch {
   std::vector<glm::vec3> deformedPositions, deformedNormals;

@@ -658,16 +658,6 @@ TEST(SceneCommand, JsonGivesMorphWeightsSkinsAndStagesAndBakes) {
 namespace holocast {
 namespace {
 
-gpu::GeometryChange gpuChange(const anim::FrameChange& c) {
-  gpu::GeometryChange g;
-  g.positions = c.positions;
-  g.normals = c.normals;
-  g.nodes = c.nodes;
-  g.topology = c.topology;
-  g.lights = c.lights;
-  return g;
-}
-
 TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
   runtime::HologramSettings s;
   s.width = 10;
@@ -687,7 +677,7 @@ TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
       const anim::FrameStats& stats = scene.advance(0.3 * f);
       ASSERT_TRUE(stats.change.positions);
       const uint64_t before = pass.bytesUploaded();
-      pass.update(scene.geometry(), scene.bvh(), gpuChange(stats.change));
+      pass.update(scene.geometry(), scene.bvh(), stats.change);
       const uint64_t sent = pass.bytesUploaded() - before;
       const uint64_t triangles = scene.geometry().triangleCount();
       // Positions, normals and nodes; never the static per-triangle data, materials or texels.
@@ -706,7 +696,7 @@ TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
     still.advance(0.0);
     gpu::HologramPass pass(*ctx, still.geometry(), still.bvh());
     const uint64_t atStart = pass.bytesUploaded();
-    for (int f = 1; f <= 3; ++f) pass.update(still.geometry(), still.bvh(), gpuChange(still.advance(0.5 * f).change));
+    for (int f = 1; f <= 3; ++f) pass.update(still.geometry(), still.bvh(), still.advance(0.5 * f).change);
     EXPECT_EQ(pass.bytesUploaded(), atStart);
   }
   EXPECT_NO_VALIDATION(*ctx);

@@ -24,16 +24,6 @@ double since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-gpu::GeometryChange gpuChange(const anim::FrameChange& c) {
-  gpu::GeometryChange g;
-  g.positions = c.positions;
-  g.normals = c.normals;
-  g.nodes = c.nodes;
-  g.topology = c.topology;
-  g.lights = c.lights;
-  return g;
-}
-
 // What the posing thread hands over: the scene posed for the next frame.
 struct Posed {
   bool more = true;  // false: the control callback ended the stream
@@ -162,7 +152,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
       // Upload what the posing changed; anything that moved starts the mean over.
       auto t = Clock::now();
       if (n > 0 && posed.change.any()) {
-        pass.update(scene.geometry(), scene.bvh(), gpuChange(posed.change));
+        pass.update(scene.geometry(), scene.bvh(), posed.change);
         accumulated = 0;
       }
       info.times.upload = since(t);
