@@ -70,6 +70,24 @@ double materialLuminance(const SceneGeometry& g, uint32_t material, const glm::d
   return luminance(factor * colour);
 }
 
+bool cellCentreWeights(const SceneGeometry& g, uint32_t tri, uint32_t cx, uint32_t cy, uint32_t cz,
+                       double cell, double weights[3]) {
+  const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
+                          (double(int32_t(cz)) + 0.5) * cell);
+  const glm::dvec3 r0(g.restPosition[3 * tri]), r1(g.restPosition[3 * tri + 1]),
+      r2(g.restPosition[3 * tri + 2]);
+  const glm::dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
+  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
+  const double den = d11 * d22 - d12 * d12;
+  if (!(den > 1e-12 * d11 * d22)) return false;
+  const double w1 = glm::dot(w, e1), w2 = glm::dot(w, e2);
+  const double beta1 = (d22 * w1 - d12 * w2) / den, beta2 = (d11 * w2 - d12 * w1) / den;
+  weights[0] = 1.0 - beta1 - beta2;
+  weights[1] = beta1;
+  weights[2] = beta2;
+  return true;
+}
+
 SourcePoint sourcePoint(const SceneGeometry& g, const HologramSettings& s, const Fan& fan,
                         uint32_t tri, const double b[3], const glm::dvec3& origin,
                         const glm::dvec3& d, double t) {
@@ -89,23 +107,8 @@ SourcePoint sourcePoint(const SceneGeometry& g, const HologramSettings& s, const
     src.view = d;
     return src;
   }
-  // SPEC §5b: the cell's centre in the rest pose, projected onto the rest triangle's plane, as
-  // weights of the rest vertices; the same weights of the current vertices place it in the pose.
-  const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
-                          (double(int32_t(cz)) + 0.5) * cell);
-  const glm::dvec3 r0(g.restPosition[3 * tri]), r1(g.restPosition[3 * tri + 1]),
-      r2(g.restPosition[3 * tri + 2]);
-  const glm::dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
-  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
-  const double den = d11 * d22 - d12 * d12;
   // A rest triangle of (almost) no area has no plane: its hit point is the source.
-  if (den > 1e-12 * d11 * d22) {
-    const double w1 = glm::dot(w, e1), w2 = glm::dot(w, e2);
-    const double beta1 = (d22 * w1 - d12 * w2) / den, beta2 = (d11 * w2 - d12 * w1) / den;
-    src.weights[0] = 1.0 - beta1 - beta2;
-    src.weights[1] = beta1;
-    src.weights[2] = beta2;
-  }
+  cellCentreWeights(g, tri, cx, cy, cz, cell, src.weights);
   src.point = src.weights[0] * g.position[3 * tri] + src.weights[1] * g.position[3 * tri + 1] +
               src.weights[2] * g.position[3 * tri + 2];
   const glm::dvec3 toPoint = src.point - origin;

@@ -57,6 +57,13 @@ struct SourcePoint {
   double phiCycles = 0;    // φ/2π of the lattice cell (SPEC §5), 0 for --phase-field zero
 };
 
+// SPEC §5b: the centre of phase cell (cx, cy, cz) in the rest pose, projected onto the rest
+// triangle's plane, as weights of its vertices (the same weights of the current vertices place
+// the point source in the pose; they may lie outside [0, 1]). False, and `weights` untouched,
+// for a rest triangle of (almost) no area, which has no plane.
+bool cellCentreWeights(const SceneGeometry& geometry, uint32_t tri, uint32_t cx, uint32_t cy,
+                       uint32_t cz, double cell, double weights[3]);
+
 // The source of a ray from `origin` along unit `d` that hit triangle tri at distance t with
 // barycentrics b: SPEC §5b's `hit` (the hit point) or `cell` (the lattice cell's centre on the
 // triangle's plane, in the current pose; weights from the rest-pose triangle).

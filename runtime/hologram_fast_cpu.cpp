@@ -849,22 +849,7 @@ int32_t FastPass::cellSource(CellCache& cache, uint32_t tri, uint32_t cx, uint32
   const SceneGeometry& g = g_;
   const double cell = fan_.phaseCell;
   double weights[3] = {0, 0, 0};
-  const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
-                          (double(int32_t(cz)) + 0.5) * cell);
-  const glm::dvec3 r0(g.restPosition[3 * tri]), r1(g.restPosition[3 * tri + 1]),
-      r2(g.restPosition[3 * tri + 2]);
-  const glm::dvec3 e1 = r1 - r0, e2 = r2 - r0, w = centre - r0;
-  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
-  const double den = d11 * d22 - d12 * d12;
-  bool weightsKnown = false;
-  if (den > 1e-12 * d11 * d22) {
-    const double w1 = glm::dot(w, e1), w2 = glm::dot(w, e2);
-    const double beta1 = (d22 * w1 - d12 * w2) / den, beta2 = (d11 * w2 - d12 * w1) / den;
-    weights[0] = 1.0 - beta1 - beta2;
-    weights[1] = beta1;
-    weights[2] = beta2;
-    weightsKnown = true;
-  }
+  const bool weightsKnown = cellCentreWeights(g, tri, cx, cy, cz, cell, weights);
   // A rest triangle without a plane: the reference's source is the hit point (per sample).
   c.degenerate = !weightsKnown;
   if (weightsKnown) {
