@@ -35,14 +35,14 @@ pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET kissfft-float)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 
 # --- shaders: GLSL -> SPIR-V at build time, embedded as uint32_t arrays --------------------------
-set(HOLOCAST_SHADER_DIR ${CMAKE_BINARY_DIR}/shaders)
+set(HOLOCAST_SHADER_DIR ${PROJECT_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${HOLOCAST_SHADER_DIR})
 # holocast_shader(NAME [SUFFIX S DEFINES D...]): a second compilation of the same source with
 # preprocessor defines (e.g. the float-float variant, SUFFIX _ff DEFINES HOLOCAST_FP64=0), as
 # its own symbol NAME_S (hologram_comp_ff).
 function(holocast_shader name)
   cmake_parse_arguments(ARG "" "SUFFIX" "DEFINES" ${ARGN})
-  set(src ${CMAKE_SOURCE_DIR}/gpu/shaders/${name})
+  set(src ${PROJECT_SOURCE_DIR}/gpu/shaders/${name})
   set(spv ${HOLOCAST_SHADER_DIR}/${name}${ARG_SUFFIX}.spv)
   string(REPLACE "." "_" symbol ${name})
   set(symbol ${symbol}${ARG_SUFFIX})
@@ -53,7 +53,7 @@ function(holocast_shader name)
   endforeach()
   add_custom_command(
     OUTPUT ${spv}
-    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR} ${defines}
+    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 -I${PROJECT_SOURCE_DIR} ${defines}
             --depfile ${spv}.d -o ${spv} ${src}
     DEPFILE ${spv}.d
     DEPENDS ${src}
@@ -61,8 +61,8 @@ function(holocast_shader name)
   add_custom_command(
     OUTPUT ${header}
     COMMAND ${CMAKE_COMMAND} -DSPV=${spv} -DHEADER=${header} -DSYMBOL=${symbol}
-            -P ${CMAKE_SOURCE_DIR}/cmake/embed_spirv.cmake
-    DEPENDS ${spv} ${CMAKE_SOURCE_DIR}/cmake/embed_spirv.cmake)
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake
+    DEPENDS ${spv} ${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake)
   set(HOLOCAST_SHADER_HEADERS ${HOLOCAST_SHADER_HEADERS} ${header} PARENT_SCOPE)
 endfunction()
 holocast_shader(hologram.comp)
@@ -77,111 +77,127 @@ holocast_shader(hologram_coherent.comp SUFFIX _ff DEFINES HOLOCAST_FP64=0)
 holocast_shader(hologram_resolve.comp SUFFIX _ff DEFINES HOLOCAST_FP64=0)
 add_custom_target(holocast_shaders DEPENDS ${HOLOCAST_SHADER_HEADERS})
 
-# --- libraries -------------------------------------------------------------------------------------
-file(GLOB HOLOCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*.cpp)
-add_library(holocast_core STATIC ${HOLOCAST_CORE_SOURCES})
-# The fast CPU pass's batched loops vectorize only without errno from sqrt and without the
-# assumption that a division may trap: neither changes an IEEE result (no contraction, no
-# reassociation; -ffp-contract=off stays), docs/precision.md.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/hologram_fast_cpu.cpp PROPERTIES
+# --- libraries: one per layer, each linking only the layers below it -----------------------------
+# cgh/     the ground: scene model, glTF import and export, geometry, BVH, fan, physics, the CPU
+#          reference and fast path, propagation, reconstruction, the SLM encoding contract, files
+# anim/    on cgh: animation sampling, pose, skin and morph, posed geometry, AnimatedScene
+# gpu/     on cgh: the Vulkan context, kernels and passes
+# device/  on cgh and gpu: sinks, display output, USB control
+# runtime/ on all: engine/ (frame loop, stride controller) and cli/ (the holocast commands)
+# Public headers are included as "holocast/<layer>/<file>.h", in the build tree through the
+# links under ${PROJECT_BINARY_DIR}/include/holocast and installed under include/holocast.
+set(HOLOCAST_LAYERS cgh anim gpu device runtime)
+set(HOLOCAST_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${HOLOCAST_INCLUDE_DIR}/holocast)
+foreach(layer ${HOLOCAST_LAYERS})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${layer} ${HOLOCAST_INCLUDE_DIR}/holocast/${layer} SYMBOLIC)
+endforeach()
+
+function(holocast_layer target dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
+  add_library(${target} STATIC ${sources})
+  add_library(holocast::${target} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${HOLOCAST_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${target} POSITION_INDEPENDENT_CODE ON)
+endfunction()
+include(GNUInstallDirs)
+
+holocast_layer(holocast_cgh cgh)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/cgh/hologram_fast_cpu.cpp PROPERTIES
                             COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-target_include_directories(holocast_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(holocast_core PUBLIC glm::glm nlohmann_json::nlohmann_json
+target_link_libraries(holocast_cgh PUBLIC glm::glm nlohmann_json::nlohmann_json
   PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH PkgConfig::KISSFFT Threads::Threads)
+# The built-in SLM profiles (cgh/slm_profiles/*.json), embedded in the library.
+file(GLOB HOLOCAST_SLM_PROFILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cgh/slm_profiles/*.json)
+set(HOLOCAST_SLM_PROFILES_HEADER ${PROJECT_BINARY_DIR}/generated/slm_profiles_embedded.h)
+add_custom_command(
+  OUTPUT ${HOLOCAST_SLM_PROFILES_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/cgh/slm_profiles
+          -DHEADER=${HOLOCAST_SLM_PROFILES_HEADER} -P ${PROJECT_SOURCE_DIR}/cmake/embed_profiles.cmake
+  DEPENDS ${HOLOCAST_SLM_PROFILES} ${PROJECT_SOURCE_DIR}/cmake/embed_profiles.cmake
+  COMMENT "embedding SLM profiles")
+add_custom_target(holocast_slm_profiles DEPENDS ${HOLOCAST_SLM_PROFILES_HEADER})
+add_dependencies(holocast_cgh holocast_slm_profiles)
+target_include_directories(holocast_cgh PRIVATE ${PROJECT_BINARY_DIR}/generated)
 
-# anim/: the animation runtime (glTF animation, skins, morphs, BVH refit per frame).
-file(GLOB HOLOCAST_ANIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/anim/*.cpp)
-if(HOLOCAST_ANIM_SOURCES)
-  add_library(holocast_anim STATIC ${HOLOCAST_ANIM_SOURCES})
-  target_include_directories(holocast_anim PUBLIC ${CMAKE_SOURCE_DIR})
-  target_link_libraries(holocast_anim PUBLIC holocast_core)
-else()
-  add_library(holocast_anim INTERFACE)
-endif()
+holocast_layer(holocast_anim anim)
+target_link_libraries(holocast_anim PUBLIC holocast_cgh)
 
-file(GLOB HOLOCAST_GPU_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/gpu/*.cpp)
-add_library(holocast_gpu STATIC ${HOLOCAST_GPU_SOURCES})
+holocast_layer(holocast_gpu gpu)
 add_dependencies(holocast_gpu holocast_shaders)
-target_include_directories(holocast_gpu PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${HOLOCAST_SHADER_DIR})
-target_link_libraries(holocast_gpu PUBLIC holocast_core Vulkan::Vulkan)
-# `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-fills the rest on purpose.
+target_include_directories(holocast_gpu PRIVATE ${HOLOCAST_SHADER_DIR})
+target_link_libraries(holocast_gpu PUBLIC holocast_cgh Vulkan::Vulkan)
 target_compile_options(holocast_gpu PRIVATE -Wno-missing-field-initializers)
-# VkFFT (MIT; Debian libvkfft-dev, header-only) for the propagation pass: only
-# gpu/propagation_pass.cpp includes vkFFT.h, as a system header (its own warnings stay out of
-# -Werror). Its Vulkan backend generates GLSL at run time and compiles it with glslang's C
-# interface (Debian glslang-dev 12): glslang, its SPIR-V back end, and the default resource limits
-# (for the pass's own small shader, compiled the same way).
 find_path(VKFFT_INCLUDE_DIR vkFFT.h REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 target_include_directories(holocast_gpu SYSTEM PRIVATE ${VKFFT_INCLUDE_DIR})
 target_link_libraries(holocast_gpu PRIVATE glslang::glslang glslang::SPIRV
   glslang::glslang-default-resource-limits)
 
-# device/: frame sinks (files, null; display and USB come with their layers).
-file(GLOB HOLOCAST_DEVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/device/*.cpp)
-add_library(holocast_device STATIC ${HOLOCAST_DEVICE_SOURCES})
-target_include_directories(holocast_device PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(holocast_device PUBLIC holocast_core Vulkan::Vulkan PRIVATE PkgConfig::GLFW PkgConfig::XXHASH PkgConfig::STB)
-# device/display.cpp: `VkFooCreateInfo info{VK_STRUCTURE_TYPE_...}` zero-fills the rest on purpose.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/device/display.cpp PROPERTIES COMPILE_OPTIONS -Wno-missing-field-initializers)
-# device/profiles/*.json: the built-in SLM profiles, embedded in the library at build time
-# (device/slm_profile.h), so the binary finds them wherever it runs.
-file(GLOB HOLOCAST_SLM_PROFILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/device/profiles/*.json)
-set(HOLOCAST_SLM_PROFILES_HEADER ${CMAKE_BINARY_DIR}/generated/slm_profiles_embedded.h)
-add_custom_command(
-  OUTPUT ${HOLOCAST_SLM_PROFILES_HEADER}
-  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/device/profiles
-          -DHEADER=${HOLOCAST_SLM_PROFILES_HEADER} -P ${CMAKE_SOURCE_DIR}/cmake/embed_profiles.cmake
-  DEPENDS ${HOLOCAST_SLM_PROFILES} ${CMAKE_SOURCE_DIR}/cmake/embed_profiles.cmake
-  COMMENT "embedding SLM profiles")
-add_custom_target(holocast_slm_profiles DEPENDS ${HOLOCAST_SLM_PROFILES_HEADER})
-add_dependencies(holocast_device holocast_slm_profiles)
-target_include_directories(holocast_device PRIVATE ${CMAKE_BINARY_DIR}/generated)
-# gpu/slm_encode_pass implements device/slm_encoding's contract on the device.
-target_link_libraries(holocast_gpu PUBLIC holocast_device)
-
-# libusb-1.0 (LGPL-2.1+, Debian libusb-1.0-0-dev): the USB control channel (device/usb.cpp).
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
-target_link_libraries(holocast_device PRIVATE PkgConfig::LIBUSB)
+holocast_layer(holocast_device device)
+target_link_libraries(holocast_device PUBLIC holocast_cgh holocast_gpu
+  PRIVATE PkgConfig::GLFW PkgConfig::XXHASH PkgConfig::STB PkgConfig::LIBUSB)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/device/display.cpp PROPERTIES COMPILE_OPTIONS -Wno-missing-field-initializers)
 
-file(GLOB HOLOCAST_SAMPLES_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/*.cpp)
-list(FILTER HOLOCAST_SAMPLES_SOURCES EXCLUDE REGEX ".*/make_.*\\.cpp$")
-list(FILTER HOLOCAST_SAMPLES_SOURCES EXCLUDE REGEX ".*/holocast_demo\\.cpp$")  # an executable, below
-add_library(holocast_samples STATIC ${HOLOCAST_SAMPLES_SOURCES})
-target_include_directories(holocast_samples PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(holocast_samples PUBLIC holocast_core PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB)
-
-add_executable(make_pyramids samples/make_pyramids.cpp)
-target_link_libraries(make_pyramids PRIVATE holocast_samples)
-
-# runtime/engine/: the streaming engine's frame loop (animation -> hologram pass -> encode -> sinks).
-file(GLOB HOLOCAST_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/engine/*.cpp)
-add_library(holocast_engine STATIC ${HOLOCAST_ENGINE_SOURCES})
-target_include_directories(holocast_engine PUBLIC ${CMAKE_SOURCE_DIR})
+holocast_layer(holocast_engine runtime/engine)
 target_link_libraries(holocast_engine PUBLIC holocast_gpu holocast_anim holocast_device Threads::Threads)
 
-# The command line: the render job (scene -> geometry -> BVH -> hologram -> files) and commands.
-file(GLOB HOLOCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/cli/*.cpp)
-list(FILTER HOLOCAST_CLI_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
-add_library(holocast_cli STATIC ${HOLOCAST_CLI_SOURCES})
-target_link_libraries(holocast_cli PUBLIC holocast_engine holocast_gpu holocast_anim holocast_samples holocast_device
-  CLI11::CLI11 PRIVATE PkgConfig::STB)
-target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}"
-  HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
-  HOLOCAST_BENCH_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf"
-  HOLOCAST_ANIM_BENCH_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb"
-  HOLOCAST_FOX_SCENE="${CMAKE_SOURCE_DIR}/tests/data/gltf-samples/Fox/Fox.glb")
+holocast_layer(holocast_cli runtime/cli)
+target_link_libraries(holocast_cli PUBLIC holocast_engine CLI11::CLI11 PRIVATE PkgConfig::STB)
+target_compile_definitions(holocast_cli PRIVATE HOLOCAST_VERSION="${PROJECT_VERSION}")
+
+# holocast::holocast: everything but the command line.
+add_library(holocast_lib INTERFACE)
+add_library(holocast::holocast ALIAS holocast_lib)
+set_target_properties(holocast_lib PROPERTIES EXPORT_NAME holocast)
+target_link_libraries(holocast_lib INTERFACE holocast_engine)
+
+# The scenes the commands use by default (the README render, the benches' models), found at run
+# time beside the executable (share/holocast in the build tree, ../share/holocast installed):
+# nothing compiled in points into the source tree.
+set(HOLOCAST_SCENE_FILES
+  ${PROJECT_SOURCE_DIR}/samples/scenes/pyramids.gltf
+  ${PROJECT_SOURCE_DIR}/tests/data/gltf-samples/Fox/Fox.glb
+  ${PROJECT_SOURCE_DIR}/tests/data/gltf-samples/CesiumMan/CesiumMan.glb)
+set(HOLOCAST_SCENE_LICENCES
+  ${PROJECT_SOURCE_DIR}/tests/data/gltf-samples/SOURCES.md)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/holocast/scenes)
+foreach(f ${HOLOCAST_SCENE_FILES} ${HOLOCAST_SCENE_LICENCES})
+  configure_file(${f} ${PROJECT_BINARY_DIR}/share/holocast/scenes/ COPYONLY)
+endforeach()
 
 add_executable(holocast runtime/cli/main.cpp)
 target_link_libraries(holocast PRIVATE holocast_cli)
 
-# samples/holocast_demo.cpp: the interactive demo (issue 6, point 6), a GLFW control window with
-# an OpenGL preview (legacy glDrawPixels; Mesa's llvmpipe draws it under Xorg's dummy driver).
 find_package(OpenGL REQUIRED)
 add_executable(holocast-demo samples/holocast_demo.cpp)
-target_link_libraries(holocast-demo PRIVATE holocast_cli holocast_engine holocast_samples PkgConfig::GLFW OpenGL::GL)
-target_compile_definitions(holocast-demo PRIVATE
-  HOLOCAST_DEFAULT_SCENE="${CMAKE_SOURCE_DIR}/samples/scenes/pyramids.gltf")
+target_link_libraries(holocast-demo PRIVATE holocast_cli PkgConfig::GLFW OpenGL::GL)
+
+add_executable(make_pyramids samples/make_pyramids.cpp)
+target_link_libraries(make_pyramids PRIVATE holocast_cgh)
+
+# --- install: cmake --install BUILD --prefix P; find_package(holocast) then finds P -------------
+include(CMakePackageConfigHelpers)
+foreach(layer ${HOLOCAST_LAYERS})
+  install(DIRECTORY ${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/holocast/${layer}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(TARGETS holocast_lib holocast_cgh holocast_anim holocast_gpu holocast_device holocast_engine
+                holocast_cli
+        EXPORT holocastTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS holocast holocast-demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${HOLOCAST_SCENE_FILES} ${HOLOCAST_SCENE_LICENCES}
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/holocast/scenes)
+install(EXPORT holocastTargets NAMESPACE holocast:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/holocast)
+configure_package_config_file(cmake/holocastConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/holocastConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/holocast)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/holocastConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/holocastConfig.cmake ${PROJECT_BINARY_DIR}/holocastConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/holocast)
 
 if(HOLOCAST_TESTS)
   enable_testing()
@@ -191,5 +207,5 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(holocast_microbench bench/microbench.cpp)
-  target_link_libraries(holocast_microbench PRIVATE holocast_gpu holocast_samples benchmark::benchmark)
+  target_link_libraries(holocast_microbench PRIVATE holocast_gpu benchmark::benchmark)
 endif()

@@ -1,9 +1,10 @@
-#include "anim/animated_scene.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/anim/animated_scene.h"
 
 #include <chrono>
 #include <cmath>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::anim {
 
@@ -17,11 +18,11 @@ double since(Clock::time_point start) {
 
 }  // namespace
 
-std::vector<uint8_t> movingNodes(const runtime::Scene& scene, const std::vector<int>& playing) {
+std::vector<uint8_t> movingNodes(const cgh::Scene& scene, const std::vector<int>& playing) {
   std::vector<uint8_t> moving(scene.nodes.size(), 0);
   for (int a : playing)
-    for (const runtime::AnimationChannel& c : scene.animations[size_t(a)].channels)
-      if (c.node >= 0 && c.path != runtime::AnimationPath::Weights) moving[size_t(c.node)] = 1;
+    for (const cgh::AnimationChannel& c : scene.animations[size_t(a)].channels)
+      if (c.node >= 0 && c.path != cgh::AnimationPath::Weights) moving[size_t(c.node)] = 1;
   for (size_t i = 0; i < scene.nodes.size(); ++i)  // parents first
     if (scene.nodes[i].parent >= 0 && moving[size_t(scene.nodes[i].parent)]) moving[i] = 1;
   return moving;
@@ -29,16 +30,16 @@ std::vector<uint8_t> movingNodes(const runtime::Scene& scene, const std::vector<
 
 namespace {
 
-std::vector<uint8_t> weightAnimatedNodes(const runtime::Scene& scene, const std::vector<int>& playing) {
+std::vector<uint8_t> weightAnimatedNodes(const cgh::Scene& scene, const std::vector<int>& playing) {
   std::vector<uint8_t> animated(scene.nodes.size(), 0);
   for (int a : playing)
-    for (const runtime::AnimationChannel& c : scene.animations[size_t(a)].channels)
-      if (c.node >= 0 && c.path == runtime::AnimationPath::Weights) animated[size_t(c.node)] = 1;
+    for (const cgh::AnimationChannel& c : scene.animations[size_t(a)].channels)
+      if (c.node >= 0 && c.path == cgh::AnimationPath::Weights) animated[size_t(c.node)] = 1;
   return animated;
 }
 
 // Whether a node's mesh instance can change with the playing animations.
-bool instanceMoves(const runtime::Scene& scene, const runtime::Node& node, size_t nodeIndex,
+bool instanceMoves(const cgh::Scene& scene, const cgh::Node& node, size_t nodeIndex,
                    const std::vector<uint8_t>& moving, const std::vector<uint8_t>& weighted) {
   if (node.mesh < 0) return false;
   if (scene.meshes[size_t(node.mesh)].morphTargets > 0 && weighted[nodeIndex]) return true;
@@ -53,48 +54,48 @@ bool instanceMoves(const runtime::Scene& scene, const runtime::Node& node, size_
 
 }  // namespace
 
-SceneStages sceneStages(const runtime::Scene& scene, const std::vector<int>& playing,
+SceneStages sceneStages(const cgh::Scene& scene, const std::vector<int>& playing,
                         int frameCamera) {
   SceneStages s;
   const std::vector<uint8_t> moving = movingNodes(scene, playing);
   const std::vector<uint8_t> weighted = weightAnimatedNodes(scene, playing);
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
-    const runtime::Node& node = scene.nodes[i];
+    const cgh::Node& node = scene.nodes[i];
     s.animation |= moving[i] != 0 || weighted[i] != 0;
     if (node.light >= 0) {
-      s.pointLights |= scene.lights[size_t(node.light)].type == runtime::LightType::Point;
+      s.pointLights |= scene.lights[size_t(node.light)].type == cgh::LightType::Point;
       s.movingLights |= moving[i] != 0;
     }
     if (node.mesh < 0) continue;
-    const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
+    const cgh::Mesh& mesh = scene.meshes[size_t(node.mesh)];
     s.skinning |= node.skin >= 0;
     s.morphing |= mesh.morphTargets > 0;
     s.morphAnimation |= mesh.morphTargets > 0 && weighted[i] != 0;
     s.refit |= instanceMoves(scene, node, i, moving, weighted);
-    for (const runtime::Primitive& p : mesh.primitives)
+    for (const cgh::Primitive& p : mesh.primitives)
       s.textures |= p.material >= 0 && scene.materials[size_t(p.material)].baseColorTexture >= 0 &&
                     !p.texcoords.empty();
   }
   s.movingFrame = frameCamera >= 0 && moving[size_t(frameCamera)] != 0;
   if (s.movingFrame) {
     s.refit = false;
-    for (const runtime::Node& node : scene.nodes) s.refit |= node.mesh >= 0;
+    for (const cgh::Node& node : scene.nodes) s.refit |= node.mesh >= 0;
     s.movingLights = s.movingLights || !scene.lights.empty();
   }
   return s;
 }
 
-runtime::Aabb fitReferenceBounds(const runtime::Scene& scene, const AnimationSelection& selection,
-                                 const runtime::PlacementOptions& placement) {
-  runtime::Scene first = scene;
+cgh::Aabb fitReferenceBounds(const cgh::Scene& scene, const AnimationSelection& selection,
+                                 const anim::PlacementOptions& placement) {
+  cgh::Scene first = scene;
   poseScene(first, 0.0, selection);
-  runtime::PlacementOptions unfitted = placement;
+  anim::PlacementOptions unfitted = placement;
   unfitted.fitDistance = 0;
   unfitted.fitReference = nullptr;
-  return runtime::buildSceneGeometry(first, unfitted).bounds;
+  return anim::buildSceneGeometry(first, unfitted).bounds;
 }
 
-AnimatedScene::AnimatedScene(runtime::Scene scene, AnimatedSceneOptions options)
+AnimatedScene::AnimatedScene(cgh::Scene scene, AnimatedSceneOptions options)
     : scene_(std::move(scene)), options_(std::move(options)) {
   playing_ = selectAnimations(scene_, options_.selection);
   const size_t n = scene_.nodes.size();
@@ -117,7 +118,7 @@ void AnimatedScene::pose(double t) {
   if (!job.Run()) throw Error(ErrorKind::Internal, "AnimatedScene: invalid pose job");
   size_t offset = 0;
   for (size_t i = 0; i < scene_.nodes.size(); ++i) {
-    runtime::Node& node = scene_.nodes[i];
+    cgh::Node& node = scene_.nodes[i];
     const glm::dmat4& w = world_[i];
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r)
@@ -137,7 +138,7 @@ void AnimatedScene::applyOffsets() {
   // eff[i] = offset[i] · eff[parent]: parents come first in Scene::nodes.
   std::vector<glm::dmat4> eff(scene_.nodes.size(), glm::dmat4(1.0));
   for (size_t i = 0; i < scene_.nodes.size(); ++i) {
-    runtime::Node& node = scene_.nodes[i];
+    cgh::Node& node = scene_.nodes[i];
     const glm::dmat4 inherited = node.parent >= 0 ? eff[size_t(node.parent)] : glm::dmat4(1.0);
     eff[i] = offsets_[i] * inherited;
     if (eff[i] != glm::dmat4(1.0)) node.world = eff[i] * node.world;
@@ -166,7 +167,7 @@ void AnimatedScene::setNodeOffset(size_t node, const glm::dmat4& worldOffset) {
   const bool frameMoves = geometry_.frameCamera >= 0 && inTree[size_t(geometry_.frameCamera)];
   offsetReach_.resize(geometry_.instances.size(), 0);
   for (size_t k = 0; k < geometry_.instances.size(); ++k) {
-    const runtime::Node& n = scene_.nodes[geometry_.instances[k].node];
+    const cgh::Node& n = scene_.nodes[geometry_.instances[k].node];
     bool reached = frameMoves || inTree[geometry_.instances[k].node];
     if (n.skin >= 0) {
       reached = frameMoves;
@@ -192,7 +193,7 @@ const FrameStats& AnimatedScene::advance(double t) {
   stats.frame = totals_.frames;
   if (!built_) {
     auto start = Clock::now();
-    runtime::PlacementOptions placement = options_.placement;
+    anim::PlacementOptions placement = options_.placement;
     placement.fitReference = nullptr;
     if (placement.fitDistance > 0 && !playing_.empty()) {
       fitReference_ = fitReferenceBounds(scene_, options_.selection, placement);
@@ -202,14 +203,14 @@ const FrameStats& AnimatedScene::advance(double t) {
     stats.posed = true;
     stats.poseSeconds = since(start);
     start = Clock::now();
-    geometry_ = runtime::buildSceneGeometry(scene_, placement);
+    geometry_ = anim::buildSceneGeometry(scene_, placement);
     stages_ = sceneStages(scene_, playing_, geometry_.frameCamera);
     // Which instances an advance must recompute.
     const std::vector<uint8_t> moving = movingNodes(scene_, playing_);
     std::vector<uint8_t> weighted(scene_.nodes.size(), 0);
     for (int a : playing_)
-      for (const runtime::AnimationChannel& c : scene_.animations[size_t(a)].channels)
-        if (c.node >= 0 && c.path == runtime::AnimationPath::Weights) weighted[size_t(c.node)] = 1;
+      for (const cgh::AnimationChannel& c : scene_.animations[size_t(a)].channels)
+        if (c.node >= 0 && c.path == cgh::AnimationPath::Weights) weighted[size_t(c.node)] = 1;
     dirty_.assign(geometry_.instances.size(), 0);
     for (size_t i = 0; i < geometry_.instances.size(); ++i) {
       const uint32_t node = geometry_.instances[i].node;
@@ -219,7 +220,7 @@ const FrameStats& AnimatedScene::advance(double t) {
     stats.instancesUpdated = uint32_t(geometry_.instances.size());
     stats.geometrySeconds = since(start);
     start = Clock::now();
-    bvh_ = runtime::buildBvh(geometry_.position);
+    bvh_ = cgh::buildBvh(geometry_.position);
     stats.bvhSeconds = since(start);
     stats.rebuilt = true;
     stats.change = {true, true, true, true, true};
@@ -241,18 +242,18 @@ const FrameStats& AnimatedScene::advance(double t) {
     for (uint8_t d : mask_) stats.instancesUpdated += d;
     const bool lights = stages_.movingLights || (offsetsChanged_ && !geometry_.lights.empty());
     if (stats.instancesUpdated > 0 || lights)
-      runtime::updateSceneGeometry(scene_, geometry_, mask_, geometryScratch_);
+      anim::updateSceneGeometry(scene_, geometry_, mask_, geometryScratch_);
     stats.geometrySeconds = since(start);
     stats.change.lights = lights;
     offsetsChanged_ = false;
     if (stats.instancesUpdated > 0) {
       start = Clock::now();
       stats.change.positions = stats.change.normals = stats.change.nodes = true;
-      const runtime::BvhQuality quality = refitter_.refit(bvh_, geometry_.position);
+      const cgh::BvhQuality quality = refitter_.refit(bvh_, geometry_.position);
       stats.refitted = true;
       ++totals_.refits;
       if (quality.needsRebuild(options_.rebuildThreshold)) {
-        bvh_ = runtime::buildBvh(geometry_.position);
+        bvh_ = cgh::buildBvh(geometry_.position);
         stats.rebuilt = true;
         stats.change.topology = true;
         ++totals_.rebuilds;

@@ -2,15 +2,15 @@
 // only the mesh instances that can have moved, and refits the BVH over the same topology,
 // rebuilding it when the refitted tree has lost too much quality.
 //
-// What a scene does not need costs nothing (issue 4, point 6): the stages a scene uses are worked
+// What a scene does not need costs nothing: the stages a scene uses are worked
 // out once (sceneStages); a scene without playing animation poses, updates and refits nothing
 // after its first frame; instances whose nodes, joints and weights no channel drives are never
 // recomputed; skinning and morphing run only for skinned and morphed instances.
 //
 // Frames: advance(t) poses the scene at t (seconds; the selection's loop wraps it), updates the
-// geometry (runtime::updateSceneGeometry) and the BVH, and returns what it did and what changed,
+// geometry (anim::updateSceneGeometry) and the BVH, and returns what it did and what changed,
 // so that the GPU is sent only that (FrameChange). The triangle set and order never change: a
-// triangle behind the hologram plane stays in (it can never be hit; SPEC §1), so the BVH's
+// triangle behind the hologram plane stays in (it can never be hit; spec §1), so the BVH's
 // topology survives from frame to frame.
 // --fit on an animated scene is computed once from the pose at t = 0 (fitReferenceBounds), so
 // the motion shows instead of being re-centred every frame.
@@ -21,11 +21,12 @@
 #include <string>
 #include <vector>
 
-#include "anim/animation_selection.h"
-#include "anim/pose.h"
-#include "runtime/bvh.h"
-#include "runtime/scene.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/anim/animation_selection.h"
+#include "holocast/anim/pose.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/scene.h"
+#include "holocast/cgh/scene_geometry.h"
 
 namespace holocast::anim {
 
@@ -44,19 +45,19 @@ struct SceneStages {
 
 // playing: selectAnimations(scene, selection); frameCamera: the Scene::nodes index of the node
 // that sets the hologram frame, or -1 (SceneGeometry::frameCamera).
-SceneStages sceneStages(const runtime::Scene& scene, const std::vector<int>& playing,
+SceneStages sceneStages(const cgh::Scene& scene, const std::vector<int>& playing,
                         int frameCamera);
 
 // Per node: whether a playing channel drives it or an ancestor (its world transform can change).
-std::vector<uint8_t> movingNodes(const runtime::Scene& scene, const std::vector<int>& playing);
+std::vector<uint8_t> movingNodes(const cgh::Scene& scene, const std::vector<int>& playing);
 
 // The bounds (hologram frame, unfitted) that --fit of an animated scene is computed from: the
 // scene posed at t = 0. `scene` is not modified.
-runtime::Aabb fitReferenceBounds(const runtime::Scene& scene, const AnimationSelection& selection,
-                                 const runtime::PlacementOptions& placement);
+cgh::Aabb fitReferenceBounds(const cgh::Scene& scene, const AnimationSelection& selection,
+                                 const anim::PlacementOptions& placement);
 
 // What a frame changed, for the uploads of the hologram pass.
-using FrameChange = runtime::GeometryChange;
+using FrameChange = cgh::GeometryChange;
 
 struct FrameStats {
   uint64_t frame = 0;               // 0 for the first advance()
@@ -75,14 +76,14 @@ struct FrameTotals {
 
 struct AnimatedSceneOptions {
   AnimationSelection selection;
-  runtime::PlacementOptions placement;  // fitReference is set by the runtime itself
-  double rebuildThreshold = runtime::kBvhRebuildThreshold;
+  anim::PlacementOptions placement;  // fitReference is set by the runtime itself
+  double rebuildThreshold = cgh::kBvhRebuildThreshold;
 };
 
 class AnimatedScene {
  public:
   // Throws what selectAnimations and buildSceneGeometry throw (on the first advance()).
-  AnimatedScene(runtime::Scene scene, AnimatedSceneOptions options);
+  AnimatedScene(cgh::Scene scene, AnimatedSceneOptions options);
 
   const FrameStats& advance(double t);
 
@@ -97,9 +98,9 @@ class AnimatedScene {
   // The Scene::nodes index of the first node named `name`, or -1.
   int findNode(const std::string& name) const;
 
-  const runtime::Scene& scene() const { return scene_; }
-  const runtime::SceneGeometry& geometry() const { return geometry_; }
-  const runtime::Bvh& bvh() const { return bvh_; }
+  const cgh::Scene& scene() const { return scene_; }
+  const cgh::SceneGeometry& geometry() const { return geometry_; }
+  const cgh::Bvh& bvh() const { return bvh_; }
   const SceneStages& stages() const { return stages_; }
   const FrameStats& last() const { return last_; }
   const FrameTotals& totals() const { return totals_; }
@@ -109,12 +110,12 @@ class AnimatedScene {
   void pose(double t);
   void applyOffsets();
 
-  runtime::Scene scene_;
+  cgh::Scene scene_;
   AnimatedSceneOptions options_;
   std::vector<int> playing_;
-  runtime::Aabb fitReference_;
-  runtime::SceneGeometry geometry_;
-  runtime::Bvh bvh_;
+  cgh::Aabb fitReference_;
+  cgh::SceneGeometry geometry_;
+  cgh::Bvh bvh_;
   SceneStages stages_;
   std::vector<uint8_t> dirty_;  // per GeometryInstance: moves when the animation plays
   bool built_ = false;
@@ -124,8 +125,8 @@ class AnimatedScene {
   std::vector<LocalTrs> trs_;
   std::vector<glm::dmat4> local_, world_;
   std::vector<double> weights_;
-  runtime::GeometryScratch geometryScratch_;
-  runtime::BvhRefitter refitter_;
+  anim::GeometryScratch geometryScratch_;
+  cgh::BvhRefitter refitter_;
   // setNodeOffset: per node (empty until first used), and per instance whether an offset ever
   // reached it (those are updated when an offset changes).
   std::vector<glm::dmat4> offsets_;

@@ -1,5 +1,5 @@
 // glTF 2.0 §3.11 "Animations" and Appendix C "Animation Sampler Interpolation Modes".
-#include "anim/animation_sampler.h"
+#include "holocast/anim/animation_sampler.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,12 +43,12 @@ glm::dvec4 slerpShortest(glm::dvec4 a, glm::dvec4 b, double s) {
   return normalizedOrIdentity(wa * a + wb * b);
 }
 
-void sampleAnimation(const runtime::AnimationSampler& sampler, bool rotation, double t,
+void sampleAnimation(const cgh::AnimationSampler& sampler, bool rotation, double t,
                      std::span<double> out) {
   const size_t keys = sampler.times.size();
   if (keys == 0) return;
   const size_t n = size_t(sampler.components);
-  const bool cubic = sampler.interpolation == runtime::Interpolation::CubicSpline;
+  const bool cubic = sampler.interpolation == cgh::Interpolation::CubicSpline;
   const size_t stride = cubic ? 3 * n : n;   // floats per key
   const size_t valueOffset = cubic ? n : 0;  // the value after the in-tangent
   auto value = [&](size_t k) { return sampler.values.data() + k * stride + valueOffset; };
@@ -67,7 +67,7 @@ void sampleAnimation(const runtime::AnimationSampler& sampler, bool rotation, do
   const auto upper = std::upper_bound(sampler.times.begin(), sampler.times.end(), t,
                                       [](double time, float key) { return time < double(key); });
   const size_t k = size_t(upper - sampler.times.begin()) - 1;
-  if (sampler.interpolation == runtime::Interpolation::Step) return copyKey(k);
+  if (sampler.interpolation == cgh::Interpolation::Step) return copyKey(k);
   const double t0 = sampler.times[k], t1 = sampler.times[k + 1];
   const double interval = t1 - t0;
   const double s = (t - t0) / interval;

@@ -15,7 +15,7 @@
 
 #include <span>
 
-#include "runtime/scene.h"
+#include "holocast/cgh/scene.h"
 
 namespace holocast::anim {
 
@@ -25,7 +25,7 @@ double animationTime(double t, double duration, bool loop);
 // Writes sampler.components values of `sampler` at time t into out (out.size() must be
 // sampler.components; a sampler without keys writes nothing). `rotation`: the values are
 // quaternions (sampler.components == 4), interpolated and normalized as above.
-void sampleAnimation(const runtime::AnimationSampler& sampler, bool rotation, double t,
+void sampleAnimation(const cgh::AnimationSampler& sampler, bool rotation, double t,
                      std::span<double> out);
 
 // The unit quaternion (x, y, z, w) between unit quaternions a and b at s in [0, 1], along the

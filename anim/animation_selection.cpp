@@ -1,9 +1,9 @@
-#include "anim/animation_selection.h"
+#include "holocast/anim/animation_selection.h"
 
 #include <algorithm>
 #include <cctype>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::anim {
 
@@ -41,7 +41,7 @@ AnimationSelection AnimationSelection::parse(const std::string& text) {
   return selection;
 }
 
-std::vector<int> selectAnimations(const runtime::Scene& scene,
+std::vector<int> selectAnimations(const cgh::Scene& scene,
                                   const AnimationSelection& selection) {
   const int count = int(scene.animations.size());
   std::vector<int> chosen;
@@ -69,7 +69,7 @@ std::vector<int> selectAnimations(const runtime::Scene& scene,
         if (scene.animations[size_t(i)].name == selection.name) chosen.push_back(i);
       if (chosen.empty()) {
         std::string names;
-        for (const runtime::Animation& a : scene.animations)
+        for (const cgh::Animation& a : scene.animations)
           if (!a.name.empty()) names += (names.empty() ? "" : ", ") + a.name;
         throwUsage("--animation: no animation is named '" + selection.name + "'" +
                    (names.empty() ? std::string(" (the scene's animations have no names)")

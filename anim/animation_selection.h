@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/scene.h"
+#include "holocast/cgh/scene.h"
 
 namespace holocast::anim {
 
@@ -27,6 +27,6 @@ struct AnimationSelection {
   static AnimationSelection parse(const std::string& text);
 };
 
-std::vector<int> selectAnimations(const runtime::Scene& scene, const AnimationSelection& selection);
+std::vector<int> selectAnimations(const cgh::Scene& scene, const AnimationSelection& selection);
 
 }  // namespace holocast::anim

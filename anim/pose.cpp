@@ -1,17 +1,17 @@
-#include "anim/pose.h"
+#include "holocast/anim/pose.h"
 
 #include <array>
 #include <cmath>
 #include <vector>
 
-#include "anim/animation_sampler.h"
-#include "runtime/error.h"
+#include "holocast/anim/animation_sampler.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::anim {
 
-size_t morphWeightCount(const runtime::Scene& scene) {
+size_t morphWeightCount(const cgh::Scene& scene) {
   size_t count = 0;
-  for (const runtime::Node& node : scene.nodes) count += node.restWeights.size();
+  for (const cgh::Node& node : scene.nodes) count += node.restWeights.size();
   return count;
 }
 
@@ -27,22 +27,22 @@ bool PoseJob::Validate() const {
 
 bool PoseJob::Run() const {
   if (!Validate()) return false;
-  const std::vector<runtime::Node>& nodes = scene->nodes;
+  const std::vector<cgh::Node>& nodes = scene->nodes;
   for (size_t i = 0; i < nodes.size(); ++i)
     trs[i] = {nodes[i].translation, nodes[i].rotation, nodes[i].scale};
   size_t offset = 0;
-  for (const runtime::Node& node : nodes) {
+  for (const cgh::Node& node : nodes) {
     std::copy(node.restWeights.begin(), node.restWeights.end(), weights.begin() + std::ptrdiff_t(offset));
     offset += node.restWeights.size();
   }
   for (int a : animations) {
-    const runtime::Animation& animation = scene->animations[size_t(a)];
+    const cgh::Animation& animation = scene->animations[size_t(a)];
     const double t = animationTime(time, animation.duration, loop);
-    for (const runtime::AnimationChannel& channel : animation.channels) {
+    for (const cgh::AnimationChannel& channel : animation.channels) {
       if (channel.node < 0) continue;
-      const runtime::AnimationSampler& sampler = animation.samplers[size_t(channel.sampler)];
-      if (channel.path == runtime::AnimationPath::Weights) {
-        const runtime::Node& target = nodes[size_t(channel.node)];
+      const cgh::AnimationSampler& sampler = animation.samplers[size_t(channel.sampler)];
+      if (channel.path == cgh::AnimationPath::Weights) {
+        const cgh::Node& target = nodes[size_t(channel.node)];
         if (target.restWeights.size() != size_t(sampler.components)) continue;  // importer-checked
         size_t start = 0;
         for (size_t i = 0; i < size_t(channel.node); ++i) start += nodes[i].restWeights.size();
@@ -50,20 +50,20 @@ bool PoseJob::Run() const {
         continue;
       }
       std::array<double, 4> value{};
-      const bool rotation = channel.path == runtime::AnimationPath::Rotation;
+      const bool rotation = channel.path == cgh::AnimationPath::Rotation;
       sampleAnimation(sampler, rotation, t, std::span<double>(value.data(), rotation ? 4 : 3));
       LocalTrs& target = trs[size_t(channel.node)];
       switch (channel.path) {
-        case runtime::AnimationPath::Translation:
+        case cgh::AnimationPath::Translation:
           target.translation = {value[0], value[1], value[2]};
           break;
-        case runtime::AnimationPath::Rotation:
+        case cgh::AnimationPath::Rotation:
           target.rotation = {value[0], value[1], value[2], value[3]};
           break;
-        case runtime::AnimationPath::Scale:
+        case cgh::AnimationPath::Scale:
           target.scale = {value[0], value[1], value[2]};
           break;
-        case runtime::AnimationPath::Weights:
+        case cgh::AnimationPath::Weights:
           break;
       }
     }
@@ -71,13 +71,13 @@ bool PoseJob::Run() const {
   for (size_t i = 0; i < nodes.size(); ++i) {
     local[i] = nodes[i].hasMatrix
                    ? nodes[i].local
-                   : runtime::composeTrs(trs[i].translation, trs[i].rotation, trs[i].scale);
+                   : cgh::composeTrs(trs[i].translation, trs[i].rotation, trs[i].scale);
     world[i] = nodes[i].parent >= 0 ? world[size_t(nodes[i].parent)] * local[i] : local[i];
   }
   return true;
 }
 
-void poseScene(runtime::Scene& scene, double t, const AnimationSelection& selection) {
+void poseScene(cgh::Scene& scene, double t, const AnimationSelection& selection) {
   const std::vector<int> animations = selectAnimations(scene, selection);
   const size_t count = scene.nodes.size();
   std::vector<LocalTrs> trs(count);
@@ -94,7 +94,7 @@ void poseScene(runtime::Scene& scene, double t, const AnimationSelection& select
   job.weights = weights;
   if (!job.Run()) throw Error(ErrorKind::Internal, "poseScene: invalid pose job");
   for (size_t i = 0; i < count; ++i) {
-    runtime::Node& node = scene.nodes[i];
+    cgh::Node& node = scene.nodes[i];
     // A matrix node keeps its matrix as local; see PoseJob.
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r)
@@ -106,7 +106,7 @@ void poseScene(runtime::Scene& scene, double t, const AnimationSelection& select
     node.world = world[i];
   }
   size_t offset = 0;
-  for (runtime::Node& node : scene.nodes) {
+  for (cgh::Node& node : scene.nodes) {
     const auto first = weights.begin() + std::ptrdiff_t(offset);
     node.weights.assign(first, first + std::ptrdiff_t(node.restWeights.size()));
     offset += node.restWeights.size();

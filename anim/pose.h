@@ -14,8 +14,8 @@
 
 #include <span>
 
-#include "anim/animation_selection.h"
-#include "runtime/scene.h"
+#include "holocast/anim/animation_selection.h"
+#include "holocast/cgh/scene.h"
 
 namespace holocast::anim {
 
@@ -28,7 +28,7 @@ struct LocalTrs {
 
 struct PoseJob {
   // Inputs.
-  const runtime::Scene* scene = nullptr;
+  const cgh::Scene* scene = nullptr;
   std::span<const int> animations;  // indices into scene->animations (selectAnimations)
   double time = 0.0;                // seconds
   bool loop = false;
@@ -48,13 +48,13 @@ struct PoseJob {
 };
 
 // The length of PoseJob::weights for a scene.
-size_t morphWeightCount(const runtime::Scene& scene);
+size_t morphWeightCount(const cgh::Scene& scene);
 
 // Poses `scene` in place at time t: overwrites every Node::local, Node::world and Node::weights
 // (the rest
 // TRS stay, so it may be posed again at another time). Throws holocast::Error(Usage) for a
 // selection the scene does not have, and Error(Input) naming the node when a posed world
 // transform is not finite.
-void poseScene(runtime::Scene& scene, double t, const AnimationSelection& selection);
+void poseScene(cgh::Scene& scene, double t, const AnimationSelection& selection);
 
 }  // namespace holocast::anim

@@ -1,5 +1,5 @@
-// Micro-benchmarks of the CPU building blocks: BVH build (runtime/bvh.h) and traversal with the
-// watertight test (runtime/ray_triangle.h). Single-threaded.
+// Micro-benchmarks of the CPU building blocks: BVH build (cgh/bvh.h) and traversal with the
+// watertight test (cgh/ray_triangle.h). Single-threaded.
 //
 //   holocast_microbench --benchmark_filter=Bvh
 //
@@ -13,13 +13,13 @@
 #include <random>
 #include <vector>
 
-#include "runtime/bvh.h"
-#include "runtime/propagation.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/propagation.h"
 
 namespace {
 
-using holocast::runtime::Bvh;
-using holocast::runtime::BvhHit;
+using holocast::cgh::Bvh;
+using holocast::cgh::BvhHit;
 
 std::vector<glm::dvec3> randomSoup(size_t count, uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -39,11 +39,11 @@ std::vector<glm::dvec3> randomSoup(size_t count, uint64_t seed) {
 void BM_BvhBuild(benchmark::State& state) {
   const std::vector<glm::dvec3> soup = randomSoup(size_t(state.range(0)), 1);
   for (auto _ : state) {
-    Bvh bvh = holocast::runtime::buildBvh(soup);
+    Bvh bvh = holocast::cgh::buildBvh(soup);
     benchmark::DoNotOptimize(bvh.nodes.data());
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
-  const Bvh bvh = holocast::runtime::buildBvh(soup);
+  const Bvh bvh = holocast::cgh::buildBvh(soup);
   state.counters["nodes"] = double(bvh.nodes.size());
   state.counters["depth"] = double(bvh.depth);
   state.counters["sah"] = bvh.sahCost;
@@ -68,12 +68,12 @@ std::vector<Ray> hologramRays(size_t count, uint64_t seed) {
 
 void BM_BvhTraversal(benchmark::State& state) {
   const std::vector<glm::dvec3> soup = randomSoup(size_t(state.range(0)), 2);
-  const Bvh bvh = holocast::runtime::buildBvh(soup);
+  const Bvh bvh = holocast::cgh::buildBvh(soup);
   const std::vector<Ray> rays = hologramRays(1 << 14, 3);
   size_t next = 0, hits = 0;
   for (auto _ : state) {
     const Ray& ray = rays[next++ & (rays.size() - 1)];
-    const BvhHit hit = holocast::runtime::traverseBvh(bvh, soup, ray.origin, ray.direction, 1e-9,
+    const BvhHit hit = holocast::cgh::traverseBvh(bvh, soup, ray.origin, ray.direction, 1e-9,
                                                       std::numeric_limits<double>::infinity());
     hits += hit.triangle != UINT32_MAX;
     benchmark::DoNotOptimize(hit);
@@ -91,7 +91,7 @@ void BM_BruteForce(benchmark::State& state) {
   size_t next = 0;
   for (auto _ : state) {
     const Ray& ray = rays[next++ & (rays.size() - 1)];
-    const BvhHit hit = holocast::runtime::intersectBruteForce(
+    const BvhHit hit = holocast::cgh::intersectBruteForce(
         soup, ray.origin, ray.direction, 1e-9, std::numeric_limits<double>::infinity());
     benchmark::DoNotOptimize(hit);
   }
@@ -102,10 +102,10 @@ BENCHMARK(BM_BruteForce)->Arg(10'000);
 
 }  // namespace
 
-// The CPU angular-spectrum propagation (runtime/propagation.h) of a 512×512 field (padded to
+// The CPU angular-spectrum propagation (cgh/propagation.h) of a 512×512 field (padded to
 // 1024×1024) over 20 mm: what `holocast reconstruct` does per depth on the CPU path.
 void BM_Propagate512(benchmark::State& state) {
-  holocast::runtime::ComplexField field;
+  holocast::cgh::ComplexField field;
   field.width = field.height = 512;
   field.pitch = 8e-6;
   field.wavelength = 635e-9;
@@ -114,7 +114,7 @@ void BM_Propagate512(benchmark::State& state) {
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   for (auto& v : field.values) v = {unit(rng), unit(rng)};
   for (auto _ : state) {
-    auto out = holocast::runtime::propagate(field, 20e-3);
+    auto out = holocast::cgh::propagate(field, 20e-3);
     benchmark::DoNotOptimize(out.values.data());
   }
   state.SetItemsProcessed(state.iterations() * 512 * 512);

@@ -1,5 +1,5 @@
 # Turns every DIR/*.json into a C++ header of {name, text} pairs (name = the file's stem), the
-# text as a byte array (no escaping rules to get wrong). Included by device/slm_profile.cpp only.
+# text as a byte array (no escaping rules to get wrong). Included by cgh/slm_profile.cpp only.
 file(GLOB files ${DIR}/*.json)
 list(SORT files)
 set(body "")

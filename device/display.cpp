@@ -1,4 +1,4 @@
-#include "device/display.h"
+#include "holocast/device/display.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,7 +12,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::device {
 namespace {

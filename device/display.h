@@ -1,4 +1,4 @@
-// The display output (issue 6, point 3): frames on an SLM that is a monitor of this computer,
+// The display output: frames on an SLM that is a monitor of this computer,
 // through a borderless fullscreen GLFW window on that monitor and a Vulkan swapchain.
 //
 // Exact bytes: the swapchain format is a UNORM one (B8G8R8A8 or R8G8B8A8, no sRGB encoding),
@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "device/sink.h"
+#include "holocast/device/sink.h"
 
 namespace holocast::device {
 

@@ -1,11 +1,11 @@
 // DLPC900 command encoders and reply decoders; the layouts are cited in dlpc900.h, per command.
-#include "device/dlpc900.h"
+#include "holocast/device/dlpc900.h"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 
 namespace holocast::device::dlpc900 {
 

@@ -1,14 +1,14 @@
-#include "device/dlpc900_sink.h"
+#include "holocast/device/dlpc900_sink.h"
 
 #include <chrono>
 #include <cmath>
 #include <thread>
 
-#include "device/dlpc900.h"
-#include "device/erle.h"
-#include "device/usb.h"
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/device/dlpc900.h"
+#include "holocast/device/erle.h"
+#include "holocast/device/usb.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 
 namespace holocast::device {
 

@@ -1,10 +1,10 @@
-// Sink usb:dlpc900[:SERIAL] (issue 7 point 6): every frame goes to a TI DLPC900 controller (DLP
+// Sink usb:dlpc900[:SERIAL]: every frame goes to a TI DLPC900 controller (DLP
 // LightCrafter 6500/9000, TI's phase light modulator) as an on-the-fly pattern image over USB.
 //
 // A frame becomes one 24-bit pattern image (image index 0, ERLE-compressed: device/erle.h) shown
 // as `slots` patterns of `patternBits` bits each: pattern k is bit positions k·B .. k·B+B−1 of
 // the image. Bit positions follow the DLPC900's numbering (0..7 green, 8..15 red, 16..23 blue),
-// which is the order of device/slm_encoding.h's bitplane packing, so a `--packing bitplane:B`
+// which is the order of cgh/slm_encoding.h's bitplane packing, so a `--packing bitplane:B`
 // frame (3 channels) is sent as it is: its R, G, B bytes go to bit positions 15..8, 7..0, 23..16;
 // so is a `plm` frame (TI's PLM: the memory-cell image, 24 binary patterns, patternBits 1).
 // A gray frame (1 channel) is one 8-bit pattern in bit positions 0..7 (green).
@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "device/sink.h"
+#include "holocast/device/sink.h"
 
 namespace holocast::device {
 

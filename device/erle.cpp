@@ -4,14 +4,14 @@
 // pixel" (a copy when it is at least as long, as TI's RLE_CompressBMPSpl decides), and otherwise
 // gathers uncompressed pixels up to the next place where a repeat or a copy of two or more
 // begins (TI's encoder stops at a copy of one already; both are valid streams).
-#include "device/erle.h"
+#include "holocast/device/erle.h"
 
 #include <algorithm>
 #include <cstring>
 #include <string>
 
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 
 namespace holocast::device {
 

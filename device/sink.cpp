@@ -1,7 +1,7 @@
-#include "device/sink.h"
+#include "holocast/device/sink.h"
 
-#include "device/display.h"
-#include "device/dlpc900_sink.h"
+#include "holocast/device/display.h"
+#include "holocast/device/dlpc900_sink.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <xxhash.h>
 
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
 
 namespace holocast::device {
 namespace {
@@ -68,7 +68,7 @@ void FilesSink::present(const Frame& frame) {
     throw Error(ErrorKind::Internal, "files sink: frame " + std::to_string(frame.index) + " has " +
                                          std::to_string(frame.channels) + " channels, the first had " +
                                          std::to_string(channels_));
-  runtime::writePng((std::filesystem::path(dir_) / name).string(), frame.pixels, width_, height_,
+  cgh::writePng((std::filesystem::path(dir_) / name).string(), frame.pixels, width_, height_,
                     frame.channels);
   entries_.push_back({frame.index, frame.time, name, hashHex(frame.pixels), frame.stride,
                       frame.offsetA, frame.offsetB});
@@ -87,7 +87,7 @@ void FilesSink::close() {
   }
   nlohmann::json manifest = {
       {"width", width_}, {"height", height_}, {"channels", channels_ == 0 ? 1 : channels_}, {"frames", frames}};
-  runtime::writeFileAtomically((std::filesystem::path(dir_) / "manifest.json").string(),
+  cgh::writeFileAtomically((std::filesystem::path(dir_) / "manifest.json").string(),
                                manifest.dump(2) + "\n");
   open_ = false;
 }

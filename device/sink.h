@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::device {
 
@@ -25,7 +25,7 @@ struct Frame {
   double time = 0;  // seconds (scene time)
   int width = 0, height = 0;
   // What the device takes: width·height·channels bytes, row-major, row 0 at the top; channels 1
-  // (gray levels) or 3 (R, G, B: a packing of device/slm_encoding.h).
+  // (gray levels) or 3 (R, G, B: a packing of cgh/slm_encoding.h).
   int channels = 1;
   std::span<const uint8_t> pixels;
   uint32_t stride = 1, offsetA = 0, offsetB = 0;

@@ -1,6 +1,6 @@
 // libusb-1.0 transport for USB HID controllers (device/usb.h). Synchronous interrupt transfers
 // with a timeout each: libusb cancels a transfer that times out, so nothing here waits longer.
-#include "device/usb.h"
+#include "holocast/device/usb.h"
 
 #include <libusb.h>
 #include <pwd.h>
@@ -11,8 +11,8 @@
 #include <fstream>
 #include <memory>
 
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 
 namespace holocast::device {
 

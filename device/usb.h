@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "device/dlpc900.h"
+#include "holocast/device/dlpc900.h"
 
 struct libusb_context;
 struct libusb_device_handle;

@@ -1,9 +1,9 @@
-#include "gpu/compute_kernel.h"
+#include "holocast/gpu/compute_kernel.h"
 
 #include <string>
 #include <vector>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::gpu {
 

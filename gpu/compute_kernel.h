@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <initializer_list>
 
-#include "gpu/vulkan_context.h"
+#include "holocast/gpu/vulkan_context.h"
 
 namespace holocast::gpu {
 

@@ -1,11 +1,11 @@
-#include "gpu/encode_pass.h"
+#include "holocast/gpu/encode_pass.h"
 
 #include <algorithm>
 #include <cstring>
 #include <string>
 
 #include "kinoform_comp.h"  // generated: kinoform_comp_spv
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::gpu {
 namespace {

@@ -1,5 +1,5 @@
-// The kinoform encoding (SPEC §7) on the device (issue 6 point 1): a complex64 field in, W×H 8-bit
-// gray levels out, bit for bit those of runtime::encodeKinoform (gpu/shaders/kinoform.comp says
+// The kinoform encoding (spec §7) on the device: a complex64 field in, W×H 8-bit
+// gray levels out, bit for bit those of cgh::encodeKinoform (gpu/shaders/kinoform.comp says
 // how the level is decided exactly, without atan). Only the 8-bit frame crosses to the host.
 //
 // Fields larger than the device's maxStorageBufferRange are encoded in chunks (one dispatch each).
@@ -12,8 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "gpu/compute_kernel.h"
-#include "gpu/vulkan_context.h"
+#include "holocast/gpu/compute_kernel.h"
+#include "holocast/gpu/vulkan_context.h"
 
 namespace holocast::gpu {
 

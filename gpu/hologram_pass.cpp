@@ -1,23 +1,24 @@
-#include "gpu/hologram_pass.h"
+#include "holocast/gpu/hologram_pass.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
-#include "gpu/shared_types.h"
+#include "holocast/gpu/shared_types.h"
 #include "hologram_coherent_comp.h"  // generated: hologram_coherent_comp_spv
 #include "hologram_coherent_comp_ff.h"  // generated: the float-float variant
 #include "hologram_comp.h"  // generated: hologram_comp_spv
 #include "hologram_comp_ff.h"  // generated: the float-float variant
 #include "hologram_resolve_comp.h"  // generated: hologram_resolve_comp_spv
 #include "hologram_resolve_comp_ff.h"  // generated: the float-float variant
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::gpu {
 
-using runtime::Aabb;
-using runtime::SceneGeometry;
+using cgh::Aabb;
+using cgh::SceneGeometry;
 
 namespace {
 
@@ -46,7 +47,7 @@ double unpackFloatFloat(double packed) {
   return double(pair[0]) + double(pair[1]);
 }
 
-uint32_t slotTriangle(const runtime::Bvh& bvh, uint32_t k) {
+uint32_t slotTriangle(const cgh::Bvh& bvh, uint32_t k) {
   return bvh.primIndex.empty() ? k : bvh.primIndex[k];
 }
 
@@ -90,7 +91,7 @@ std::vector<LightGpu> gpuLights(const SceneGeometry& g) {
   std::vector<LightGpu> lights;
   for (const auto& l : g.lights) {
     LightGpu L{};
-    L.type = l.type == runtime::LightType::Point ? 1u : 0u;
+    L.type = l.type == cgh::LightType::Point ? 1u : 0u;
     L.intensity = float(l.intensity);
     L.range = float(l.range);
     glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
@@ -102,7 +103,7 @@ std::vector<LightGpu> gpuLights(const SceneGeometry& g) {
   return lights;
 }
 
-void checkDepth(const runtime::Bvh& bvh) {
+void checkDepth(const cgh::Bvh& bvh) {
   int depth = bvhDepth(bvh);
   if (depth >= HC_BVH_STACK)
     throw Error(ErrorKind::Device, "BVH depth " + std::to_string(depth) +
@@ -136,26 +137,33 @@ const char* precisionName(KernelPrecision precision) {
 
 SceneFeatures sceneFeatures(const SceneGeometry& g) {
   SceneFeatures f;
-  for (const auto& l : g.lights) f.pointLights |= l.type == runtime::LightType::Point;
+  for (const auto& l : g.lights) f.pointLights |= l.type == cgh::LightType::Point;
   std::vector<bool> textured(g.materials.size(), false);
   for (size_t m = 0; m < g.materials.size(); ++m) {
     int t = g.materials[m].baseColorTexture;
     textured[m] = t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0;
   }
   for (size_t t = 0; t < g.triangleCount(); ++t) {
-    f.vertexNormals |= (g.flags[t] & runtime::kTriangleHasNormals) != 0;
-    f.textures |= (g.flags[t] & runtime::kTriangleHasTexcoords) && textured[g.material[t]];
+    f.vertexNormals |= (g.flags[t] & cgh::kTriangleHasNormals) != 0;
+    f.textures |= (g.flags[t] & cgh::kTriangleHasTexcoords) && textured[g.material[t]];
   }
   return f;
 }
 
-int bvhDepth(const runtime::Bvh& bvh) {
+// The BVH's nodes go to the device as they are: gpu::BvhNode (std430, shared with the shaders)
+// must lay out as cgh::BvhNode does.
+static_assert(HC_BVH_STACK == cgh::kBvhStack);
+static_assert(sizeof(BvhNode) == sizeof(cgh::BvhNode) && offsetof(BvhNode, first) == offsetof(cgh::BvhNode, first) &&
+              offsetof(BvhNode, maxX) == offsetof(cgh::BvhNode, maxX) &&
+              offsetof(BvhNode, count) == offsetof(cgh::BvhNode, count));
+
+int bvhDepth(const cgh::Bvh& bvh) {
   if (bvh.nodes.empty()) return 0;
   // Parents precede children, so depths are one forward pass.
   std::vector<int> depth(bvh.nodes.size(), 1);
   int deepest = 1;
   for (size_t n = 0; n < bvh.nodes.size(); ++n) {
-    const BvhNode& node = bvh.nodes[n];
+    const cgh::BvhNode& node = bvh.nodes[n];
     if (node.count == 0 && node.first + 1 < bvh.nodes.size()) {
       depth[node.first] = depth[node.first + 1] = depth[n] + 1;
       deepest = std::max(deepest, depth[n] + 1);
@@ -164,7 +172,7 @@ int bvhDepth(const runtime::Bvh& bvh) {
   return deepest;
 }
 
-HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const runtime::Bvh& bvh,
+HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const cgh::Bvh& bvh,
                            HologramKernel kernel, KernelPrecision precision)
     : ctx_(ctx), features_(sceneFeatures(g)), bounds_(g.bounds) {
   setKernel(kernel);
@@ -201,7 +209,7 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const run
     dst.texelOffset = HC_NO_TEXTURE;
     int t = src.baseColorTexture;
     if (t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0) {
-      const runtime::Texture& tex = g.textures[t];
+      const cgh::Texture& tex = g.textures[t];
       dst.texelOffset = uint32_t(texels.size());
       dst.width = uint32_t(tex.width);
       dst.height = uint32_t(tex.height);
@@ -308,7 +316,7 @@ void HologramPass::destroyPipelines() {
   pipelines_.clear();
 }
 
-UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh,
+UploadStats HologramPass::update(const SceneGeometry& g, const cgh::Bvh& bvh,
                                  const GeometryChange& change) {
   const size_t n = g.triangleCount();
   if (n != triangleCount_)
@@ -354,7 +362,7 @@ UploadStats HologramPass::update(const SceneGeometry& g, const runtime::Bvh& bvh
     features.textures |= need.textures;
   }
   if (change.lights)
-    for (const auto& l : g.lights) features.pointLights |= l.type == runtime::LightType::Point;
+    for (const auto& l : g.lights) features.pointLights |= l.type == cgh::LightType::Point;
 
   // The staging layout: each changed buffer's data at a 16-byte aligned offset.
   struct Part {
@@ -504,7 +512,7 @@ std::vector<std::complex<float>> DeviceField::download() const {
   return std::vector<std::complex<float>>(values, values + samples);
 }
 
-GpuHologram HologramPass::accumulate(const runtime::HologramSettings& s, const runtime::Fan& fan,
+GpuHologram HologramPass::accumulate(const cgh::HologramSettings& s, const cgh::Fan& fan,
                                      DeviceField& field, bool reset, int maxTileRows) {
   if (field.width() != s.width || field.height() != s.height || field.ctx_ != &ctx_)
     throw Error(ErrorKind::Internal, "HologramPass::accumulate: the field is " +
@@ -517,22 +525,22 @@ GpuHologram HologramPass::accumulate(const runtime::HologramSettings& s, const r
   return h;
 }
 
-GpuHologram HologramPass::compute(const runtime::HologramSettings& s, const runtime::Fan& fan,
+GpuHologram HologramPass::compute(const cgh::HologramSettings& s, const cgh::Fan& fan,
                                   const std::function<void(double)>& progress, int maxTileRows) {
   return run(s, fan, progress, maxTileRows, nullptr);
 }
 
-std::vector<RayRecord> HologramPass::traceSample(const runtime::HologramSettings& s,
-                                                 const runtime::Fan& fan, int i, int j) {
+std::vector<cgh::RayRecord> HologramPass::traceSample(const cgh::HologramSettings& s,
+                                                 const cgh::Fan& fan, int i, int j) {
   if (i < 0 || j < 0 || i >= s.width || j >= s.height)
     throw Error(ErrorKind::Usage, "traceSample: sample outside the hologram");
-  std::vector<RayRecord> records;
+  std::vector<cgh::RayRecord> records;
   Dump dump{i, j, &records};
   run(s, fan, {}, 1, &dump);
   return records;
 }
 
-GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime::Fan& fan,
+GpuHologram HologramPass::run(const cgh::HologramSettings& s, const cgh::Fan& fan,
                               const std::function<void(double)>& progress, int maxTileRows,
                               const Dump* dump, DeviceField* resident, bool reset) {
   GpuHologram out;
@@ -672,8 +680,8 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     writes[b].pBufferInfo = &infos[b];
   }
   vkUpdateDescriptorSets(ctx_.device(), kBindings, writes, 0, nullptr);
-  VkPipeline pipe = pipeline(s.phaseField == runtime::PhaseField::Lattice, dump != nullptr,
-                             s.source == runtime::SourceModel::Cell);
+  VkPipeline pipe = pipeline(s.phaseField == cgh::PhaseField::Lattice, dump != nullptr,
+                             s.source == cgh::SourceModel::Cell);
 
   // lavapipe stops a shader after 65535 loop iterations in all (gallivm's loop limiter, shared
   // by the lanes of one SIMD batch); 6000 per lane keeps 8 divergent lanes under it. Other
@@ -774,12 +782,12 @@ GpuHologram HologramPass::run(const runtime::HologramSettings& s, const runtime:
     ++out.tiles;
     if (dump) {
       const auto* records = static_cast<const RayRecord*>(dumpBuffer.mapped());
-      dump->records->assign(records, records + mCount * nCount);
-      if (floatFloat_)
-        for (RayRecord& r : *dump->records) {
-          r.t = unpackFloatFloat(r.t);
-          r.cycles = unpackFloatFloat(r.cycles);
-        }
+      dump->records->resize(size_t(mCount) * nCount);
+      for (size_t k = 0; k < dump->records->size(); ++k) {
+        const RayRecord& r = records[k];
+        (*dump->records)[k] = {r.triangle, r.wasCast, floatFloat_ ? unpackFloatFloat(r.t) : r.t,
+                               floatFloat_ ? unpackFloatFloat(r.cycles) : r.cycles};
+      }
     }
     out.dispatches += passes;
     // Next band: as many rows as fit the target time per dispatch at the speed just measured.

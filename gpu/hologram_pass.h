@@ -1,5 +1,5 @@
 // The Vulkan hologram pass: uploads a SceneGeometry and its BVH, then computes holograms
-// (SPEC §2–§6) with gpu/shaders/hologram.comp. An animated scene keeps one pass and calls
+// (spec §2–§6) with gpu/shaders/hologram.comp. An animated scene keeps one pass and calls
 // update() per frame, which uploads only the buffers that changed (see update()).
 //
 // Tiles: the hologram is computed in bands of rows, each one dispatch, so that (a) the output of
@@ -21,12 +21,13 @@
 #include <memory>
 #include <vector>
 
-#include "gpu/compute_kernel.h"
-#include "gpu/hologram_kernel.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/bvh.h"
-#include "runtime/hologram_settings.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/gpu/compute_kernel.h"
+#include "holocast/gpu/hologram_kernel.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/hologram_settings.h"
+#include "holocast/cgh/scene_geometry.h"
 
 namespace holocast::gpu {
 
@@ -45,16 +46,16 @@ struct GpuHologram {
   bool floatFloat = false;  // computed by the float-float variant (no shaderFloat64)
 };
 
-// Which shader features a scene uses (issue 2: leave out what a scene does not need).
+// Which shader features a scene uses (leave out what a scene does not need).
 struct SceneFeatures {
   bool textures = false;
   bool pointLights = false;
   bool vertexNormals = false;
 };
-SceneFeatures sceneFeatures(const runtime::SceneGeometry& geometry);
+SceneFeatures sceneFeatures(const cgh::SceneGeometry& geometry);
 
 // What changed in a frame's geometry since the last upload (HologramPass::update).
-using GeometryChange = runtime::GeometryChange;
+using GeometryChange = cgh::GeometryChange;
 
 // What one update() (or the construction) sent to the device: data bytes (not padding) and the
 // number of buffers written.
@@ -63,7 +64,7 @@ struct UploadStats {
   uint32_t buffers = 0;
 };
 
-// A hologram kept on the device for streaming (issue 6: only 8-bit frames cross to the host):
+// A hologram kept on the device for streaming (only 8-bit frames cross to the host):
 // the running sum of the sub-frames accumulated so far (complex128) and their mean (complex64,
 // row-major, row 0 at the top: what gpu::KinoformEncoder::encode(const Buffer&) reads).
 // HologramPass::accumulate() writes it. Ownership: borrows the context. Move-only.
@@ -94,7 +95,7 @@ class HologramPass {
   // `precision`: fixed for the pass's life (the position buffer is laid out for it); Float64 on a
   // context without double (DeviceInfo::float64 false) is Error(Device). A DeviceField holds the
   // running sum in the format of the pass that accumulates into it: use it with one precision.
-  HologramPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
+  HologramPass(VulkanContext& ctx, const cgh::SceneGeometry& geometry, const cgh::Bvh& bvh,
                HologramKernel kernel = HologramKernel::PerRay,
                KernelPrecision precision = KernelPrecision::Auto);
   ~HologramPass();
@@ -103,23 +104,23 @@ class HologramPass {
 
   // progress(fraction of rows done) is called after each tile. `maxTileRows` > 0 caps the band
   // height (tests use it to exercise tiling).
-  GpuHologram compute(const runtime::HologramSettings& settings, const runtime::Fan& fan,
+  GpuHologram compute(const cgh::HologramSettings& settings, const cgh::Fan& fan,
                       const std::function<void(double)>& progress = {}, int maxTileRows = 0);
 
   // The streaming form of compute(): the hologram of `settings` (one stride offset) is added to
   // `field`'s running sum on the device, or starts it over when `reset` (or when field holds
   // nothing yet), and field's mean becomes sum / accumulated. The mean of one sub-frame is bit
   // for bit compute()'s field; the mean of the s² offsets of a stride is the full-quality field
-  // (SPEC §6) to float rounding. Nothing but a 32-byte status per dispatch is read back; the
+  // (spec §6) to float rounding. Nothing but a 32-byte status per dispatch is read back; the
   // returned GpuHologram has the counts and no field. field's size must be settings' (else
   // Error(Internal)); more than 2^26 rays per sample: Error(Usage).
-  GpuHologram accumulate(const runtime::HologramSettings& settings, const runtime::Fan& fan,
+  GpuHologram accumulate(const cgh::HologramSettings& settings, const cgh::Fan& fan,
                          DeviceField& field, bool reset, int maxTileRows = 0);
 
   // Every ray of sample (i, j), in the strided fan's order (n outer, m inner) and without culling:
   // what holocast check-numerics compares ray by ray with the CPU reference.
-  std::vector<RayRecord> traceSample(const runtime::HologramSettings& settings,
-                                     const runtime::Fan& fan, int i, int j);
+  std::vector<cgh::RayRecord> traceSample(const cgh::HologramSettings& settings,
+                                     const cgh::Fan& fan, int i, int j);
 
   // Per-frame geometry update: uploads the buffers `change` names, read from `geometry` and
   // `bvh` (which must be the frame's geometry and a tree over its positions), and nothing else.
@@ -141,7 +142,7 @@ class HologramPass {
   // the node count is unchanged. With topology the depth is checked as at construction
   // (Error(Device)). Not checked: that the flags set cover what really changed (a moved vertex
   // without `positions` keeps its old position on the device) and that bvh's boxes contain the
-  // triangles (runtime::refitBvh / buildBvh over geometry.position make them so).
+  // triangles (cgh::refitBvh / buildBvh over geometry.position make them so).
   // Features: a pass's shader variant (features()) is chosen at construction; an update whose
   // geometry needs a feature the variant lacks (vertex normals or texcoords appear, a point light
   // is added) widens features() and rebuilds the pipelines, so results stay right; a feature
@@ -152,7 +153,7 @@ class HologramPass {
   // persistent buffer, grown when a frame needs more; a device buffer is reallocated only when
   // its data outgrows it. Returns what this call uploaded; waits for the copies to finish, so
   // `geometry` and `bvh` may be changed as soon as it returns.
-  UploadStats update(const runtime::SceneGeometry& geometry, const runtime::Bvh& bvh,
+  UploadStats update(const cgh::SceneGeometry& geometry, const cgh::Bvh& bvh,
                      const GeometryChange& change);
 
   // Bytes uploaded so far: the construction's (every buffer) plus every update's.
@@ -168,9 +169,9 @@ class HologramPass {
  private:
   struct Dump {
     int column = 0, row = 0;
-    std::vector<RayRecord>* records = nullptr;
+    std::vector<cgh::RayRecord>* records = nullptr;
   };
-  GpuHologram run(const runtime::HologramSettings& settings, const runtime::Fan& fan,
+  GpuHologram run(const cgh::HologramSettings& settings, const cgh::Fan& fan,
                   const std::function<void(double)>& progress, int maxTileRows, const Dump* dump,
                   DeviceField* resident = nullptr, bool reset = false);
   VkPipeline pipeline(bool phaseLattice, bool rayDump, bool cellSource);
@@ -179,7 +180,7 @@ class HologramPass {
 
   VulkanContext& ctx_;
   SceneFeatures features_;
-  runtime::Aabb bounds_;
+  cgh::Aabb bounds_;
   uint32_t triangleCount_ = 0, nodeCount_ = 0, lightCount_ = 0;
   std::vector<uint32_t> primIndex_;  // the slot order last uploaded (empty: identity)
   Buffer nodes_, positions_, normals_, shading_, materials_, texels_, lights_;
@@ -198,6 +199,6 @@ class HologramPass {
 };
 
 // Depth of the tree (root = 1).
-int bvhDepth(const runtime::Bvh& bvh);
+int bvhDepth(const cgh::Bvh& bvh);
 
 }  // namespace holocast::gpu

@@ -1,4 +1,4 @@
-#include "gpu/plain_pass.h"
+#include "holocast/gpu/plain_pass.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "gpu/plain_types.h"
-#include "gpu/shared_types.h"
+#include "holocast/gpu/plain_types.h"
+#include "holocast/gpu/shared_types.h"
 #include "hologram_plain_comp.h"  // generated: hologram_plain_comp_spv
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::gpu {
 
@@ -29,7 +29,7 @@ uint32_t PlainPass::loopBudget(const DeviceInfo& device) {
   return device.type == "cpu" ? 40000u : 65536u;
 }
 
-PlainPass::PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& g) : ctx_(ctx) {
+PlainPass::PlainPass(VulkanContext& ctx, const cgh::SceneGeometry& g) : ctx_(ctx) {
   triangleCount_ = uint32_t(g.triangleCount());
   std::vector<PlainTriangle> triangles(triangleCount_);
   std::vector<TriangleNormals> normals(triangleCount_);
@@ -65,7 +65,7 @@ PlainPass::PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& g) : ctx_
     dst.texelOffset = HC_NO_TEXTURE;
     const int t = src.baseColorTexture;
     if (t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0) {
-      const runtime::Texture& tex = g.textures[t];
+      const cgh::Texture& tex = g.textures[t];
       dst.texelOffset = uint32_t(texels.size());
       dst.width = uint32_t(tex.width);
       dst.height = uint32_t(tex.height);
@@ -81,7 +81,7 @@ PlainPass::PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& g) : ctx_
   std::vector<LightGpu> lights;
   for (const auto& l : g.lights) {
     LightGpu L{};
-    L.type = l.type == runtime::LightType::Point ? 1u : 0u;
+    L.type = l.type == cgh::LightType::Point ? 1u : 0u;
     L.intensity = float(l.intensity);
     L.range = float(l.range);
     const glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
@@ -106,7 +106,7 @@ PlainPass::PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& g) : ctx_
 
 PlainPass::~PlainPass() { vkDeviceWaitIdle(ctx_.device()); }
 
-GpuHologram PlainPass::compute(const runtime::HologramSettings& s, const runtime::Fan& fan,
+GpuHologram PlainPass::compute(const cgh::HologramSettings& s, const cgh::Fan& fan,
                                const std::function<void(double)>& progress, size_t sampleLimit) {
   GpuHologram out;
   out.width = s.width;
@@ -115,7 +115,7 @@ GpuHologram PlainPass::compute(const runtime::HologramSettings& s, const runtime
   out.field.assign(total, {0.0f, 0.0f});
   const size_t samples = sampleLimit > 0 ? std::min(sampleLimit, total) : total;
 
-  // The strided fan, n outer, m inner (SPEC §2, §6): one direction per ray, w = 0 if evanescent.
+  // The strided fan, n outer, m inner (spec §2, §6): one direction per ray, w = 0 if evanescent.
   std::vector<float> directions;
   uint64_t castPerSample = 0;
   for (int n = s.offsetB; n < fan.n; n += s.stride)
@@ -148,7 +148,7 @@ GpuHologram PlainPass::compute(const runtime::HologramSettings& s, const runtime
   params.triangleCount = triangleCount_;
   params.lightCount = lightCount_;
   params.seed = s.seed;
-  params.phaseLattice = s.phaseField == runtime::PhaseField::Lattice ? 1u : 0u;
+  params.phaseLattice = s.phaseField == cgh::PhaseField::Lattice ? 1u : 0u;
   params.rayCount = rayCount;
   Buffer paramsBuffer = uploadStorageBuffer(ctx_, &params, sizeof(params));
   Buffer directionsBuffer = uploadStorageBuffer(ctx_, directions.data(), directions.size() * sizeof(float));

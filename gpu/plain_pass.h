@@ -1,7 +1,7 @@
 // The plain seed-method kernel (gpu/shaders/hologram_plain.comp): the baseline that
 // `holocast bench --kernels` times the exact kernels against (`--kernel plain`). One invocation
 // per sample, float brute force over every triangle for every ray of the strided fan, no BVH,
-// no culling; SPEC §3 shading; float phase. Not exact: its field differs from the double
+// no culling; spec §3 shading; float phase. Not exact: its field differs from the double
 // reference by a few per cent (the bench prints ‖ΔH‖/‖H‖); never the default.
 //
 // Work split: every sample runs the same rays against the same triangles, so the host walks
@@ -15,17 +15,17 @@
 #include <functional>
 #include <memory>
 
-#include "gpu/compute_kernel.h"
-#include "gpu/hologram_pass.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/hologram_settings.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/gpu/compute_kernel.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/hologram_settings.h"
+#include "holocast/cgh/scene_geometry.h"
 
 namespace holocast::gpu {
 
 class PlainPass {
  public:
-  PlainPass(VulkanContext& ctx, const runtime::SceneGeometry& geometry);
+  PlainPass(VulkanContext& ctx, const cgh::SceneGeometry& geometry);
   ~PlainPass();
   PlainPass(const PlainPass&) = delete;
   PlainPass& operator=(const PlainPass&) = delete;
@@ -33,7 +33,7 @@ class PlainPass {
   // The hologram of `settings`. `sampleLimit` > 0 computes only the first sampleLimit samples
   // (row-major; the rest of the field stays 0): the bench times a large scene on part of the
   // hologram, which is fair for this kernel since every sample costs the same.
-  GpuHologram compute(const runtime::HologramSettings& settings, const runtime::Fan& fan,
+  GpuHologram compute(const cgh::HologramSettings& settings, const cgh::Fan& fan,
                       const std::function<void(double)>& progress = {}, size_t sampleLimit = 0);
 
   uint32_t triangleCount() const { return triangleCount_; }

@@ -31,7 +31,7 @@ struct PlainParams {
   uint width, height;   // hologram samples
   uint triangleCount, lightCount;
   uint seed;
-  uint phaseLattice;    // 1: SPEC §5 lattice, 0: --phase-field zero
+  uint phaseLattice;    // 1: spec §5 lattice, 0: --phase-field zero
   uint rayCount;        // rays of the strided fan (the direction table's length)
   uint pad0;
 };

@@ -4,7 +4,7 @@
 //
 // vkFFT.h is a header-only library of static functions (1.6 MB); this is the only translation
 // unit that includes it. Its own warnings are silenced around the include only.
-#include "gpu/propagation_pass.h"
+#include "holocast/gpu/propagation_pass.h"
 
 #include <glslang/Include/glslang_c_interface.h>
 #include <glslang/Public/resource_limits_c.h>
@@ -19,8 +19,8 @@
 #include <numbers>
 #include <string>
 
-#include "gpu/compute_kernel.h"
-#include "runtime/error.h"
+#include "holocast/gpu/compute_kernel.h"
+#include "holocast/cgh/error.h"
 
 // VkFFT 1.2.26 fills glslang's resource limits with a positional initializer written for glslang
 // 11: 93 ints (MaxLights … maxDualSourceDrawBuffersEXT), then the limits. glslang 12 (Debian 12)
@@ -68,7 +68,7 @@ struct VkFFTGlslangResource {
 namespace holocast::gpu {
 namespace {
 
-constexpr int kMaxPadFactor = 16;        // runtime::propagate's range
+constexpr int kMaxPadFactor = 16;        // cgh::propagate's range
 constexpr int kMaxPaddedSide = 1 << 24;  // likewise
 constexpr uint32_t kGroupSize = 256;
 
@@ -167,7 +167,7 @@ constexpr VkAccessFlags kShaderRW = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER
 struct PropagationPass::Impl {
   VulkanContext& ctx;
   int width = 0, height = 0, nx = 0, ny = 0;
-  runtime::PropagationOptions options;
+  cgh::PropagationOptions options;
   VkDeviceSize paddedBytes = 0, windowBytes = 0;
 
   Buffer work;      // device-local, Nx × Ny complex doubles: VkFFT's buffer, transformed in place
@@ -194,13 +194,13 @@ struct PropagationPass::Impl {
 
   explicit Impl(VulkanContext& c) : ctx(c) {}
   ~Impl();
-  void init(int w, int h, const runtime::PropagationOptions& o);
+  void init(int w, int h, const cgh::PropagationOptions& o);
   void createMultiplyPipeline();
-  void validate(const runtime::ComplexField& field) const;
+  void validate(const cgh::ComplexField& field) const;
   void fillTransfer(double distance, double pitch, double wavelength);
   void recordFft(VkCommandBuffer cmd, bool inverse);
   void recordMultiply(VkCommandBuffer cmd);
-  std::vector<runtime::ComplexField> run(const runtime::ComplexField& field,
+  std::vector<cgh::ComplexField> run(const cgh::ComplexField& field,
                                          const std::vector<double>& distances);
 };
 
@@ -212,7 +212,7 @@ PropagationPass::Impl::~Impl() {
   if (glslangInitialized) glslang_finalize_process();
 }
 
-void PropagationPass::Impl::init(int w, int h, const runtime::PropagationOptions& o) {
+void PropagationPass::Impl::init(int w, int h, const cgh::PropagationOptions& o) {
   if (w < 1 || h < 1)
     throwUsage("propagation pass: field size " + std::to_string(w) + "x" + std::to_string(h) +
                " has a side < 1");
@@ -298,7 +298,7 @@ void PropagationPass::Impl::createMultiplyPipeline() {
   multiply->bind({{work.handle(), 0, VK_WHOLE_SIZE}, {transfer.handle(), 0, VK_WHOLE_SIZE}});
 }
 
-void PropagationPass::Impl::validate(const runtime::ComplexField& field) const {
+void PropagationPass::Impl::validate(const cgh::ComplexField& field) const {
   if (field.width != width || field.height != height)
     throwUsage("propagation pass: field is " + std::to_string(field.width) + "x" +
                std::to_string(field.height) + ", the pass was made for " + std::to_string(width) +
@@ -380,12 +380,12 @@ void PropagationPass::Impl::recordMultiply(VkCommandBuffer cmd) {
   multiply->record(cmd, push, groupsX, groupsY);
 }
 
-std::vector<runtime::ComplexField> PropagationPass::Impl::run(
-    const runtime::ComplexField& field, const std::vector<double>& distances) {
+std::vector<cgh::ComplexField> PropagationPass::Impl::run(
+    const cgh::ComplexField& field, const std::vector<double>& distances) {
   validate(field);
   for (double z : distances)
     if (!std::isfinite(z)) throwUsage("propagate: distance " + number(z) + " m is not finite");
-  std::vector<runtime::ComplexField> results;
+  std::vector<cgh::ComplexField> results;
   if (distances.empty()) return results;
   const bool stack = distances.size() > 1;
   if (stack && !spectrum.handle())
@@ -434,7 +434,7 @@ std::vector<runtime::ComplexField> PropagationPass::Impl::run(
       barrier(cmd, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
               VK_ACCESS_HOST_READ_BIT);
     });
-    runtime::ComplexField out;
+    cgh::ComplexField out;
     out.width = width;
     out.height = height;
     out.pitch = field.pitch;
@@ -448,7 +448,7 @@ std::vector<runtime::ComplexField> PropagationPass::Impl::run(
 }
 
 PropagationPass::PropagationPass(VulkanContext& ctx, int width, int height,
-                                 const runtime::PropagationOptions& options)
+                                 const cgh::PropagationOptions& options)
     : impl_(std::make_unique<Impl>(ctx)) {
   requireFloat64(ctx, "the Vulkan propagation", "VkFFT runs it in double precision");
   impl_->init(width, height, options);  // on a throw, ~Impl releases what was made
@@ -456,13 +456,13 @@ PropagationPass::PropagationPass(VulkanContext& ctx, int width, int height,
 
 PropagationPass::~PropagationPass() = default;
 
-runtime::ComplexField PropagationPass::propagate(const runtime::ComplexField& field,
+cgh::ComplexField PropagationPass::propagate(const cgh::ComplexField& field,
                                                  double distance) {
   return std::move(impl_->run(field, {distance}).front());
 }
 
-std::vector<runtime::ComplexField> PropagationPass::propagateStack(
-    const runtime::ComplexField& field, const std::vector<double>& distances) {
+std::vector<cgh::ComplexField> PropagationPass::propagateStack(
+    const cgh::ComplexField& field, const std::vector<double>& distances) {
   return impl_->run(field, distances);
 }
 

@@ -1,6 +1,6 @@
 // Band-limited angular-spectrum propagation (Matsushima & Shimobaba, Opt. Express 17, 19662
-// (2009)) on the Vulkan device, in double precision, with VkFFT (issue 5). Same contract and
-// conventions as runtime::propagate (runtime/propagation.h): the result is that of the CPU path,
+// (2009)) on the Vulkan device, in double precision, with VkFFT. Same contract and
+// conventions as cgh::propagate (cgh/propagation.h): the result is that of the CPU path,
 // without its float rounding.
 //
 // Method, per call:
@@ -21,7 +21,7 @@
 //      like VkFFT's own kernels) reads while it multiplies the spectrum in place.
 //   4. VkFFT inverse FFT, normalised (1/(Nx Ny)); 5. the W × H window is copied back.
 // Accuracy (tests/test_propagation_gpu.cpp, lavapipe): ‖ΔU‖/‖U‖ ≈ 6e-16 against a direct double
-// evaluation of the same discrete operation, ≈ 1.5e-7 against runtime::propagate (its float
+// evaluation of the same discrete operation, ≈ 1.5e-7 against cgh::propagate (its float
 // FFT). H(−z) is exactly conj(H(z)), so +z then −z returns a field whose light stays inside the
 // window to ~1e-13.
 //
@@ -45,34 +45,34 @@
 #include <memory>
 #include <vector>
 
-#include "gpu/vulkan_context.h"
-#include "runtime/propagation.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/propagation.h"
 
 namespace holocast::gpu {
 
 class PropagationPass {
  public:
   // Builds the VkFFT plan and buffers for fields of width × height samples.
-  // Throws Error(Usage) for a side < 1 or a padFactor outside 1 … 16 (runtime::propagate's
+  // Throws Error(Usage) for a side < 1 or a padFactor outside 1 … 16 (cgh::propagate's
   // range), Error(Device) when the padded grid exceeds the device's maxStorageBufferRange or a
   // Vulkan/VkFFT call fails.
   PropagationPass(VulkanContext& ctx, int width, int height,
-                  const runtime::PropagationOptions& options = {});
+                  const cgh::PropagationOptions& options = {});
   ~PropagationPass();
   PropagationPass(const PropagationPass&) = delete;
   PropagationPass& operator=(const PropagationPass&) = delete;
 
-  // Same contract as runtime::propagate. field.width/height must equal the constructor's
+  // Same contract as cgh::propagate. field.width/height must equal the constructor's
   // (Error(Usage) otherwise); values.size() != width·height is Error(Internal); a pitch or
   // wavelength that is not finite and positive, a distance or a sample that is not finite is
   // Error(Usage), as on the CPU.
-  runtime::ComplexField propagate(const runtime::ComplexField& field, double distance);
+  cgh::ComplexField propagate(const cgh::ComplexField& field, double distance);
 
   // The field propagated to each distance in turn (a focal stack): one upload and one forward
   // FFT for all of them, then per distance one transfer function, one multiplication and one
   // inverse FFT. result[k] equals propagate(field, distances[k]). Every distance is checked
   // before any work starts. An empty list returns an empty vector.
-  std::vector<runtime::ComplexField> propagateStack(const runtime::ComplexField& field,
+  std::vector<cgh::ComplexField> propagateStack(const cgh::ComplexField& field,
                                                     const std::vector<double>& distances);
 
   int width() const;

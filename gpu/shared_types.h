@@ -56,7 +56,7 @@ struct BvhNode {
 //    re-uploaded only when the BVH is rebuilt and the slot order changes.
 struct TriangleNormals {
   float n0x, n0y, n0z, n1x, n1y, n1z, n2x, n2y, n2z;  // vertex normals (unit) if flags & 1
-  uint flags;  // runtime::TriangleFlags: 1 vertex normals, 2 texcoords
+  uint flags;  // cgh::TriangleFlags: 1 vertex normals, 2 texcoords
 };
 
 struct TriangleShading {
@@ -67,14 +67,14 @@ struct TriangleShading {
   uint originalIndex;  // tie-break for equal t: the lower original index wins
 };
 
-// Material, with the baseColor texture baked into luminance texels (SPEC §3: luminance of
+// Material, with the baseColor texture baked into luminance texels (spec §3: luminance of
 // factor x texture; bilinear filtering commutes with the linear luminance map).
 struct MaterialGpu {
   float luminance;  // luminance of baseColorFactor (used when texelOffset == HC_NO_TEXTURE)
   uint texelOffset; // into the texel buffer, or HC_NO_TEXTURE
   uint width;
   uint height;
-  uint wrapS;   // runtime::TextureWrap
+  uint wrapS;   // cgh::TextureWrap
   uint wrapT;
   uint nearest; // 1 = nearest texel, 0 = bilinear
   uint pad0;
@@ -82,7 +82,7 @@ struct MaterialGpu {
 
 struct LightGpu {
   uint type;        // 0 directional, 1 point
-  float intensity;  // I_l (SPEC §3)
+  float intensity;  // I_l (spec §3)
   float range;      // metres, 0 = unlimited
   float pad0;
   float x, y, z;    // directional: unit vector toward the light; point: position
@@ -94,7 +94,7 @@ struct LightGpu {
 struct HologramParams {
   HC_F64 pitch;          // metres
   HC_F64 invWavelength;  // 1/λ, 1/metres
-  HC_F64 weight;         // s² · Δθ² (SPEC §4, §6)
+  HC_F64 weight;         // s² · Δθ² (spec §4, §6)
   HC_F64 phaseCell;      // metres
   HC_F64 boundsMinX, boundsMinY, boundsMinZ;  // scene bounds in the hologram frame
   HC_F64 boundsMaxX, boundsMaxY, boundsMaxZ;

@@ -1,4 +1,4 @@
-#include "gpu/slm_encode_pass.h"
+#include "holocast/gpu/slm_encode_pass.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <cstring>
 #include <string>
 
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 #include "slm_encode_comp.h"  // generated: slm_encode_comp_spv
 
 namespace holocast::gpu {
@@ -31,7 +31,7 @@ struct SpecConstants {
 
 }  // namespace
 
-SlmEncoder::SlmEncoder(VulkanContext& ctx, const device::SlmEncoding& encoding)
+SlmEncoder::SlmEncoder(VulkanContext& ctx, const cgh::SlmEncoding& encoding)
     : ctx_(ctx), encoding_(encoding) {
   requireFloat64(ctx, "the GPU SLM encoder",
                  "its phase (a double atan2) and carriers are the CPU's double arithmetic");
@@ -51,10 +51,10 @@ SlmEncoder::SlmEncoder(VulkanContext& ctx, const device::SlmEncoding& encoding)
   clearFrame();
 
   std::vector<uint32_t> lut(encoding_.lut.levels.begin(), encoding_.lut.levels.end());
-  const bool plm = encoding_.packing.kind == device::PackingKind::Plm;
+  const bool plm = encoding_.packing.kind == cgh::PackingKind::Plm;
   if (plm) {
     // The shader reads the state's memory value straight from the LUT: phase LUT, then memory LUT.
-    const device::PlmLayout& layout = encoding_.packing.plm;
+    const cgh::PlmLayout& layout = encoding_.packing.plm;
     if (lut.empty())
       for (int k = 0; k < encoding_.indexCount(); ++k) lut.push_back(uint32_t(k));
     for (uint32_t& entry : lut) entry = layout.memoryLut[entry];
@@ -74,9 +74,9 @@ SlmEncoder::SlmEncoder(VulkanContext& ctx, const device::SlmEncoding& encoding)
                            uint32_t(encoding_.packing.kind),
                            uint32_t(encoding_.packing.bitplaneBits)};
   static_assert(
-      uint32_t(device::PackingKind::Gray8) == 0 && uint32_t(device::PackingKind::Rgb10) == 1 &&
-      uint32_t(device::PackingKind::Rg16) == 2 && uint32_t(device::PackingKind::Bitplane) == 3 &&
-      uint32_t(device::PackingKind::Plm) == 4);
+      uint32_t(cgh::PackingKind::Gray8) == 0 && uint32_t(cgh::PackingKind::Rgb10) == 1 &&
+      uint32_t(cgh::PackingKind::Rg16) == 2 && uint32_t(cgh::PackingKind::Bitplane) == 3 &&
+      uint32_t(cgh::PackingKind::Plm) == 4);
   VkSpecializationMapEntry entries[6];
   for (uint32_t k = 0; k < 6; ++k) entries[k] = {k, uint32_t(k * 4), 4};
   VkSpecializationInfo specInfo{6, entries, sizeof spec, &spec};
@@ -118,10 +118,10 @@ std::vector<uint8_t> SlmEncoder::encode(const Buffer& field, int slot) {
 }
 
 void SlmEncoder::dispatch(VkBuffer field, int slot) {
-  if (slot != device::kAllSlots && (slot < 0 || slot >= encoding_.packing.slots()))
+  if (slot != cgh::kAllSlots && (slot < 0 || slot >= encoding_.packing.slots()))
     throw Error(ErrorKind::Internal, concat("SlmEncoder: slot ", std::to_string(slot), " of ",
                                             std::to_string(encoding_.packing.slots()), " (packing ",
-                                            device::packingName(encoding_.packing), ")"));
+                                            cgh::packingName(encoding_.packing), ")"));
   // Binding 0 is the field; 1..4 the frame, LUT, correction and atan table.
   kernel_->bind({{field, 0, samples_ * sizeof(std::complex<float>)},
                  {frame_.handle(), 0, VK_WHOLE_SIZE},
@@ -142,9 +142,9 @@ void SlmEncoder::dispatch(VkBuffer field, int slot) {
   push.samples = uint32_t(samples_);
   push.groupsX = groupsX;
   push.indexCount = uint32_t(encoding_.indexCount());
-  push.slot = slot == device::kAllSlots ? 0xFFFFFFFFu : uint32_t(slot);
-  if (encoding_.packing.kind == device::PackingKind::Plm) {
-    const device::PlmLayout& layout = encoding_.packing.plm;
+  push.slot = slot == cgh::kAllSlots ? 0xFFFFFFFFu : uint32_t(slot);
+  if (encoding_.packing.kind == cgh::PackingKind::Plm) {
+    const cgh::PlmLayout& layout = encoding_.packing.plm;
     push.plmShape = uint32_t(layout.rows) | uint32_t(layout.cols) << 4 |
                     uint32_t(layout.flipRows) << 8 | uint32_t(layout.flipCols) << 9;
     for (size_t k = 0; k < layout.electrodeBit.size(); ++k)

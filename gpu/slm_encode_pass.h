@@ -1,12 +1,12 @@
-// The SLM encoding on the device (issue 7 items 2-4): device/slm_encoding.h's rule — carrier
+// The SLM encoding on the device: cgh/slm_encoding.h's rule — carrier
 // (blaze, lens), flatness correction, phase LUT and packing — in one compute pass,
 // gpu/shaders/slm_encode.comp. A complex64 field in (a device buffer, or a host vector copied
 // up), the packed frame out: only the frame's bytes cross to the host.
 //
-// Agreement with the CPU reference (device::encodeLevels + packLevels), which tests/test_slm.cpp
+// Agreement with the CPU reference (cgh::encodeLevels + packLevels), which tests/test_slm.cpp
 // checks on lavapipe with validation:
 //  - plainKinoform() encodings (no carrier, no correction, N = 256 indices): bit for bit, the
-//    exact level of gpu::KinoformEncoder / runtime::encodeKinoform, whatever LUT and packing;
+//    exact level of gpu::KinoformEncoder / cgh::encodeKinoform, whatever LUT and packing;
 //  - otherwise: the carrier is bit-identical (same double operations in the same order), arg H
 //    differs by a few 1e-16 rad (a double atan2 of our own against libm's), so an index can differ
 //    only where N·u is within ~1e-13 of a rounding boundary; guaranteed: every level within one
@@ -15,7 +15,7 @@
 //
 // Bitplane and plm packings: each encode(field, slot) rewrites only that slot's bits of the frame,
 // which the encoder keeps between calls, so 24/B holograms encoded into slots 0 .. 24/B − 1 make
-// one frame; slot device::kAllSlots writes the hologram into every slot; clearFrame() zeroes the
+// one frame; slot cgh::kAllSlots writes the hologram into every slot; clearFrame() zeroes the
 // frame. Other packings overwrite the whole frame; `slot` must be 0 (or kAllSlots).
 //
 // Limits: the field (8 bytes a sample) and the frame must each fit maxStorageBufferRange (no
@@ -30,16 +30,16 @@
 #include <memory>
 #include <vector>
 
-#include "device/slm_encoding.h"
-#include "gpu/compute_kernel.h"
-#include "gpu/vulkan_context.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/gpu/compute_kernel.h"
+#include "holocast/gpu/vulkan_context.h"
 
 namespace holocast::gpu {
 
 class SlmEncoder {
  public:
   // encoding.validate() must pass (its Error(Usage) propagates).
-  SlmEncoder(VulkanContext& ctx, const device::SlmEncoding& encoding);
+  SlmEncoder(VulkanContext& ctx, const cgh::SlmEncoding& encoding);
   ~SlmEncoder();
   SlmEncoder(const SlmEncoder&) = delete;
   SlmEncoder& operator=(const SlmEncoder&) = delete;
@@ -52,14 +52,14 @@ class SlmEncoder {
   std::vector<uint8_t> encode(const Buffer& field, int slot = 0);
 
   void clearFrame();
-  const device::SlmEncoding& encoding() const { return encoding_; }
+  const cgh::SlmEncoding& encoding() const { return encoding_; }
 
  private:
   void dispatch(VkBuffer field, int slot);
   std::vector<uint8_t> frameCopy() const;
 
   VulkanContext& ctx_;
-  device::SlmEncoding encoding_;
+  cgh::SlmEncoding encoding_;
   size_t samples_ = 0;
   size_t framePixels_ = 0;  // the frame's pixels: samples_, or the PLM's memory cells
   Buffer input_;  // host-visible field for encode(vector), made on first use

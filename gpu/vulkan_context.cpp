@@ -1,4 +1,4 @@
-#include "gpu/vulkan_context.h"
+#include "holocast/gpu/vulkan_context.h"
 
 #include <algorithm>
 #include <cctype>
@@ -7,7 +7,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::gpu {
 

@@ -1,6 +1,6 @@
 // The Vulkan instance, the chosen physical device, one compute queue, and RAII buffers.
 //
-// Device choice (issue 2): a discrete GPU first, then integrated, then virtual, then CPU
+// Device choice: a discrete GPU first, then integrated, then virtual, then CPU
 // (lavapipe); `selector` (--device NAME|INDEX) overrides: an index into listDevices(), or a
 // case-insensitive substring of the device name. An empty selector takes HOLOCAST_DEVICE's
 // value when that is set (scripts/gpu-check). shaderFloat64 is not required: the hologram pass

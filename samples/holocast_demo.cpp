@@ -1,4 +1,4 @@
-// holocast-demo: the interactive demo of the streaming engine (issue 6, point 6). A small control
+// holocast-demo: the interactive demo of the streaming engine. A small control
 // window (GLFW) where the keyboard and the mouse move one node of a scene while the hologram
 // streams to the chosen sinks, with a preview of the kinoform (or of a numerical reconstruction
 // of it) in the window and a status line in its title.
@@ -29,7 +29,7 @@
 // averages the phase-only field exp(i 2π g / 256) over f × f blocks (f: the smallest integer
 // bringing the longer side to ≤ 256 samples; the pitch grows f-fold, so the image has the
 // resolution of a smaller aperture) and propagates it to z = −depth on the CPU
-// (runtime/propagation.h), at most five times a second.
+// (cgh/propagation.h), at most five times a second.
 // Exit status: 0 at the end (frames done, quit, window closed, Ctrl-C), 2 for a usage error,
 // 1 otherwise (a sink gone mid-stream included), with one line `holocast-demo: error: ...`.
 #include <GLFW/glfw3.h>
@@ -50,19 +50,19 @@
 #include <string>
 #include <vector>
 
-#include "anim/animated_scene.h"
-#include "device/display.h"
-#include "device/sink.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/cli/commands.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/engine/frame_loop.h"
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/progress.h"
-#include "runtime/propagation.h"
-#include "runtime/reconstruction.h"
-#include "runtime/units.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/device/display.h"
+#include "holocast/device/sink.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/cli/commands.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/runtime/engine/frame_loop.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/propagation.h"
+#include "holocast/cgh/reconstruction.h"
+#include "holocast/cgh/units.h"
 
 namespace holocast::demo {
 namespace {
@@ -80,7 +80,7 @@ std::atomic<bool> gInterrupted{false};
 extern "C" void holocastDemoOnInterrupt(int) { gInterrupted = true; }
 
 struct DemoOptions {
-  std::string scene = HOLOCAST_DEFAULT_SCENE;
+  std::string scene;  // empty: the README render's pyramids (cli::shippedScene)
   std::string node;
   std::vector<std::string> sinks;
   bool allowPrimary = false;
@@ -147,7 +147,7 @@ std::vector<uint8_t> reconstruct(std::span<const uint8_t> levels, int width, int
                                  int& outHeight) {
   const int f =
       std::max(1, (std::max(width, height) + kReconstructionMaxSide - 1) / kReconstructionMaxSide);
-  runtime::ComplexField field;
+  cgh::ComplexField field;
   field.width = std::max(1, width / f);
   field.height = std::max(1, height / f);
   field.pitch = pitch * f;
@@ -158,11 +158,11 @@ std::vector<uint8_t> reconstruct(std::span<const uint8_t> levels, int width, int
     for (int i = 0; i < field.width * f; ++i)
       field.values[size_t(j / f) * size_t(field.width) + size_t(i / f)] +=
           std::polar(1.0 / (f * f), toPhase * levels[size_t(j) * size_t(width) + size_t(i)]);
-  const std::vector<double> image = runtime::intensity(runtime::propagate(field, -depth));
+  const std::vector<double> image = cgh::intensity(cgh::propagate(field, -depth));
   const std::vector<double> images[] = {image};
   outWidth = field.width;
   outHeight = field.height;
-  return runtime::toneMap(image, std::max(runtime::whiteLevel(images), 1e-300));
+  return cgh::toneMap(image, std::max(cgh::whiteLevel(images), 1e-300));
 }
 
 class ControlWindow {
@@ -307,9 +307,9 @@ class ControlWindow {
   std::vector<uint8_t> pixels_;
 };
 
-std::string describeNodes(const runtime::Scene& scene) {
+std::string describeNodes(const cgh::Scene& scene) {
   std::string names;
-  for (const runtime::Node& n : scene.nodes) {
+  for (const cgh::Node& n : scene.nodes) {
     if (!names.empty()) names += ", ";
     names += n.name.empty() ? std::string("(unnamed)") : n.name;
   }
@@ -340,22 +340,22 @@ int run(const DemoOptions& o) {
   if (q.backend == cli::Backend::Auto) q.backend = cli::Backend::Vulkan;  // only Vulkan streams
   if (q.backend != cli::Backend::Vulkan)
     throwUsage("--backend: the demo streams on a Vulkan device");
-  const double step = runtime::parseLength(o.step, "--step");
+  const double step = cgh::parseLength(o.step, "--step");
   if (!(step > 0)) throwUsage("--step: must be a positive length, got '" + o.step + "'");
-  const double hold = runtime::parseDuration(o.hold, "--hold");
+  const double hold = cgh::parseDuration(o.hold, "--hold");
   const double fitDistance = q.placement.fitDistance;
-  const double depth = !o.depth.empty() ? runtime::parseLength(o.depth, "--depth")
+  const double depth = !o.depth.empty() ? cgh::parseLength(o.depth, "--depth")
                                         : (fitDistance > 0 ? fitDistance : 0.15);
   if (!(depth > 0)) throwUsage("--depth: must be a positive length, got '" + o.depth + "'");
 
   engine::StreamSettings st;
   st.hologram = q.settings;
-  const runtime::Fan fan = runtime::makeFan(st.hologram);
+  const cgh::Fan fan = cgh::makeFan(st.hologram);
   anim::AnimatedSceneOptions sceneOptions;
   sceneOptions.selection = q.animation;
   sceneOptions.placement = q.placement;
   sceneOptions.placement.fitHalfAngle = fan.thetaMax;
-  anim::AnimatedScene scene(runtime::importGltf(o.scene), sceneOptions);
+  anim::AnimatedScene scene(cgh::importGltf(o.scene), sceneOptions);
   st.t0 = q.timeSeconds;
   st.fps = o.fps;
   st.frames = o.frames > 0 ? uint64_t(o.frames) : 0;
@@ -418,7 +418,7 @@ int run(const DemoOptions& o) {
     return true;
   };
 
-  const bool terminal = runtime::stderrIsTerminal();
+  const bool terminal = cgh::stderrIsTerminal();
   std::vector<uint8_t> image;
   int imageWidth = 0, imageHeight = 0;
   std::string lastHash;
@@ -539,6 +539,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (o.scene.empty()) o.scene = cli::shippedScene("pyramids.gltf");
     return demo::run(o);
   } catch (const Error& e) {
     std::string what = e.what();

@@ -1,11 +1,11 @@
-// make_pyramids OUT.gltf: writes the paper's two-pyramid scene (samples/scene_builder.h,
+// make_pyramids OUT.gltf: writes the paper's two-pyramid scene (cgh/scene_builder.h,
 // buildPyramidsScene). samples/scenes/pyramids.gltf is this program's output.
 #include <cstdio>
 #include <exception>
 #include <string>
 
-#include "runtime/error.h"
-#include "samples/scene_builder.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/scene_builder.h"
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]).empty() || argv[1][0] == '-') {
@@ -13,8 +13,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    holocast::samples::GltfBuilder builder;
-    holocast::samples::buildPyramidsScene(builder);
+    holocast::cgh::GltfBuilder builder;
+    holocast::cgh::buildPyramidsScene(builder);
     builder.write(argv[1]);
   } catch (const holocast::Error& error) {
     std::fprintf(stderr, "make_pyramids: error: %s\n", error.what());

@@ -4,12 +4,31 @@ pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
 file(GLOB HOLOCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # test_usb_mock.cpp runs inside umockdev-wrapper: its own executable, at the end of this file.
 list(FILTER HOLOCAST_TEST_SOURCES EXCLUDE REGEX ".*/test_usb_mock\\.cpp$")
+# The CPU layers' tests (cgh/ and anim/ only, no Vulkan, no display, no CLI): their own binary,
+# which links no Vulkan and runs where there is no Vulkan driver at all (ctest -L cpu).
+set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_gltf_import test_hologram_fast_cpu
+    test_image_quality test_outputs test_propagation test_scene_builder test_units
+    test_validator_corpus test_watertight)
+list(TRANSFORM HOLOCAST_CPU_TESTS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(TRANSFORM HOLOCAST_CPU_TESTS APPEND .cpp)
+list(REMOVE_ITEM HOLOCAST_TEST_SOURCES ${HOLOCAST_CPU_TESTS})
+add_executable(holocast_cpu_tests ${HOLOCAST_CPU_TESTS})
+target_include_directories(holocast_cpu_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(holocast_cpu_tests PRIVATE holocast_anim holocast_cgh GTest::gtest_main
+  TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH)
+target_compile_definitions(holocast_cpu_tests PRIVATE
+  HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data" HOLOCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(holocast_cpu_tests PRIVATE -Wno-restrict)
+endif()
 add_executable(holocast_tests ${HOLOCAST_TEST_SOURCES})
-target_link_libraries(holocast_tests PRIVATE holocast_cli holocast_samples GTest::gtest_main
+# The tests include their own helpers as "tests/...".
+target_include_directories(holocast_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(holocast_tests PRIVATE holocast_cli GTest::gtest_main
   TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH PkgConfig::X11)
 target_compile_definitions(holocast_tests PRIVATE
   HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  HOLOCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HOLOCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOLOCAST_CLI="$<TARGET_FILE:holocast>")
 add_dependencies(holocast_tests holocast)
 # test_demo.cpp runs the interactive demo's executable.
@@ -21,8 +40,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 include(GoogleTest)
 # Every Vulkan test runs with the Khronos validation layer and fails on any message.
-gtest_discover_tests(holocast_tests
-  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1"
+# Labels: cpu (no Vulkan), gpu (a Vulkan device: lavapipe in CI), display (an X server and a
+# Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver.
+gtest_discover_tests(holocast_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
+  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "Display*:Demo.*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
   DISCOVERY_TIMEOUT 60)
 
 # The libusb path end to end against umockdev (test_usb_mock.cpp): its own executable, run
@@ -30,6 +55,7 @@ gtest_discover_tests(holocast_tests
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 add_executable(holocast_usb_mock_tests test_usb_mock.cpp)
+target_include_directories(holocast_usb_mock_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(holocast_usb_mock_tests PRIVATE holocast_device PkgConfig::UMOCKDEV
   GTest::gtest_main)
 target_compile_definitions(holocast_usb_mock_tests PRIVATE
@@ -37,3 +63,19 @@ target_compile_definitions(holocast_usb_mock_tests PRIVATE
 add_dependencies(holocast_usb_mock_tests holocast)
 add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>)
 set_tests_properties(usb_mock PROPERTIES TIMEOUT 300 LABELS usb)
+
+# The layering (cmake/check_layers.cmake): every include of the library points down; and the check
+# itself, on a tree with one deliberate upward include, names that file and line and fails.
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                             -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+add_test(NAME layers_check_catches_upward_include
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/layers-bad
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(layers_check_catches_upward_include PROPERTIES WILL_FAIL TRUE)
+add_test(NAME layers_check_names_file_and_line
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/layers-bad
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(layers_check_names_file_and_line PROPERTIES PASS_REGULAR_EXPRESSION
+  "anim/bad.h:3: includes holocast/gpu/vulkan_context.h: anim may include only cgh anim")
+set_tests_properties(layers layers_check_catches_upward_include layers_check_names_file_and_line
+  PROPERTIES LABELS cpu)

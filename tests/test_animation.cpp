@@ -16,13 +16,14 @@
 #include <sstream>
 #include <vector>
 
-#include "anim/animation_sampler.h"
-#include "anim/pose.h"
-#include "runtime/error.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/gltf_import.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/anim/animation_sampler.h"
+#include "holocast/anim/pose.h"
+#include "holocast/cgh/error.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/scene_geometry.h"
 #include "tests/test_support.h"
 #include "tests/gltf_bytes.h"
 
@@ -206,8 +207,8 @@ glm::dmat4 expectedLocal(const GltfFile& file, int node,
   return trsMatrix(translation, rotation, scale);
 }
 
-const runtime::Node& nodeByGltfIndex(const runtime::Scene& scene, int index) {
-  for (const runtime::Node& n : scene.nodes)
+const cgh::Node& nodeByGltfIndex(const cgh::Scene& scene, int index) {
+  for (const cgh::Node& n : scene.nodes)
     if (n.gltfIndex == index) return n;
   ADD_FAILURE() << "no node " << index;
   return scene.nodes.front();
@@ -220,9 +221,9 @@ void expectMatrixNear(const glm::dmat4& actual, const glm::dmat4& expected, doub
       EXPECT_NEAR(actual[c][r], expected[c][r], tolerance) << what << " [" << c << "][" << r << "]";
 }
 
-runtime::Scene posed(const std::string& path, double t, const std::string& animation = "",
+cgh::Scene posed(const std::string& path, double t, const std::string& animation = "",
                      bool loop = false) {
-  runtime::Scene scene = runtime::importGltf(path);
+  cgh::Scene scene = cgh::importGltf(path);
   anim::AnimationSelection selection = anim::AnimationSelection::parse(animation);
   selection.loop = loop;
   anim::poseScene(scene, t, selection);
@@ -237,34 +238,34 @@ glm::dmat4 rotationZ(double degrees) {
 // ---------------------------------------------------------------------------------------
 
 TEST(AnimationImport, ReadsChannelsSamplersAndRestTrs) {
-  runtime::Scene scene = runtime::importGltf(kBox);
+  cgh::Scene scene = cgh::importGltf(kBox);
   ASSERT_EQ(scene.animations.size(), 1u);
-  const runtime::Animation& a = scene.animations[0];
+  const cgh::Animation& a = scene.animations[0];
   ASSERT_EQ(a.channels.size(), 2u);
   EXPECT_EQ(a.channels[0].gltfNode, 2);
-  EXPECT_EQ(a.channels[0].path, runtime::AnimationPath::Rotation);
+  EXPECT_EQ(a.channels[0].path, cgh::AnimationPath::Rotation);
   EXPECT_EQ(a.channels[1].gltfNode, 0);
-  EXPECT_EQ(a.channels[1].path, runtime::AnimationPath::Translation);
+  EXPECT_EQ(a.channels[1].path, cgh::AnimationPath::Translation);
   EXPECT_EQ(a.samplers[0].times.size(), 2u);
   EXPECT_EQ(a.samplers[1].times.size(), 4u);
   EXPECT_EQ(a.samplers[0].components, 4);
   EXPECT_NEAR(a.duration, 3.708329916000366, 1e-6);
   // Rest pose kept: node 2's rotation [-0, -0, -0, -1] (the identity).
-  const runtime::Node& box = nodeByGltfIndex(scene, 2);
+  const cgh::Node& box = nodeByGltfIndex(scene, 2);
   EXPECT_FALSE(box.hasMatrix);
   EXPECT_DOUBLE_EQ(box.rotation.w, -1.0);
 
-  runtime::Scene interpolation = runtime::importGltf(kInterpolation);
+  cgh::Scene interpolation = cgh::importGltf(kInterpolation);
   ASSERT_EQ(interpolation.animations.size(), 9u);
   EXPECT_EQ(interpolation.animations[2].name, "CubicSpline Scale");
   EXPECT_EQ(interpolation.animations[2].samplers[0].interpolation,
-            runtime::Interpolation::CubicSpline);
+            cgh::Interpolation::CubicSpline);
   EXPECT_EQ(interpolation.animations[2].samplers[0].values.size(), 5u * 3u * 3u);
 }
 
 TEST(AnimationImport, PoseAtRestEqualsTheImportedTransforms) {
-  runtime::Scene scene = runtime::importGltf(kInterpolation);
-  runtime::Scene rest = scene;
+  cgh::Scene scene = cgh::importGltf(kInterpolation);
+  cgh::Scene rest = scene;
   anim::AnimationSelection none = anim::AnimationSelection::parse("all");
   scene.animations.clear();  // nothing plays: the pose is the rest pose
   anim::poseScene(scene, 0.0, none);
@@ -283,7 +284,7 @@ TEST(AnimationPose, AnimatedTriangleRotationLinearAlongTheShortestPath) {
   ASSERT_LT(dot, 0.0);
   // The keys turn the triangle about +Z by 90 degrees per 0.25 s.
   for (double t : {0.0, 0.125, 0.25, 0.4, 0.5, 0.625, 0.875, 1.0}) {
-    runtime::Scene scene = posed(kTriangle, t);
+    cgh::Scene scene = posed(kTriangle, t);
     const glm::dmat4 expected = expectedLocal(file, 0, {&keys}, t);
     expectMatrixNear(scene.nodes[0].world, expected, 1e-6, "t = " + std::to_string(t));
     expectMatrixNear(scene.nodes[0].world, rotationZ(360.0 * t), 1e-6,
@@ -295,24 +296,24 @@ TEST(AnimationFit, FitFromTheFirstFrameKeepsTheMotion) {
   // --fit on an animated scene is computed once from t = 0: the first frame is centred at
   // (0, 0, -D); a later frame keeps the same scale and offset, so its bounds move with the
   // animation instead of being re-centred.
-  runtime::Scene rest = runtime::importGltf(kBox);
+  cgh::Scene rest = cgh::importGltf(kBox);
   ASSERT_FALSE(rest.animations.empty());
   const double D = 0.08;
-  runtime::PlacementOptions placement;
+  anim::PlacementOptions placement;
   placement.fitDistance = D;
   placement.fitHalfAngle = 0.0397;
-  runtime::Scene first = rest;
+  cgh::Scene first = rest;
   anim::poseScene(first, 0.0, {});
-  runtime::Aabb reference = runtime::buildSceneGeometry(first, {}).bounds;
+  cgh::Aabb reference = anim::buildSceneGeometry(first, {}).bounds;
   placement.fitReference = &reference;
-  runtime::SceneGeometry atStart = runtime::buildSceneGeometry(first, placement);
+  cgh::SceneGeometry atStart = anim::buildSceneGeometry(first, placement);
   EXPECT_NEAR(atStart.bounds.centre().x, 0.0, 1e-12);
   EXPECT_NEAR(atStart.bounds.centre().z, -D, 1e-12);
-  runtime::Scene later = rest;
+  cgh::Scene later = rest;
   anim::poseScene(later, 1.2, {});
-  runtime::SceneGeometry moved = runtime::buildSceneGeometry(later, placement);
-  runtime::SceneGeometry recentred = runtime::buildSceneGeometry(later, [&] {
-    runtime::PlacementOptions own = placement;
+  cgh::SceneGeometry moved = anim::buildSceneGeometry(later, placement);
+  cgh::SceneGeometry recentred = anim::buildSceneGeometry(later, [&] {
+    anim::PlacementOptions own = placement;
     own.fitReference = nullptr;
     return own;
   }());
@@ -331,13 +332,13 @@ TEST(AnimationFit, FitFromTheFirstFrameKeepsTheMotion) {
   q.backend = cli::Backend::Cpu;
   q.timeSeconds = 1.2;
   cli::RenderResult r = cli::runRender(q);
-  auto fieldOf = [&](const runtime::Aabb* fitReference) {
-    runtime::PlacementOptions p = placement;
+  auto fieldOf = [&](const cgh::Aabb* fitReference) {
+    anim::PlacementOptions p = placement;
     p.fitHalfAngle = r.fan.thetaMax;
     p.fitReference = fitReference;
-    runtime::SceneGeometry g = runtime::buildSceneGeometry(later, p);
-    runtime::Bvh bvh = runtime::buildBvh(g.position);
-    auto h = runtime::computeHologramCpu(g, bvh, q.settings, r.fan);
+    cgh::SceneGeometry g = anim::buildSceneGeometry(later, p);
+    cgh::Bvh bvh = cgh::buildBvh(g.position);
+    auto h = cgh::computeHologramCpu(g, bvh, q.settings, r.fan);
     std::vector<std::complex<float>> f;
     for (auto& v : h.field) f.emplace_back(float(v.real()), float(v.imag()));
     return f;
@@ -357,7 +358,7 @@ TEST(AnimationPose, BoxAnimatedHierarchyAndChannelsOfUnequalLength) {
   // 0.5: before the rotation's first key; 1.875: both animate; 3.0: the rotation has ended;
   // 10: after every key.
   for (double t : {0.0, 0.5, 1.25, 1.875, 2.5, 3.0, 10.0}) {
-    runtime::Scene scene = posed(kBox, t);
+    cgh::Scene scene = posed(kBox, t);
     const glm::dmat4 world0 = expectedLocal(file, 0, channels, t);
     const glm::dmat4 world2 =
         world0 * expectedLocal(file, 1, channels, t) * expectedLocal(file, 2, channels, t);
@@ -368,7 +369,7 @@ TEST(AnimationPose, BoxAnimatedHierarchyAndChannelsOfUnequalLength) {
   }
   // Hand-derived: at 1.875 s, halfway through the rotation from (0, 0, 0, -1) to
   // (1, 0, 0, ~0), whose dot product is -4.5e-11 < 0: the shortest path turns +90 deg about X.
-  runtime::Scene mid = posed(kBox, 1.875);
+  cgh::Scene mid = posed(kBox, 1.875);
   const glm::dmat4 local2 = nodeByGltfIndex(mid, 2).local;
   expectMatrixNear(local2, glm::rotate(glm::dmat4(1.0), glm::radians(90.0), glm::dvec3(1, 0, 0)),
                    1e-6, "node 2 at 1.875 s");
@@ -381,7 +382,7 @@ TEST(AnimationPose, BoxAnimatedHierarchyAndChannelsOfUnequalLength) {
 
 TEST(AnimationPose, InterpolationTestEveryClipAtAKeyAndBetweenKeys) {
   GltfFile file(kInterpolation);
-  runtime::Scene rest = runtime::importGltf(kInterpolation);
+  cgh::Scene rest = cgh::importGltf(kInterpolation);
   const json& animations = file.doc["animations"];
   ASSERT_EQ(animations.size(), 9u);
   int seen = 0;
@@ -393,7 +394,7 @@ TEST(AnimationPose, InterpolationTestEveryClipAtAKeyAndBetweenKeys) {
     const double between = 0.5 * (keys.times[1] + keys.times[2]);
     const double early = 0.3 * keys.times[1] + 0.7 * keys.times[2];
     for (double t : {atKey, between, early, -1.0, 0.0, 100.0}) {
-      runtime::Scene scene = posed(kInterpolation, t, name);
+      cgh::Scene scene = posed(kInterpolation, t, name);
       const glm::dmat4 expected = expectedLocal(file, keys.node, {&keys}, t);
       expectMatrixNear(nodeByGltfIndex(scene, keys.node).world, expected, 2e-6,
                        name + " at t = " + std::to_string(t));
@@ -403,7 +404,7 @@ TEST(AnimationPose, InterpolationTestEveryClipAtAKeyAndBetweenKeys) {
           expectMatrixNear(scene.nodes[i].world, rest.nodes[i].world, 1e-12, name + " other node");
     }
     // The same clip by index.
-    runtime::Scene byIndex = posed(kInterpolation, between, std::to_string(a));
+    cgh::Scene byIndex = posed(kInterpolation, between, std::to_string(a));
     expectMatrixNear(nodeByGltfIndex(byIndex, keys.node).world,
                      expectedLocal(file, keys.node, {&keys}, between), 2e-6, name + " by index");
     ++seen;
@@ -422,25 +423,25 @@ TEST(AnimationPose, AllAnimationsAtOnce) {
   std::vector<const GltfFile::Keys*> channels;
   for (const auto& k : keys) channels.push_back(&k);
   const double t = 0.9;
-  runtime::Scene scene = posed(kInterpolation, t, "all");
+  cgh::Scene scene = posed(kInterpolation, t, "all");
   for (const auto& k : keys)
     expectMatrixNear(nodeByGltfIndex(scene, k.node).world, expectedLocal(file, k.node, channels, t),
                      2e-6, "node " + std::to_string(k.node));
 }
 
 TEST(AnimationPose, LoopWrapsIntoTheDuration) {
-  runtime::Scene scene = runtime::importGltf(kBox);
+  cgh::Scene scene = cgh::importGltf(kBox);
   const double duration = scene.animations[0].duration;
-  const runtime::Scene reference = posed(kBox, 1.875);
+  const cgh::Scene reference = posed(kBox, 1.875);
   for (double t : {duration + 1.875, 3 * duration + 1.875, 1.875 - duration}) {
-    runtime::Scene looped = posed(kBox, t, "", true);
+    cgh::Scene looped = posed(kBox, t, "", true);
     for (size_t i = 0; i < looped.nodes.size(); ++i)
       expectMatrixNear(looped.nodes[i].world, reference.nodes[i].world, 1e-9,
                        "t = " + std::to_string(t));
   }
   // Without --loop the same time clamps to the last keys.
-  runtime::Scene clamped = posed(kBox, duration + 1.875);
-  const runtime::Scene end = posed(kBox, duration);
+  cgh::Scene clamped = posed(kBox, duration + 1.875);
+  const cgh::Scene end = posed(kBox, duration);
   for (size_t i = 0; i < clamped.nodes.size(); ++i)
     expectMatrixNear(clamped.nodes[i].world, end.nodes[i].world, 0, "clamped");
   EXPECT_DOUBLE_EQ(anim::animationTime(2.5, 2.0, true), 0.5);
@@ -452,9 +453,9 @@ TEST(AnimationPose, LoopWrapsIntoTheDuration) {
 
 // --- the sampler on its own ----------------------------------------------------------------------
 
-runtime::AnimationSampler rotationSampler(runtime::Interpolation interpolation,
+cgh::AnimationSampler rotationSampler(cgh::Interpolation interpolation,
                                           std::vector<float> times, std::vector<float> values) {
-  runtime::AnimationSampler s;
+  cgh::AnimationSampler s;
   s.interpolation = interpolation;
   s.components = 4;
   s.times = std::move(times);
@@ -465,8 +466,8 @@ runtime::AnimationSampler rotationSampler(runtime::Interpolation interpolation,
 TEST(AnimationSampler, SlerpTakesTheShortestPathForANegativeDotProduct) {
   // 0 deg, then -(90 deg about Z): the same rotation as +90 deg, with a negative dot product.
   const float h = float(std::sqrt(0.5));
-  runtime::AnimationSampler s =
-      rotationSampler(runtime::Interpolation::Linear, {0.0f, 1.0f}, {0, 0, 0, 1, 0, 0, -h, -h});
+  cgh::AnimationSampler s =
+      rotationSampler(cgh::Interpolation::Linear, {0.0f, 1.0f}, {0, 0, 0, 1, 0, 0, -h, -h});
   for (double t : {0.25, 0.5, 0.75}) {
     double q[4];
     anim::sampleAnimation(s, true, t, q);
@@ -485,8 +486,8 @@ TEST(AnimationSampler, SlerpTakesTheShortestPathForANegativeDotProduct) {
 }
 
 TEST(AnimationSampler, ClampsBeforeTheFirstAndAfterTheLastKey) {
-  runtime::AnimationSampler s;
-  s.interpolation = runtime::Interpolation::Linear;
+  cgh::AnimationSampler s;
+  s.interpolation = cgh::Interpolation::Linear;
   s.components = 3;
   s.times = {1.0f, 2.0f};
   s.values = {1, 2, 3, 5, 6, 7};
@@ -502,7 +503,7 @@ TEST(AnimationSampler, ClampsBeforeTheFirstAndAfterTheLastKey) {
   anim::sampleAnimation(s, false, 1e9, v);
   EXPECT_EQ(v[2], 7.0);
   // CUBICSPLINE clamps to the value, not to a tangent.
-  s.interpolation = runtime::Interpolation::CubicSpline;
+  s.interpolation = cgh::Interpolation::CubicSpline;
   s.values = {9, 9, 9, 1, 2, 3, 8, 8, 8, /**/ 7, 7, 7, 5, 6, 7, 4, 4, 4};
   anim::sampleAnimation(s, false, 0.0, v);
   EXPECT_EQ(v[0], 1.0);
@@ -514,8 +515,8 @@ TEST(AnimationSampler, ClampsBeforeTheFirstAndAfterTheLastKey) {
 }
 
 TEST(AnimationSampler, RepeatedKeyTimesJumpToTheLaterKey) {
-  runtime::AnimationSampler s;
-  s.interpolation = runtime::Interpolation::Linear;
+  cgh::AnimationSampler s;
+  s.interpolation = cgh::Interpolation::Linear;
   s.components = 3;
   s.times = {0.0f, 1.0f, 1.0f, 2.0f};
   s.values = {0, 0, 0, 1, 1, 1, 10, 10, 10, 20, 20, 20};
@@ -529,7 +530,7 @@ TEST(AnimationSampler, RepeatedKeyTimesJumpToTheLaterKey) {
 }
 
 TEST(PoseJob, ValidateRefusesSpansOfTheWrongSize) {
-  runtime::Scene scene = runtime::importGltf(kBox);
+  cgh::Scene scene = cgh::importGltf(kBox);
   std::vector<anim::LocalTrs> trs(scene.nodes.size());
   std::vector<glm::dmat4> local(scene.nodes.size()), world(scene.nodes.size() - 1);
   const int animations[] = {0};
@@ -550,7 +551,7 @@ TEST(PoseJob, ValidateRefusesSpansOfTheWrongSize) {
 }
 
 TEST(AnimationSelection, UnknownNameOrIndexIsAUsageError) {
-  runtime::Scene scene = runtime::importGltf(kInterpolation);
+  cgh::Scene scene = cgh::importGltf(kInterpolation);
   auto select = [&](const std::string& text) {
     return anim::selectAnimations(scene, anim::AnimationSelection::parse(text));
   };
@@ -608,7 +609,7 @@ std::string importError(const std::string& gltf) {
   const std::string path = dir.file("anim.gltf");
   std::ofstream(path) << gltf;
   try {
-    runtime::importGltf(path);
+    cgh::importGltf(path);
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Input);
     return e.what();
@@ -630,8 +631,8 @@ TEST(AnimationImport, NormalizedShortRotationKeysDecodeAsTheSpecSays) {
   TempDir dir;
   const std::string path = dir.file("short.gltf");
   std::ofstream(path) << gltf;
-  runtime::Scene scene = runtime::importGltf(path);
-  const runtime::AnimationSampler& s = scene.animations[0].samplers[0];
+  cgh::Scene scene = cgh::importGltf(path);
+  const cgh::AnimationSampler& s = scene.animations[0].samplers[0];
   EXPECT_FLOAT_EQ(s.values[3], 1.0f);
   EXPECT_FLOAT_EQ(s.values[6], float(23170.0 / 32767.0));
   EXPECT_FLOAT_EQ(s.values[10], -1.0f);

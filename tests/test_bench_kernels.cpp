@@ -11,16 +11,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "gpu/plain_pass.h"
-#include "runtime/bvh.h"
-#include "runtime/hologram_cpu.h"
-#include "test_support.h"
+#include "holocast/gpu/plain_pass.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
 
-runtime::HologramSettings smallSettings(double thetaStepDegrees) {
-  runtime::HologramSettings s;
+cgh::HologramSettings smallSettings(double thetaStepDegrees) {
+  cgh::HologramSettings s;
   s.width = 24;
   s.height = 16;
   s.thetaStep = thetaStepDegrees * 3.14159265358979323846 / 180.0;
@@ -29,10 +29,10 @@ runtime::HologramSettings smallSettings(double thetaStepDegrees) {
 }
 
 TEST(PlainKernel, FieldFollowsTheCpuReferenceWithinFloatError) {
-  const runtime::SceneGeometry g = test::geometryOf(test::ballAndCardBuilder());
-  const runtime::HologramSettings s = smallSettings(0.2);  // 22 x 22 rays
-  const runtime::Fan fan = runtime::makeFan(s);
-  const runtime::CpuHologram ref = runtime::computeHologramCpu(g, runtime::buildBvh(g.position), s, fan);
+  const cgh::SceneGeometry g = test::geometryOf(test::ballAndCardBuilder());
+  const cgh::HologramSettings s = smallSettings(0.2);  // 22 x 22 rays
+  const cgh::Fan fan = cgh::makeFan(s);
+  const cgh::CpuHologram ref = cgh::computeHologramCpu(g, cgh::buildBvh(g.position), s, fan);
   auto ctx = test::makeValidatedContext();
   gpu::PlainPass pass(*ctx, g);
   const gpu::GpuHologram h = pass.compute(s, fan);
@@ -52,9 +52,9 @@ TEST(PlainKernel, FieldFollowsTheCpuReferenceWithinFloatError) {
 }
 
 TEST(PlainKernel, SplittingRaysAndTrianglesOverDispatchesChangesNothing) {
-  const runtime::SceneGeometry g = test::geometryOf(test::ballAndCardBuilder());
-  const runtime::HologramSettings s = smallSettings(0.5);  // 9 x 9 rays
-  const runtime::Fan fan = runtime::makeFan(s);
+  const cgh::SceneGeometry g = test::geometryOf(test::ballAndCardBuilder());
+  const cgh::HologramSettings s = smallSettings(0.5);  // 9 x 9 rays
+  const cgh::Fan fan = cgh::makeFan(s);
   auto ctx = test::makeValidatedContext();
   gpu::PlainPass pass(*ctx, g);
   const gpu::GpuHologram whole = pass.compute(s, fan);
@@ -133,7 +133,7 @@ TEST(BenchKernels, TimesEveryKernelOnTheSameSceneWithRatiosAndAccuracy) {
   // The plain kernel casts the whole fan; the per-ray kernel culls.
   EXPECT_EQ(plain["rays_cast"].get<uint64_t>(), 16u * 8u * j["rays_per_sample"].get<uint64_t>());
   EXPECT_LE(perRay["rays_cast"].get<uint64_t>(), plain["rays_cast"].get<uint64_t>());
-  EXPECT_LT(perRay["rel_error_vs_cpu"].get<double>(), 1e-4);  // SPEC §9
+  EXPECT_LT(perRay["rel_error_vs_cpu"].get<double>(), 1e-4);  // spec §9
   EXPECT_LT(plain["rel_error_vs_cpu"].get<double>(), 0.5);
   EXPECT_EQ(j["accuracy"]["width"], 16);
 

@@ -1,4 +1,4 @@
-// The BVH (runtime/bvh.h): traversal equals brute force exactly, and the built tree keeps the
+// The BVH (cgh/bvh.h): traversal equals brute force exactly, and the built tree keeps the
 // layout the GPU relies on (parents before children, child pairs, leaves tiling primIndex, padded
 // bounds, bounded depth).
 #include <gtest/gtest.h>
@@ -11,10 +11,9 @@
 #include <random>
 #include <vector>
 
-#include "gpu/shared_types.h"
-#include "runtime/bvh.h"
+#include "holocast/cgh/bvh.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -184,7 +183,7 @@ TEST(BvhTraversal, EqualsBruteForceWithOtherBuildOptions) {
   }
 }
 
-// Hologram rays (SPEC §1-2): from samples of the z = 0 plane into the fan's cone, toward scenes
+// Hologram rays (spec §1-2): from samples of the z = 0 plane into the fan's cone, toward scenes
 // within 1 mm of the plane and 10 m away.
 TEST(BvhTraversal, EqualsBruteForceForHologramRaysNearAndFar) {
   Tally tally;
@@ -282,7 +281,7 @@ TEST(BvhTraversal, DuplicateTrianglesTieToTheLowestOriginalIndex) {
 // test's weights are then rounding noise, and its t lands anywhere along the segment's extent,
 // often before the ray even reaches X's box. A triangle Y just in front of the crossing makes
 // the difference visible: brute force keeps X's early t; a traversal that clipped the box's
-// three-slab interval at Y's t would skip X (runtime/bvh.h explains the kz-slab rule).
+// three-slab interval at Y's t would skip X (cgh/bvh.h explains the kz-slab rule).
 TEST(BvhTraversal, CollinearTrianglesWithArbitraryTStillMatchBruteForce) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -323,13 +322,13 @@ void expectValidTree(const std::vector<glm::dvec3>& soup, const Bvh& bvh,
   }
   for (size_t t = 0; t < triangleCount; ++t) ASSERT_EQ(seen[t], 1) << "triangle " << t;
 
-  const std::vector<gpu::BvhNode>& nodes = bvh.nodes;
+  const std::vector<cgh::BvhNode>& nodes = bvh.nodes;
   ASSERT_FALSE(nodes.empty());
   std::vector<int> parentCount(nodes.size(), 0), depth(nodes.size(), 0);
   std::vector<std::pair<uint32_t, uint32_t>> leafRanges;
   int maxDepth = 0;
   for (size_t i = 0; i < nodes.size(); ++i) {
-    const gpu::BvhNode& n = nodes[i];
+    const cgh::BvhNode& n = nodes[i];
     if (n.count > 0) {
       leafRanges.push_back({n.first, n.count});
       EXPECT_LE(n.count, uint32_t(std::max(options.maxLeafSize, options.maxSahLeafSize)));
@@ -355,7 +354,7 @@ void expectValidTree(const std::vector<glm::dvec3>& soup, const Bvh& bvh,
       ++parentCount[c];
       depth[c] = depth[i] + 1;
       maxDepth = std::max(maxDepth, depth[c]);
-      const gpu::BvhNode& child = nodes[c];
+      const cgh::BvhNode& child = nodes[c];
       EXPECT_GE(child.minX, n.minX);
       EXPECT_GE(child.minY, n.minY);
       EXPECT_GE(child.minZ, n.minZ);
@@ -377,7 +376,7 @@ void expectValidTree(const std::vector<glm::dvec3>& soup, const Bvh& bvh,
   EXPECT_EQ(nodes.size(), 2 * leafRanges.size() - 1);
   EXPECT_EQ(bvh.depth, maxDepth);
   EXPECT_LE(bvh.depth, options.maxDepth);
-  EXPECT_LE(bvh.depth, HC_BVH_STACK - 1);
+  EXPECT_LE(bvh.depth, kBvhStack - 1);
   EXPECT_TRUE(std::isfinite(bvh.sahCost));
   EXPECT_GE(bvh.sahCost, 1.0);
 }
@@ -426,10 +425,10 @@ TEST(BvhBuild, DepthStaysWithinTheGpuStackForAdversarialInput) {
   const BvhBuildOptions options{.bins = 2};
   BvhBuildOptions unlimited = options;
   unlimited.maxDepth = 1000;
-  EXPECT_GT(buildBvh(soup, unlimited).depth, HC_BVH_STACK);
+  EXPECT_GT(buildBvh(soup, unlimited).depth, kBvhStack);
   const Bvh bvh = buildBvh(soup, options);
   expectValidTree(soup, bvh, options);
-  EXPECT_EQ(bvh.depth, HC_BVH_STACK - 1);  // the limit was reached, and held
+  EXPECT_EQ(bvh.depth, kBvhStack - 1);  // the limit was reached, and held
   Tally tally;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -460,7 +459,7 @@ TEST(BvhBuild, IsDeterministic) {
   const Bvh first = buildBvh(soup), second = buildBvh(soup);
   ASSERT_EQ(first.nodes.size(), second.nodes.size());
   EXPECT_EQ(std::memcmp(first.nodes.data(), second.nodes.data(),
-                        first.nodes.size() * sizeof(gpu::BvhNode)),
+                        first.nodes.size() * sizeof(cgh::BvhNode)),
             0);
   EXPECT_EQ(first.primIndex, second.primIndex);
   EXPECT_EQ(first.sahCost, second.sahCost);
@@ -482,4 +481,4 @@ TEST(BvhBuild, SahCostOfASplitSceneIsBelowTheLeafCost) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

@@ -1,4 +1,4 @@
-// The BVH refit (runtime/bvh.h): refitting to the build's positions reproduces the build bit for
+// The BVH refit (cgh/bvh.h): refitting to the build's positions reproduces the build bit for
 // bit; under deformation the refitted boxes stay conservative, so traversal still equals brute
 // force exactly; the SAH ratio tracks the tree's degradation and a rebuild resets it.
 #include <gtest/gtest.h>
@@ -12,11 +12,10 @@
 #include <random>
 #include <vector>
 
-#include "gpu/shared_types.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -204,7 +203,7 @@ int expectSameAsBruteForce(const std::vector<glm::dvec3>& p, const Bvh& bvh,
 
 bool sameNodes(const Bvh& a, const Bvh& b) {
   return a.nodes.size() == b.nodes.size() &&
-         std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(gpu::BvhNode)) == 0;
+         std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(cgh::BvhNode)) == 0;
 }
 
 bool sameTopology(const Bvh& a, const Bvh& b) {
@@ -221,7 +220,7 @@ bool sameTopology(const Bvh& a, const Bvh& b) {
 // every inner node's box holds its children's.
 void expectConservativeBoxes(const std::vector<glm::dvec3>& p, const Bvh& bvh) {
   for (size_t i = 0; i < bvh.nodes.size(); ++i) {
-    const gpu::BvhNode& n = bvh.nodes[i];
+    const cgh::BvhNode& n = bvh.nodes[i];
     if (n.count > 0) {
       for (uint32_t k = n.first; k < n.first + n.count; ++k) {
         for (int v = 0; v < 3; ++v) {
@@ -238,7 +237,7 @@ void expectConservativeBoxes(const std::vector<glm::dvec3>& p, const Bvh& bvh) {
       continue;
     }
     for (uint32_t c = n.first; c <= n.first + 1; ++c) {
-      const gpu::BvhNode& child = bvh.nodes[c];
+      const cgh::BvhNode& child = bvh.nodes[c];
       ASSERT_GE(child.minX, n.minX) << "node " << i;
       ASSERT_GE(child.minY, n.minY) << "node " << i;
       ASSERT_GE(child.minZ, n.minZ) << "node " << i;
@@ -476,4 +475,4 @@ TEST(BvhRefit, NonFinitePositionsDoNotCrash) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

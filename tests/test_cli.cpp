@@ -1,6 +1,6 @@
-// The command line as a user meets it (SPEC §8, §10): bad inputs give exit 2 (usage) or 1
+// The command line as a user meets it (spec §8, §10): bad inputs give exit 2 (usage) or 1
 // (anything else) with one `holocast: error:` line and leave no output files; a good render
-// writes the three files of SPEC §8.
+// writes the three files of spec §8.
 #include <sys/wait.h>
 
 #include <cmath>
@@ -188,8 +188,8 @@ TEST_F(CliOptions, RefuseBareNumberWithoutUnit) { refused("--pitch 8", "--pitch"
 
 TEST(Cli, RenderWritesTheThreeFilesOfSpec8) {
   TempDir dir;
-  samples::GltfBuilder b;
-  samples::NodeData quad{"quad", b.addMesh(samples::makeQuad("quad", 0.01, 0.01))};
+  cgh::GltfBuilder b;
+  cgh::NodeData quad{"quad", b.addMesh(cgh::makeQuad("quad", 0.01, 0.01))};
   quad.translation = {0, 0, -0.05};
   b.addNode(quad);
   b.write(dir.file("quad.gltf"));
@@ -250,8 +250,8 @@ TEST_F(CliOptions, RefuseWorkThatWouldTakeFarTooLongUnlessForced) {
 
 TEST(Cli, RefusesGeometryBeyondTheReachOfThePhasePrecision) {
   TempDir dir;
-  samples::GltfBuilder b;
-  samples::NodeData far{"far", b.addMesh(samples::makeQuad("far", 10.0, 10.0))};
+  cgh::GltfBuilder b;
+  cgh::NodeData far{"far", b.addMesh(cgh::makeQuad("far", 10.0, 10.0))};
   far.translation = {0, 0, -2e5};  // 200 km
   b.addNode(far);
   b.write(dir.file("far.gltf"));
@@ -260,10 +260,10 @@ TEST(Cli, RefusesGeometryBeyondTheReachOfThePhasePrecision) {
 
 TEST(Cli, TrianglesBehindThePlaneAreRemovedAndCounted) {
   TempDir dir;
-  samples::GltfBuilder b;
-  samples::NodeData front{"front", b.addMesh(samples::makeQuad("front", 0.01, 0.01))};
+  cgh::GltfBuilder b;
+  cgh::NodeData front{"front", b.addMesh(cgh::makeQuad("front", 0.01, 0.01))};
   front.translation = {0, 0, -0.05};
-  samples::NodeData behind{"behind", b.addMesh(samples::makeQuad("behind", 0.01, 0.01))};
+  cgh::NodeData behind{"behind", b.addMesh(cgh::makeQuad("behind", 0.01, 0.01))};
   behind.translation = {0, 0, 0.02};  // at z > 0: behind the hologram, never hit
   b.addNode(front);
   b.addNode(behind);

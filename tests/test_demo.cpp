@@ -1,4 +1,4 @@
-// The interactive demo (samples/holocast_demo.cpp, issue 6 point 6), run as its own executable:
+// The interactive demo (samples/holocast_demo.cpp), run as its own executable:
 // with --auto on a private Xorg server (dummy driver) it streams a fixed number of frames to a
 // files sink while the node moves along its path, the manifest shows the accumulation of the
 // still frames restarting at each move, the frames at each restart differ only by the node's

@@ -6,20 +6,20 @@
 
 #include <gtest/gtest.h>
 
-#include "gpu/encode_pass.h"
-#include "gpu/hologram_pass.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
-#include "tests/test_support.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-runtime::HologramSettings fieldSettings(int stride) {
-  runtime::HologramSettings s;
+cgh::HologramSettings fieldSettings(int stride) {
+  cgh::HologramSettings s;
   s.width = 24;
   s.height = 20;
   s.pitch = 8e-6;
@@ -29,18 +29,18 @@ runtime::HologramSettings fieldSettings(int stride) {
   return s;
 }
 
-runtime::SceneGeometry ballAndCard() { return geometryOf(ballAndCardBuilder()); }
+cgh::SceneGeometry ballAndCard() { return geometryOf(ballAndCardBuilder()); }
 
 TEST(DeviceField, OneSubFrameIsComputesFieldBitForBit) {
   auto ctx = makeValidatedContext();
   {
-    const runtime::SceneGeometry g = ballAndCard();
-    const runtime::Bvh bvh = runtime::buildBvh(g.position);
+    const cgh::SceneGeometry g = ballAndCard();
+    const cgh::Bvh bvh = cgh::buildBvh(g.position);
     gpu::HologramPass pass(*ctx, g, bvh);
-    runtime::HologramSettings s = fieldSettings(3);
+    cgh::HologramSettings s = fieldSettings(3);
     s.offsetA = 1;
     s.offsetB = 2;
-    const runtime::Fan fan = runtime::makeFan(s);
+    const cgh::Fan fan = cgh::makeFan(s);
     // Small tiles: several bands, each resolved on the device.
     const gpu::GpuHologram host = pass.compute(s, fan, {}, 8);
     gpu::DeviceField field(*ctx, s.width, s.height);
@@ -57,7 +57,7 @@ TEST(DeviceField, OneSubFrameIsComputesFieldBitForBit) {
     EXPECT_EQ(std::memcmp(mean.data(), host.field.data(), mean.size() * sizeof(mean[0])), 0);
     // The encoder reads the device field: the same levels as the host encoding of compute()'s.
     gpu::KinoformEncoder encoder(*ctx, s.width, s.height);
-    EXPECT_EQ(encoder.encode(field.mean()), runtime::encodeKinoform(host.field));
+    EXPECT_EQ(encoder.encode(field.mean()), cgh::encodeKinoform(host.field));
     // A second, reset accumulation of the same sub-frame: the same bytes again (deterministic).
     pass.accumulate(s, fan, field, true, 0);
     EXPECT_EQ(field.accumulated(), 1);
@@ -69,14 +69,14 @@ TEST(DeviceField, OneSubFrameIsComputesFieldBitForBit) {
 TEST(DeviceField, MeanOverAllOffsetsIsTheFullQualityField) {
   auto ctx = makeValidatedContext();
   {
-    const runtime::SceneGeometry g = ballAndCard();
-    const runtime::Bvh bvh = runtime::buildBvh(g.position);
+    const cgh::SceneGeometry g = ballAndCard();
+    const cgh::Bvh bvh = cgh::buildBvh(g.position);
     gpu::HologramPass pass(*ctx, g, bvh);
-    runtime::HologramSettings full = fieldSettings(1);
-    const gpu::GpuHologram reference = pass.compute(full, runtime::makeFan(full));
+    cgh::HologramSettings full = fieldSettings(1);
+    const gpu::GpuHologram reference = pass.compute(full, cgh::makeFan(full));
     const int s = 3;
-    runtime::HologramSettings strided = fieldSettings(s);
-    const runtime::Fan fan = runtime::makeFan(strided);
+    cgh::HologramSettings strided = fieldSettings(s);
+    const cgh::Fan fan = cgh::makeFan(strided);
     gpu::DeviceField field(*ctx, strided.width, strided.height);
     double firstError = 0;
     for (int k = 0; k < s * s; ++k) {
@@ -86,7 +86,7 @@ TEST(DeviceField, MeanOverAllOffsetsIsTheFullQualityField) {
       if (k == 0) firstError = relativeError(field.download(), reference.field);
     }
     EXPECT_EQ(field.accumulated(), s * s);
-    // Each sub-frame carries the weight s²Δθ² (SPEC §6), so the mean of the s² offsets sums
+    // Each sub-frame carries the weight s²Δθ² (spec §6), so the mean of the s² offsets sums
     // every ray of the full fan once at Δθ²: the full-quality field.
     const double error = relativeError(field.download(), reference.field);
     std::printf("[ measured ] mean of %d offsets vs full quality: %.3g (one offset alone: %.3g)\n", s * s,
@@ -103,12 +103,12 @@ TEST(DeviceField, MeanOverAllOffsetsIsTheFullQualityField) {
 TEST(DeviceField, RefusesAFieldOfAnotherSize) {
   auto ctx = makeValidatedContext();
   {
-    const runtime::SceneGeometry g = ballAndCard();
-    const runtime::Bvh bvh = runtime::buildBvh(g.position);
+    const cgh::SceneGeometry g = ballAndCard();
+    const cgh::Bvh bvh = cgh::buildBvh(g.position);
     gpu::HologramPass pass(*ctx, g, bvh);
-    const runtime::HologramSettings s = fieldSettings(4);
+    const cgh::HologramSettings s = fieldSettings(4);
     gpu::DeviceField field(*ctx, s.width + 1, s.height);
-    EXPECT_THROW(pass.accumulate(s, runtime::makeFan(s), field, true), Error);
+    EXPECT_THROW(pass.accumulate(s, cgh::makeFan(s), field, true), Error);
     EXPECT_THROW(gpu::DeviceField(*ctx, 0, 3), Error);
   }
   EXPECT_NO_VALIDATION(*ctx);

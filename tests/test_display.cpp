@@ -14,9 +14,9 @@
 
 #include <gtest/gtest.h>
 
-#include "device/display.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
+#include "holocast/device/display.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
 #include "tests/test_support.h"
 #include "tests/x_server.h"
 
@@ -112,7 +112,7 @@ TEST(Display, BytesOnTheScreenAreTheFramesLevelsExactly) {
       const double r2 = double((i - w / 2) * (i - w / 2) + (j - h / 2) * (j - h / 2));
       field[size_t(j) * w + i] = std::polar(1.0f, float(r2 * 0.01));  // a lens phase
     }
-  frames.push_back(runtime::encodeKinoform(field));
+  frames.push_back(cgh::encodeKinoform(field));
   frames.push_back(std::vector<uint8_t>(ramp.rbegin(), ramp.rend()));
   for (size_t f = 0; f < frames.size(); ++f) {
     sink.present(frameOf(frames[f], w, h, f));

@@ -20,10 +20,10 @@
 #include <utility>
 #include <vector>
 
-#include "device/dlpc900.h"
-#include "device/usb.h"
-#include "runtime/error.h"
-#include "runtime/text.h"
+#include "holocast/device/dlpc900.h"
+#include "holocast/device/usb.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
 
 namespace dlpc = holocast::device::dlpc900;
 using Bytes = std::vector<uint8_t>;

@@ -1,4 +1,4 @@
-// gpu::KinoformEncoder (the SPEC §7 kinoform on the device) against runtime::encodeKinoform, bit
+// gpu::KinoformEncoder (the spec §7 kinoform on the device) against cgh::encodeKinoform, bit
 // for bit; device/sink.h: FilesSink, NullSink, makeSink.
 #include <cmath>
 #include <complex>
@@ -13,13 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <stb_image.h>
 
-#include "device/display.h"
-#include "device/dlpc900_sink.h"
-#include "device/sink.h"
-#include "gpu/encode_pass.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
-#include "tests/test_support.h"
+#include "holocast/device/display.h"
+#include "holocast/device/dlpc900_sink.h"
+#include "holocast/device/sink.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
@@ -46,7 +46,7 @@ void expectMatchesCpu(gpu::VulkanContext& ctx, const std::vector<Complex>& field
   ASSERT_EQ(field.size(), size_t(width) * size_t(height));
   gpu::KinoformEncoder encoder(ctx, width, height);
   std::vector<uint8_t> gpu = encoder.encode(field);
-  std::vector<uint8_t> cpu = runtime::encodeKinoform(field);
+  std::vector<uint8_t> cpu = cgh::encodeKinoform(field);
   EXPECT_EQ(firstDifference(field, gpu, cpu), "");
 }
 
@@ -145,9 +145,9 @@ TEST(KinoformGpu, EncodesAFieldAlreadyOnTheDevice) {
   for (Complex& c : field) c = {normal(rng), normal(rng)};
   gpu::Buffer buffer = gpu::uploadStorageBuffer(*ctx, field.data(), field.size() * sizeof(Complex));
   gpu::KinoformEncoder encoder(*ctx, w, h);
-  EXPECT_EQ(encoder.encode(buffer), runtime::encodeKinoform(field));
+  EXPECT_EQ(encoder.encode(buffer), cgh::encodeKinoform(field));
   // Encoding again (the encoder keeps its buffers) gives the same levels.
-  EXPECT_EQ(encoder.encode(field), runtime::encodeKinoform(field));
+  EXPECT_EQ(encoder.encode(field), cgh::encodeKinoform(field));
   EXPECT_NO_VALIDATION(*ctx);
 }
 

@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "device/erle.h"
-#include "runtime/error.h"
+#include "holocast/device/erle.h"
+#include "holocast/cgh/error.h"
 
 namespace dev = holocast::device;
 using Bytes = std::vector<uint8_t>;

@@ -8,14 +8,14 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
-#include "anim/animated_scene.h"
-#include "gpu/encode_pass.h"
-#include "gpu/hologram_pass.h"
-#include "runtime/engine/frame_loop.h"
-#include "runtime/engine/stride_controller.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
-#include "tests/test_support.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/runtime/engine/frame_loop.h"
+#include "holocast/runtime/engine/stride_controller.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
@@ -23,7 +23,7 @@ namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Two objects in front of the plane, each its own node: "ball" is the one the tests move.
-runtime::Scene twoObjects() { return roundTrip(ballAndCardBuilder()); }
+cgh::Scene twoObjects() { return roundTrip(ballAndCardBuilder()); }
 
 engine::StreamSettings smallStream(int stride, uint64_t frames) {
   engine::StreamSettings st;
@@ -94,11 +94,11 @@ TEST(FrameLoop, StillSceneConvergesThenAMovedObjectStartsOver) {
 
     // The converged frame is the kinoform of the full-quality field (to a level where float
     // rounding of the two sums puts a phase across a boundary), and of the moved scene at the end.
-    auto fullLevels = [&](const runtime::SceneGeometry& g, const runtime::Bvh& bvh) {
+    auto fullLevels = [&](const cgh::SceneGeometry& g, const cgh::Bvh& bvh) {
       gpu::HologramPass pass(*ctx, g, bvh);
-      runtime::HologramSettings full = st.hologram;
+      cgh::HologramSettings full = st.hologram;
       full.stride = 1;
-      return runtime::encodeKinoform(pass.compute(full, runtime::makeFan(full)).field);
+      return cgh::encodeKinoform(pass.compute(full, cgh::makeFan(full)).field);
     };
     const std::vector<uint8_t> movedFull = fullLevels(scene.geometry(), scene.bvh());
     anim::AnimatedScene still(twoObjects(), {});
@@ -122,7 +122,7 @@ TEST(FrameLoop, StillSceneConvergesThenAMovedObjectStartsOver) {
 TEST(FrameLoop, OffsetMovesOnlyTheNodesTrianglesAndRefits) {
   anim::AnimatedScene scene(twoObjects(), {});
   scene.advance(0);
-  const runtime::SceneGeometry before = scene.geometry();
+  const cgh::SceneGeometry before = scene.geometry();
   const int ball = scene.findNode("ball");
   const glm::dvec3 d(1e-4, -2e-4, 3e-4);
   scene.setNodeOffset(size_t(ball), glm::translate(glm::dmat4(1.0), d));
@@ -197,7 +197,7 @@ TEST(FrameLoop, SameInputsGiveTheSameFramesWithFramesInFlight) {
       anim::AnimatedSceneOptions options;
       options.placement.fitDistance = 0.02;
       options.placement.fitHalfAngle = std::asin(635e-9 / 16e-6);
-      anim::AnimatedScene scene(runtime::importGltf(box), options);
+      anim::AnimatedScene scene(cgh::importGltf(box), options);
       RecordingSink sink;
       engine::runFrameLoop(scene, *ctx, smallStream(3, 8), {&sink});
       return sink.frames;

@@ -1,4 +1,4 @@
-// runtime/gltf_import.h and runtime/scene_geometry.h: glTF files written by the tests themselves
+// cgh/gltf_import.h and cgh/scene_geometry.h: glTF files written by the tests themselves
 // (JSON with base64 data URIs), each checking one behaviour against a hand-computed answer.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,12 +14,16 @@
 #include <string>
 #include <vector>
 
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/scene_geometry.h"
 #include "tests/gltf_bytes.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
+
+using anim::buildSceneGeometry;
+using anim::PlacementOptions;
 namespace {
 
 using holocast::test::base64;
@@ -993,4 +997,4 @@ TEST(SceneGeometry, FitKeepsADeepSceneWithinHalfTheDistance) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

@@ -10,12 +10,12 @@
 #include <glm/gtc/quaternion.hpp>
 #include <gtest/gtest.h>
 
-#include "gpu/hologram_pass.h"
-#include "gpu/shared_types.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
-#include "runtime/hologram_cpu.h"
-#include "tests/test_support.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/gpu/shared_types.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
@@ -23,9 +23,9 @@ namespace {
 using gpu::GeometryChange;
 using gpu::HologramPass;
 using gpu::UploadStats;
-using runtime::Bvh;
-using runtime::HologramSettings;
-using runtime::SceneGeometry;
+using cgh::Bvh;
+using cgh::HologramSettings;
+using cgh::SceneGeometry;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 HologramSettings updateSettings() {
@@ -42,15 +42,15 @@ HologramSettings updateSettings() {
 // A small sphere with vertex normals in front of a tilted quad, lit by a point lamp: small
 // enough in the fan that culling matters (a stale culling window would drop hits).
 SceneGeometry sceneA() {
-  samples::GltfBuilder b;
-  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.001, 1))};
+  cgh::GltfBuilder b;
+  cgh::NodeData ball{"ball", b.addMesh(cgh::makeIcosphere("ball", 0.001, 1))};
   ball.translation = {0.0003, 0.0, -0.1};
   b.addNode(ball);
-  samples::NodeData card{"card", b.addMesh(samples::makeQuad("card", 0.003, 0.002))};
+  cgh::NodeData card{"card", b.addMesh(cgh::makeQuad("card", 0.003, 0.002))};
   card.translation = {-0.001, 0.0005, -0.11};
   card.rotation = glm::angleAxis(25.0 * kDeg, glm::dvec3(0, 1, 0));
   b.addNode(card);
-  samples::NodeData lamp{"lamp"};
+  cgh::NodeData lamp{"lamp"};
   lamp.light = b.addLight({"lamp", true, {1.0, 0.9, 0.8}, 4e-4, 0.0});
   lamp.translation = {0.006, 0.004, -0.05};
   b.addNode(lamp);
@@ -78,7 +78,7 @@ SceneGeometry sceneB(const SceneGeometry& a) {
 
 // The tree of `bvh` refitted to new positions (same topology).
 Bvh refitted(Bvh bvh, const std::vector<glm::dvec3>& position) {
-  runtime::refitBvh(bvh, position);
+  cgh::refitBvh(bvh, position);
   return bvh;
 }
 
@@ -93,7 +93,7 @@ gpu::GpuHologram freshField(const SceneGeometry& g, const Bvh& bvh, const Hologr
   gpu::GpuHologram h;
   {
     HologramPass pass(*ctx, g, bvh);
-    h = pass.compute(s, runtime::makeFan(s));
+    h = pass.compute(s, cgh::makeFan(s));
   }
   EXPECT_NO_VALIDATION(*ctx);
   return h;
@@ -114,10 +114,10 @@ constexpr GeometryChange kRebuilt{.topology = true};
 
 TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
   const SceneGeometry a = sceneA(), b = sceneB(a);
-  const Bvh bvhA = runtime::buildBvh(a.position);
+  const Bvh bvhA = cgh::buildBvh(a.position);
   const Bvh bvhB = refitted(bvhA, b.position);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   const uint64_t n = a.triangleCount();
   ASSERT_GT(n, 0u);
   const gpu::GpuHologram expected = freshField(b, bvhB, s);
@@ -132,7 +132,7 @@ TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
     const uint64_t before = pass.bytesUploaded();
     UploadStats stats = pass.update(b, bvhB, kMoved);
     EXPECT_EQ(stats.bytes, n * positionBytes + n * sizeof(gpu::TriangleNormals) +
-                               bvhB.nodes.size() * sizeof(gpu::BvhNode));
+                               bvhB.nodes.size() * sizeof(cgh::BvhNode));
     EXPECT_EQ(stats.bytes, n * (positionBytes + 40) + bvhB.nodes.size() * 32);
     EXPECT_EQ(stats.buffers, 2u + positionBuffers);
     EXPECT_EQ(pass.bytesUploaded(), before + stats.bytes);
@@ -140,7 +140,7 @@ TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
     EXPECT_TRUE(sameBytes(second, expected)) << "an updated pass must equal a fresh one";
     EXPECT_FALSE(sameBytes(second, first)) << "the frame must have moved in the hologram";
     // The moved frame against the CPU reference: the culling window followed the bounds.
-    const auto cpu = runtime::computeHologramCpu(b, runtime::buildBvh(b.position), s, fan);
+    const auto cpu = cgh::computeHologramCpu(b, cgh::buildBvh(b.position), s, fan);
     EXPECT_GT(cpu.raysHit, 0u);
     EXPECT_EQ(second.raysHit, cpu.raysHit);
     EXPECT_LE(relativeError(second.field, cpu.field), 1e-4);
@@ -154,10 +154,10 @@ TEST(GpuUpdate, RefitFrameMatchesFreshPassAndUploadsOnlyMovingData) {
 
 TEST(GpuUpdate, RebuiltFrameMatchesFreshPass) {
   const SceneGeometry a = sceneA(), b = sceneB(a);
-  const Bvh bvhA = runtime::buildBvh(a.position);
-  const Bvh bvhB = runtime::buildBvh(b.position);
+  const Bvh bvhA = cgh::buildBvh(a.position);
+  const Bvh bvhB = cgh::buildBvh(b.position);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   const uint64_t n = a.triangleCount();
   const gpu::GpuHologram expected = freshField(b, bvhB, s);
   auto ctx = makeValidatedContext();
@@ -169,7 +169,7 @@ TEST(GpuUpdate, RebuiltFrameMatchesFreshPass) {
     // Positions, normals, the re-sorted static shading and the new nodes; no materials, lights.
     EXPECT_EQ(stats.bytes, n * positionBytes + n * sizeof(gpu::TriangleNormals) +
                                n * sizeof(gpu::TriangleShading) +
-                               bvhB.nodes.size() * sizeof(gpu::BvhNode));
+                               bvhB.nodes.size() * sizeof(cgh::BvhNode));
     EXPECT_EQ(stats.buffers, pass.floatFloat() ? 5u : 4u);
     EXPECT_EQ(pass.nodeCount(), bvhB.nodes.size());
     const gpu::GpuHologram second = pass.compute(s, fan);
@@ -181,15 +181,15 @@ TEST(GpuUpdate, RebuiltFrameMatchesFreshPass) {
 
 TEST(GpuUpdate, TopologyChangeGrowsAndShrinksTheNodeBuffer) {
   const SceneGeometry a = sceneA();
-  const Bvh coarse = runtime::buildBvh(a.position);
-  runtime::BvhBuildOptions fine;
+  const Bvh coarse = cgh::buildBvh(a.position);
+  cgh::BvhBuildOptions fine;
   fine.maxLeafSize = 1;
   fine.maxSahLeafSize = 1;
-  const Bvh deep = runtime::buildBvh(a.position, fine);
+  const Bvh deep = cgh::buildBvh(a.position, fine);
   ASSERT_GT(deep.nodes.size(), coarse.nodes.size());
   ASSERT_NE(deep.primIndex, coarse.primIndex);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   const gpu::GpuHologram expectedDeep = freshField(a, deep, s);
   auto ctx = makeValidatedContext();
   {
@@ -206,10 +206,10 @@ TEST(GpuUpdate, TopologyChangeGrowsAndShrinksTheNodeBuffer) {
 
 TEST(GpuUpdate, EmptyChangeUploadsNothing) {
   const SceneGeometry a = sceneA(), b = sceneB(a);
-  const Bvh bvhA = runtime::buildBvh(a.position);
-  const Bvh bvhB = runtime::buildBvh(b.position);
+  const Bvh bvhA = cgh::buildBvh(a.position);
+  const Bvh bvhB = cgh::buildBvh(b.position);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   auto ctx = makeValidatedContext();
   {
     HologramPass pass(*ctx, a, bvhA);
@@ -227,7 +227,7 @@ TEST(GpuUpdate, EmptyChangeUploadsNothing) {
 
 TEST(GpuUpdate, EachFlagUploadsItsBufferOnly) {
   const SceneGeometry a = sceneA(), b = sceneB(a);
-  const Bvh bvhA = runtime::buildBvh(a.position);
+  const Bvh bvhA = cgh::buildBvh(a.position);
   const Bvh bvhB = refitted(bvhA, b.position);
   const uint64_t n = a.triangleCount(), nodes = bvhA.nodes.size(), lights = a.lights.size();
   ASSERT_GT(lights, 0u);
@@ -267,7 +267,7 @@ TEST(GpuUpdate, EachFlagUploadsItsBufferOnly) {
 
 TEST(GpuUpdate, WrongTriangleCountOrTopologyThrows) {
   const SceneGeometry a = sceneA();
-  const Bvh bvhA = runtime::buildBvh(a.position);
+  const Bvh bvhA = cgh::buildBvh(a.position);
   SceneGeometry fewer = a;
   const size_t n = a.triangleCount() - 1;
   fewer.position.resize(3 * n);
@@ -277,13 +277,13 @@ TEST(GpuUpdate, WrongTriangleCountOrTopologyThrows) {
   fewer.material.resize(n);
   fewer.phaseId.resize(n);
   fewer.flags.resize(n);
-  const Bvh bvhFewer = runtime::buildBvh(fewer.position);
+  const Bvh bvhFewer = cgh::buildBvh(fewer.position);
   Bvh permuted = bvhA;
   std::swap(permuted.primIndex[0], permuted.primIndex[1]);
   Bvh extraNode = bvhA;
   extraNode.nodes.push_back(extraNode.nodes.back());
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   auto ctx = makeValidatedContext();
   {
     HologramPass pass(*ctx, a, bvhA);
@@ -310,12 +310,12 @@ TEST(GpuUpdate, NormalsAppearingWidenTheShaderVariant) {
   const SceneGeometry withNormals = sceneA();
   SceneGeometry without = withNormals;
   for (auto& nrm : without.normal) nrm = glm::vec3(0.0f);
-  for (auto& f : without.flags) f &= ~uint32_t(runtime::kTriangleHasNormals);
+  for (auto& f : without.flags) f &= ~uint32_t(cgh::kTriangleHasNormals);
   ASSERT_FALSE(gpu::sceneFeatures(without).vertexNormals);
   ASSERT_TRUE(gpu::sceneFeatures(withNormals).vertexNormals);
-  const Bvh bvh = runtime::buildBvh(withNormals.position);
+  const Bvh bvh = cgh::buildBvh(withNormals.position);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   const gpu::GpuHologram expected = freshField(withNormals, bvh, s);
   auto ctx = makeValidatedContext();
   {
@@ -336,12 +336,12 @@ TEST(GpuUpdate, PointLightAppearingWidensTheShaderVariant) {
   const SceneGeometry lit = sceneA();
   SceneGeometry unlit = lit;
   unlit.lights.clear();
-  unlit.lights.push_back(runtime::FrameLight{});  // one directional light along -Z
+  unlit.lights.push_back(cgh::FrameLight{});  // one directional light along -Z
   ASSERT_TRUE(gpu::sceneFeatures(lit).pointLights);
   ASSERT_FALSE(gpu::sceneFeatures(unlit).pointLights);
-  const Bvh bvh = runtime::buildBvh(lit.position);
+  const Bvh bvh = cgh::buildBvh(lit.position);
   const HologramSettings s = updateSettings();
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   const gpu::GpuHologram expected = freshField(lit, bvh, s);
   auto ctx = makeValidatedContext();
   {

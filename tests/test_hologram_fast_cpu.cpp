@@ -1,6 +1,6 @@
-// The fast CPU path (runtime/hologram_fast_cpu.h) against the double reference, for both source
-// models of SPEC §5b: the same rays cast, hit and dropped as near, ‖ΔH‖/‖H‖ ≤ 1e-4 with its
-// reciprocals and polynomial cis (SPEC §9), and, with the reference's arithmetic
+// The fast CPU path (cgh/hologram_fast_cpu.h) against the double reference, for both source
+// models of spec §5b: the same rays cast, hit and dropped as near, ‖ΔH‖/‖H‖ ≤ 1e-4 with its
+// reciprocals and polynomial cis (spec §9), and, with the reference's arithmetic
 // (FastCpuOptions::referenceArithmetic), the reference's field bit for bit: every hit decision,
 // t, weight, amplitude, phase and Kahan sum is the reference's.
 #include <cmath>
@@ -9,18 +9,18 @@
 
 #include <gtest/gtest.h>
 
-#include "runtime/bvh.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/hologram_fast_cpu.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/hologram_fast_cpu.h"
 #include "tests/test_support.h"
 
 namespace holocast::test {
 namespace {
 
-using runtime::FastCpuOptions;
-using runtime::HologramSettings;
-using runtime::PhaseField;
-using runtime::SceneGeometry;
+using cgh::FastCpuOptions;
+using cgh::HologramSettings;
+using cgh::PhaseField;
+using cgh::SceneGeometry;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 HologramSettings smallSettings() {
@@ -40,7 +40,7 @@ bool sameBytes(const std::vector<std::complex<double>>& a,
 }
 
 struct Outcome {
-  runtime::FastCpuHologram fast;
+  cgh::FastCpuHologram fast;
   double error = 0;
 };
 
@@ -48,17 +48,17 @@ struct Outcome {
 // reference, for the source model of s; returns the first.
 Outcome expectMatchesReferenceFor(const SceneGeometry& g, const HologramSettings& s,
                                   FastCpuOptions options = {}) {
-  const auto fan = runtime::makeFan(s);
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  const auto ref = runtime::computeHologramCpu(g, bvh, s, fan);
+  const auto fan = cgh::makeFan(s);
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  const auto ref = cgh::computeHologramCpu(g, bvh, s, fan);
   Outcome o;
-  o.fast = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, options);
+  o.fast = cgh::computeHologramFastCpu(g, bvh, s, fan, {}, options);
   EXPECT_EQ(o.fast.raysCast, ref.raysCast);
   EXPECT_EQ(o.fast.raysHit, ref.raysHit);
   EXPECT_EQ(o.fast.raysNear, ref.raysNear);
   o.error = relativeError(o.fast.field, ref.field);
   EXPECT_LE(o.error, 1e-4);
-  // Tighter than SPEC §9: the fast arithmetic differs from the reference's only by the rounding
+  // Tighter than spec §9: the fast arithmetic differs from the reference's only by the rounding
   // of its reciprocals and its polynomial cis (about 1e-10 here), while a single hit given
   // another triangle or another phase cell than the reference's (a filter decision gone wrong)
   // moves ‖ΔH‖/‖H‖ of these small holograms by about 1e-3.
@@ -68,26 +68,26 @@ Outcome expectMatchesReferenceFor(const SceneGeometry& g, const HologramSettings
               "cells to the reference\n",
               s.width, s.height, s.stride, s.offsetA, s.offsetB,
               s.phaseField == PhaseField::Zero ? "zero" : "lattice",
-              s.source == runtime::SourceModel::Cell ? "cell" : "hit", (unsigned long long)ref.raysHit, o.error, (unsigned long long)o.fast.exactFallbacks,
+              s.source == cgh::SourceModel::Cell ? "cell" : "hit", (unsigned long long)ref.raysHit, o.error, (unsigned long long)o.fast.exactFallbacks,
               (unsigned long long)o.fast.candidateTests, (unsigned long long)o.fast.filterExactTests,
               (unsigned long long)o.fast.exactCells);
   options.referenceArithmetic = true;
-  const auto exact = runtime::computeHologramFastCpu(g, bvh, s, fan, {}, options);
+  const auto exact = cgh::computeHologramFastCpu(g, bvh, s, fan, {}, options);
   EXPECT_TRUE(sameBytes(exact.field, ref.field)) << "with the reference's arithmetic the field is the reference's";
   EXPECT_EQ(exact.raysHit, ref.raysHit);
   EXPECT_EQ(exact.raysNear, ref.raysNear);
   return o;
 }
 
-// Both source models (SPEC §5b); for `cell`, cells of several pitches (a cell distance of
+// Both source models (spec §5b); for `cell`, cells of several pitches (a cell distance of
 // 5 cm: about 11 pitches at Δθ = 0.1°), so that many samples and directions share a cell.
 // Returns the outcome of the last (cell).
 Outcome expectMatchesReference(const SceneGeometry& g, HologramSettings s, FastCpuOptions options = {}) {
   Outcome o;
-  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+  for (cgh::SourceModel model : {cgh::SourceModel::Hit, cgh::SourceModel::Cell}) {
     s.source = model;
-    s.cellDistance = model == runtime::SourceModel::Cell ? 0.05 : 0.0;
-    SCOPED_TRACE(model == runtime::SourceModel::Cell ? "source cell" : "source hit");
+    s.cellDistance = model == cgh::SourceModel::Cell ? 0.05 : 0.0;
+    SCOPED_TRACE(model == cgh::SourceModel::Cell ? "source cell" : "source hit");
     o = expectMatchesReferenceFor(g, s, options);
   }
   return o;
@@ -102,18 +102,18 @@ void expectBothPhaseFields(const SceneGeometry& g, HologramSettings s) {
   }
 }
 
-void addQuad(samples::GltfBuilder& b, const std::string& name, double width, double height,
+void addQuad(cgh::GltfBuilder& b, const std::string& name, double width, double height,
              int material, const glm::dvec3& position) {
-  auto quad = samples::makeQuad(name, width, height);
+  auto quad = cgh::makeQuad(name, width, height);
   quad.material = material;
-  samples::NodeData node{name, b.addMesh(quad)};
+  cgh::NodeData node{name, b.addMesh(quad)};
   node.translation = position;
   b.addNode(node);
 }
 
-samples::GltfBuilder pyramids() {
-  samples::GltfBuilder b;
-  samples::buildPyramidsScene(b);
+cgh::GltfBuilder pyramids() {
+  cgh::GltfBuilder b;
+  cgh::buildPyramidsScene(b);
   return b;
 }
 
@@ -134,8 +134,8 @@ TEST(HologramFastCpu, StridesAndOffsetsMatchReference) {
 }
 
 TEST(HologramFastCpu, TiltedPlaneMatchesReference) {
-  samples::GltfBuilder b;
-  samples::NodeData node{"tilted", b.addMesh(samples::makeQuad("plane", 0.04, 0.04))};
+  cgh::GltfBuilder b;
+  cgh::NodeData node{"tilted", b.addMesh(cgh::makeQuad("plane", 0.04, 0.04))};
   node.translation = {0.0, 0.0, -0.06};
   node.rotation = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0)) *
                   glm::angleAxis(10.0 * kDeg, glm::dvec3(1, 0, 0));
@@ -144,7 +144,7 @@ TEST(HologramFastCpu, TiltedPlaneMatchesReference) {
 }
 
 TEST(HologramFastCpu, OccludingPairMatchesReference) {
-  samples::GltfBuilder b;
+  cgh::GltfBuilder b;
   int dark = b.addMaterial({"dark", {0.3, 0.3, 0.3, 1.0}, -1});
   int light = b.addMaterial({"light", {1.0, 0.9, 0.8, 1.0}, -1});
   addQuad(b, "front", 0.004, 0.004, light, {-0.0008, 0.0003, -0.05});
@@ -153,14 +153,14 @@ TEST(HologramFastCpu, OccludingPairMatchesReference) {
 }
 
 TEST(HologramFastCpu, TexturedQuadMatchesReference) {
-  samples::GltfBuilder b;
-  samples::TextureData checker{"checker", 8, 8, {}, false, false};
+  cgh::GltfBuilder b;
+  cgh::TextureData checker{"checker", 8, 8, {}, false, false};
   std::mt19937 rng(7);
   for (int p = 0; p < 64; ++p) {
     for (int c = 0; c < 3; ++c) checker.rgba.push_back(uint8_t(rng() % 256));
     checker.rgba.push_back(255);
   }
-  samples::TextureData nearest = checker;
+  cgh::TextureData nearest = checker;
   nearest.name = "nearest";
   nearest.nearest = true;
   nearest.clampToEdge = true;
@@ -174,15 +174,15 @@ TEST(HologramFastCpu, TexturedQuadMatchesReference) {
 }
 
 TEST(HologramFastCpu, PointLitSphereWithNormalsMatchesReference) {
-  samples::GltfBuilder b;
-  auto sphere = samples::makeIcosphere("sphere", 0.003, 2);
+  cgh::GltfBuilder b;
+  auto sphere = cgh::makeIcosphere("sphere", 0.003, 2);
   sphere.normals.clear();
   for (auto& p : sphere.positions) sphere.normals.push_back(glm::normalize(p));
-  samples::NodeData ns{"sphere", b.addMesh(sphere)};
+  cgh::NodeData ns{"sphere", b.addMesh(sphere)};
   ns.translation = {0.0005, -0.0002, -0.05};
   b.addNode(ns);
-  samples::LightData lamp{"lamp", true, {1.0, 0.8, 0.6}, 4e-4, 0.2};
-  samples::NodeData nl{"lamp"};
+  cgh::LightData lamp{"lamp", true, {1.0, 0.8, 0.6}, 4e-4, 0.2};
+  cgh::NodeData nl{"lamp"};
   nl.light = b.addLight(lamp);
   nl.translation = {0.006, 0.004, -0.03};
   b.addNode(nl);
@@ -190,8 +190,8 @@ TEST(HologramFastCpu, PointLitSphereWithNormalsMatchesReference) {
 }
 
 TEST(HologramFastCpu, MeshCrossingThePlaneDropsTheSameNearHits) {
-  samples::GltfBuilder b;
-  samples::NodeData plane{"crossing", b.addMesh(samples::makeQuad("crossing", 0.02, 0.02))};
+  cgh::GltfBuilder b;
+  cgh::NodeData plane{"crossing", b.addMesh(cgh::makeQuad("crossing", 0.02, 0.02))};
   plane.translation = {3.5e-6, 0.0, 0.0};
   plane.rotation = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0));
   b.addNode(plane);
@@ -210,8 +210,8 @@ TEST(HologramFastCpu, MeshCrossingThePlaneDropsTheSameNearHits) {
 // arithmetic, so it decides these as the reference does without any fallback.
 TEST(HologramFastCpu, EdgesVerticesAndTiesOnTheRaysMatchReferenceExactly) {
   const double p = std::ldexp(1.0, -17);
-  samples::GltfBuilder b;
-  samples::NodeData pyramid{"pyramid", b.addMesh(samples::makePyramid("pyramid", 16 * p, 8 * p))};
+  cgh::GltfBuilder b;
+  cgh::NodeData pyramid{"pyramid", b.addMesh(cgh::makePyramid("pyramid", 16 * p, 8 * p))};
   pyramid.translation = {4 * p, -2 * p, -0.03};
   b.addNode(pyramid);
   int red = b.addMaterial({"red", {1.0, 0.2, 0.2, 1.0}, -1});
@@ -223,7 +223,7 @@ TEST(HologramFastCpu, EdgesVerticesAndTiesOnTheRaysMatchReferenceExactly) {
   s.pitch = p;
   s.width = 41;
   s.height = 33;
-  const auto fan = runtime::makeFan(s);
+  const auto fan = cgh::makeFan(s);
   ASSERT_EQ(fan.n % 2, 1) << "the fan must have the direction (0, 0, -1)";
   ASSERT_EQ(fan.sines[fan.n / 2], 0.0);
   for (PhaseField field : {PhaseField::Lattice, PhaseField::Zero}) {
@@ -236,19 +236,19 @@ TEST(HologramFastCpu, EdgesVerticesAndTiesOnTheRaysMatchReferenceExactly) {
   // 16p x 16p base (17 x 17 samples) hits, none slips through an edge (watertight).
   HologramSettings one = s;
   one.thetaStep = 4.0 * kDeg;  // N = 1: the single direction (0, 0, -1)
-  const auto fan1 = runtime::makeFan(one);
+  const auto fan1 = cgh::makeFan(one);
   ASSERT_EQ(fan1.n, 1);
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  const auto h = runtime::computeHologramFastCpu(g, bvh, one, fan1);
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  const auto h = cgh::computeHologramFastCpu(g, bvh, one, fan1);
   EXPECT_EQ(h.raysHit, 17u * 17u + 9u * 9u);
 }
 
 // Wide fans (λ/2p > 0.7): 1550 nm over 1 µm gives θmax = 50.8°; directions whose dominant axis
 // is x or y take the reference's scalar test (exact fallbacks), the others the separable one.
 TEST(HologramFastCpu, WideFanFallsBackToTheReferenceTestForOffAxisDirections) {
-  samples::GltfBuilder b;
+  cgh::GltfBuilder b;
   addQuad(b, "near", 0.0002, 0.0002, -1, {0.00002, 0.0, -0.0001});
-  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.00004, 1))};
+  cgh::NodeData ball{"ball", b.addMesh(cgh::makeIcosphere("ball", 0.00004, 1))};
   ball.translation = {-0.00003, 0.00002, -0.00006};
   b.addNode(ball);
   HologramSettings s = smallSettings();
@@ -272,22 +272,22 @@ TEST(HologramFastCpu, ThreadsAndTilesDoNotChangeABit) {
   s.height = 21;
   s.stride = 2;
   s.offsetA = 1;
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  for (cgh::SourceModel model : {cgh::SourceModel::Hit, cgh::SourceModel::Cell}) {
     s.source = model;
-    s.cellDistance = model == runtime::SourceModel::Cell ? 0.05 : 0.0;
-    const auto fanOfModel = runtime::makeFan(s);
+    s.cellDistance = model == cgh::SourceModel::Cell ? 0.05 : 0.0;
+    const auto fanOfModel = cgh::makeFan(s);
     FastCpuOptions one;
     one.threads = 1;
-    const auto a = runtime::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, one);
+    const auto a = cgh::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, one);
     for (auto [threads, tw, th] : {std::tuple{3u, 32, 8}, {2u, 7, 5}, {4u, 64, 64}, {2u, 1, 1}, {2u, 256, 3}}) {
       FastCpuOptions o;
       o.threads = threads;
       o.tileWidth = tw;
       o.tileHeight = th;
-      const auto c = runtime::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, o);
+      const auto c = cgh::computeHologramFastCpu(g, bvh, s, fanOfModel, {}, o);
       EXPECT_TRUE(sameBytes(a.field, c.field))
-          << (model == runtime::SourceModel::Cell ? "cell, " : "hit, ") << threads << " threads, tile " << tw << "x" << th;
+          << (model == cgh::SourceModel::Cell ? "cell, " : "hit, ") << threads << " threads, tile " << tw << "x" << th;
       EXPECT_EQ(a.raysHit, c.raysHit);
       EXPECT_EQ(a.raysNear, c.raysNear);
     }
@@ -297,10 +297,10 @@ TEST(HologramFastCpu, ThreadsAndTilesDoNotChangeABit) {
 TEST(HologramFastCpu, EmptySceneCastsTheFanAndHitsNothing) {
   SceneGeometry g;
   HologramSettings s = smallSettings();
-  const auto fan = runtime::makeFan(s);
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  const auto ref = runtime::computeHologramCpu(g, bvh, s, fan);
-  const auto h = runtime::computeHologramFastCpu(g, bvh, s, fan);
+  const auto fan = cgh::makeFan(s);
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  const auto ref = cgh::computeHologramCpu(g, bvh, s, fan);
+  const auto h = cgh::computeHologramFastCpu(g, bvh, s, fan);
   EXPECT_EQ(h.raysCast, ref.raysCast);
   EXPECT_EQ(h.raysHit, 0u);
   for (auto& v : h.field) EXPECT_EQ(v, std::complex<double>(0.0));
@@ -310,7 +310,7 @@ TEST(HologramFastCpu, CisFractionMatchesPolar) {
   double worst = 0;
   for (int k = 0; k < 100000; ++k) {
     const double f = (k + 0.37) / 100000.0;
-    const std::complex<double> e = runtime::cisFraction(f);
+    const std::complex<double> e = cgh::cisFraction(f);
     worst = std::max(worst, std::abs(e - std::polar(1.0, 6.283185307179586 * f)));
   }
   EXPECT_LT(worst, 1e-13);

@@ -1,5 +1,5 @@
-// The Vulkan hologram pass against the double CPU reference (SPEC §9: ‖ΔH‖/‖H‖ ≤ 1e-4), on
-// scenes that exercise each part of SPEC §2–§6, with the validation layer on.
+// The Vulkan hologram pass against the double CPU reference (spec §9: ‖ΔH‖/‖H‖ ≤ 1e-4), on
+// scenes that exercise each part of spec §2–§6, with the validation layer on.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,21 +8,22 @@
 
 #include <gtest/gtest.h>
 
-#include "gpu/hologram_pass.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
-#include "runtime/hologram_cpu.h"
-#include "tests/test_support.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
 
-using runtime::HologramSettings;
-using runtime::PhaseField;
-using runtime::SceneGeometry;
+using cgh::HologramSettings;
+using cgh::PhaseField;
+using cgh::SceneGeometry;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// Every test runs on both exact kernels (issue 14): they must give the reference's answer.
+// Every test runs on both exact kernels: they must give the reference's answer.
 gpu::HologramKernel gKernel = gpu::HologramKernel::Coherent;
 
 class HologramGpu : public ::testing::TestWithParam<gpu::HologramKernel> {
@@ -49,9 +50,9 @@ struct Comparison {
 
 Comparison compareWithReference(const SceneGeometry& g, const HologramSettings& s,
                                 int maxTileRows = 0) {
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
-  auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
+  auto cpu = cgh::computeHologramCpu(g, bvh, s, fan);
   auto ctx = makeValidatedContext();
   Comparison c;
   {
@@ -68,17 +69,17 @@ Comparison compareWithReference(const SceneGeometry& g, const HologramSettings& 
   return c;
 }
 
-// Both phase fields and both source models of SPEC §5b (cell: the auto cell at the scene's
+// Both phase fields and both source models of spec §5b (cell: the auto cell at the scene's
 // distance, so every sample sees each cell along about one ray).
 void expectWithinSpec(const SceneGeometry& g, HologramSettings s) {
-  s.cellDistance = runtime::cellReferenceDistance(g.bounds);
-  for (runtime::SourceModel source : {runtime::SourceModel::Hit, runtime::SourceModel::Cell})
+  s.cellDistance = cgh::cellReferenceDistance(g.bounds);
+  for (cgh::SourceModel source : {cgh::SourceModel::Hit, cgh::SourceModel::Cell})
   for (PhaseField field : {PhaseField::Lattice, PhaseField::Zero}) {
     s.phaseField = field;
     s.source = source;
     Comparison c = compareWithReference(g, s);
     SCOPED_TRACE(field == PhaseField::Zero ? "phase field zero" : "phase field lattice");
-    SCOPED_TRACE(source == runtime::SourceModel::Cell ? "source cell" : "source hit");
+    SCOPED_TRACE(source == cgh::SourceModel::Cell ? "source cell" : "source hit");
     EXPECT_GT(c.norm, 0.0) << "the scene must be seen by the hologram";
     EXPECT_GT(c.cpuHit, 0u);
     EXPECT_LE(c.error, 1e-4);
@@ -89,18 +90,18 @@ void expectWithinSpec(const SceneGeometry& g, HologramSettings s) {
 }
 
 // A quad node of the given size and material at `position` (facing +z, toward the hologram).
-void addQuad(samples::GltfBuilder& b, const std::string& name, double width, double height,
+void addQuad(cgh::GltfBuilder& b, const std::string& name, double width, double height,
              int material, const glm::dvec3& position) {
-  auto quad = samples::makeQuad(name, width, height);
+  auto quad = cgh::makeQuad(name, width, height);
   quad.material = material;
-  samples::NodeData node{name, b.addMesh(quad)};
+  cgh::NodeData node{name, b.addMesh(quad)};
   node.translation = position;
   b.addNode(node);
 }
 
-samples::GltfBuilder pyramids() {
-  samples::GltfBuilder b;
-  samples::buildPyramidsScene(b);
+cgh::GltfBuilder pyramids() {
+  cgh::GltfBuilder b;
+  cgh::buildPyramidsScene(b);
   return b;
 }
 
@@ -112,8 +113,8 @@ TEST_P(HologramGpu, PyramidsMatchReference) {
 TEST_P(HologramGpu, SmallObjectCastsOnlyRaysThatCanReachIt) {
   // A 2 mm sphere at 100 mm subtends about a quarter of the fan's width on each axis: the
   // window of directions toward its bounds skips most rays, and none that would hit.
-  samples::GltfBuilder b;
-  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.001, 1))};
+  cgh::GltfBuilder b;
+  cgh::NodeData ball{"ball", b.addMesh(cgh::makeIcosphere("ball", 0.001, 1))};
   ball.translation = {0.0003, 0.0, -0.1};
   b.addNode(ball);
   Comparison c = compareWithReference(geometryOf(b), smallSettings());
@@ -138,8 +139,8 @@ TEST_P(HologramGpu, TilingDoesNotChangeTheField) {
   SceneGeometry g = geometryOf(pyramids());
   HologramSettings s = smallSettings();
   s.stride = 2;
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
     gpu::HologramPass pass(*ctx, g, bvh, gKernel);
@@ -157,8 +158,8 @@ TEST_P(HologramGpu, SameInputsGiveIdenticalBytes) {
   SceneGeometry g = geometryOf(pyramids());
   HologramSettings s = smallSettings();
   s.stride = 2;
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
     gpu::HologramPass first(*ctx, g, bvh, gKernel);
@@ -172,9 +173,9 @@ TEST_P(HologramGpu, SameInputsGiveIdenticalBytes) {
 }
 
 TEST_P(HologramGpu, TiltedPlaneMatchesReference) {
-  samples::GltfBuilder b;
-  int mesh = b.addMesh(samples::makeQuad("plane", 0.04, 0.04));
-  samples::NodeData node;
+  cgh::GltfBuilder b;
+  int mesh = b.addMesh(cgh::makeQuad("plane", 0.04, 0.04));
+  cgh::NodeData node;
   node.name = "tilted";
   node.mesh = mesh;
   node.translation = {0.0, 0.0, -0.06};
@@ -185,7 +186,7 @@ TEST_P(HologramGpu, TiltedPlaneMatchesReference) {
 }
 
 TEST_P(HologramGpu, OccludingPairMatchesReference) {
-  samples::GltfBuilder b;
+  cgh::GltfBuilder b;
   int dark = b.addMaterial({"dark", {0.3, 0.3, 0.3, 1.0}, -1});
   int light = b.addMaterial({"light", {1.0, 0.9, 0.8, 1.0}, -1});
   addQuad(b, "front", 0.004, 0.004, light, {-0.0008, 0.0003, -0.05});
@@ -195,14 +196,14 @@ TEST_P(HologramGpu, OccludingPairMatchesReference) {
 }
 
 TEST_P(HologramGpu, TexturedQuadMatchesReference) {
-  samples::GltfBuilder b;
-  samples::TextureData checker{"checker", 8, 8, {}, false, false};
+  cgh::GltfBuilder b;
+  cgh::TextureData checker{"checker", 8, 8, {}, false, false};
   std::mt19937 rng(7);
   for (int p = 0; p < 64; ++p) {
     for (int c = 0; c < 3; ++c) checker.rgba.push_back(uint8_t(rng() % 256));
     checker.rgba.push_back(255);
   }
-  samples::TextureData nearest = checker;
+  cgh::TextureData nearest = checker;
   nearest.name = "nearest";
   nearest.nearest = true;
   nearest.clampToEdge = true;
@@ -217,15 +218,15 @@ TEST_P(HologramGpu, TexturedQuadMatchesReference) {
 }
 
 TEST_P(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
-  samples::GltfBuilder b;
-  auto sphere = samples::makeIcosphere("sphere", 0.003, 2);
+  cgh::GltfBuilder b;
+  auto sphere = cgh::makeIcosphere("sphere", 0.003, 2);
   sphere.normals.clear();
   for (auto& p : sphere.positions) sphere.normals.push_back(glm::normalize(p));
-  samples::NodeData ns{"sphere", b.addMesh(sphere)};
+  cgh::NodeData ns{"sphere", b.addMesh(sphere)};
   ns.translation = {0.0005, -0.0002, -0.05};
   b.addNode(ns);
-  samples::LightData lamp{"lamp", true, {1.0, 0.8, 0.6}, 4e-4, 0.2};
-  samples::NodeData nl{"lamp"};
+  cgh::LightData lamp{"lamp", true, {1.0, 0.8, 0.6}, 4e-4, 0.2};
+  cgh::NodeData nl{"lamp"};
   nl.light = b.addLight(lamp);
   nl.translation = {0.006, 0.004, -0.03};
   b.addNode(nl);
@@ -237,10 +238,10 @@ TEST_P(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
   expectWithinSpec(g, smallSettings());
 }
 
-// SPEC §4 closed form: an (effectively infinite) plane z = −D facing the hologram, phase zero,
+// spec §4 closed form: an (effectively infinite) plane z = −D facing the hologram, phase zero,
 // default light along −Z: every ray hits at t = D / cos, with A = sqrt(ka + kd) = 1, so
 // H = Σ s²Δθ² exp(i k t) / t over the fan, the same at every sample.
-std::complex<double> closedFormPlane(const HologramSettings& s, const runtime::Fan& fan, double D) {
+std::complex<double> closedFormPlane(const HologramSettings& s, const cgh::Fan& fan, double D) {
   std::complex<double> sum = 0;
   const double k = 2 * 3.14159265358979323846 / s.wavelength;
   for (int n = s.offsetB; n < fan.n; n += s.stride)
@@ -255,8 +256,8 @@ std::complex<double> closedFormPlane(const HologramSettings& s, const runtime::F
 
 TEST_P(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
   const double D = 0.1;
-  samples::GltfBuilder b;
-  samples::NodeData plane{"plane", b.addMesh(samples::makeQuad("plane", 1.0, 1.0))};
+  cgh::GltfBuilder b;
+  cgh::NodeData plane{"plane", b.addMesh(cgh::makeQuad("plane", 1.0, 1.0))};
   plane.translation = {0.0, 0.0, -D};
   b.addNode(plane);
   SceneGeometry g = geometryOf(b);
@@ -266,10 +267,10 @@ TEST_P(HologramGpu, InfinitePlaneEqualsClosedFormFanSum) {
     s.stride = stride;
     s.offsetA = stride - 1;
     s.offsetB = 0;
-    auto fan = runtime::makeFan(s);
+    auto fan = cgh::makeFan(s);
     const std::complex<double> expected = closedFormPlane(s, fan, D);
-    runtime::Bvh bvh = runtime::buildBvh(g.position);
-    auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+    cgh::Bvh bvh = cgh::buildBvh(g.position);
+    auto cpu = cgh::computeHologramCpu(g, bvh, s, fan);
     auto ctx = makeValidatedContext();
     {
       gpu::HologramPass pass(*ctx, g, bvh, gKernel);
@@ -288,8 +289,8 @@ TEST_P(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   // A plane tilted 30° that crosses z = 0 at x = 3.5 µm: the samples at x = 4 µm see it
   // 0.29 µm away (within a wavelength: dropped and counted), samples further right see it as
   // usual, samples left of the line have it behind them; nothing is inf or NaN.
-  samples::GltfBuilder b;
-  samples::NodeData plane{"crossing", b.addMesh(samples::makeQuad("crossing", 0.02, 0.02))};
+  cgh::GltfBuilder b;
+  cgh::NodeData plane{"crossing", b.addMesh(cgh::makeQuad("crossing", 0.02, 0.02))};
   plane.translation = {3.5e-6, 0.0, 0.0};
   plane.rotation = glm::angleAxis(30.0 * kDeg, glm::dvec3(0, 1, 0));
   b.addNode(plane);
@@ -298,9 +299,9 @@ TEST_P(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
   HologramSettings s = smallSettings();
   s.width = 24;
   s.height = 4;
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
-  auto cpu = runtime::computeHologramCpu(g, bvh, s, fan);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
+  auto cpu = cgh::computeHologramCpu(g, bvh, s, fan);
   EXPECT_GT(cpu.raysNear, 0u);
   auto ctx = makeValidatedContext();
   {
@@ -317,8 +318,8 @@ TEST_P(HologramGpu, MeshCrossingThePlaneDropsHitsWithinAWavelength) {
 TEST_P(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
   // 4096 x 1024 samples of 40-byte accumulators (168 MB) exceed lavapipe's 128 MiB storage
   // buffer range: the pass must band the rows, not refuse (and not trip the validation layer).
-  samples::GltfBuilder b;
-  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.0002, 1))};
+  cgh::GltfBuilder b;
+  cgh::NodeData ball{"ball", b.addMesh(cgh::makeIcosphere("ball", 0.0002, 1))};
   ball.translation = {0.01, 0.003, -0.02};
   b.addNode(ball);
   SceneGeometry g = geometryOf(b);
@@ -326,8 +327,8 @@ TEST_P(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
   s.width = 4096;
   s.height = 1024;
   s.thetaStep = 0.2 * kDeg;
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   ASSERT_LT(ctx->info().maxStorageBufferRange, uint64_t(s.width) * s.height * 40);
   {
@@ -340,7 +341,7 @@ TEST_P(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
     double diff = 0, norm = 0;
     for (int j : {0, 100, 136, 200, 700, 1023})
       for (int i = 3100; i < 3500; i += 5) {
-        std::complex<double> ref = runtime::hologramSampleCpu(g, bvh, s, fan, i, j);
+        std::complex<double> ref = cgh::hologramSampleCpu(g, bvh, s, fan, i, j);
         std::complex<float> v = h.field[size_t(j) * s.width + i];
         diff += std::norm(std::complex<double>(v.real(), v.imag()) - ref);
         norm += std::norm(ref);
@@ -352,14 +353,14 @@ TEST_P(HologramGpu, HologramBeyondTheStorageBufferRangeIsComputedInTiles) {
 }
 
 TEST_P(HologramGpu, EmptySceneGivesZeroFieldAndCastsNothing) {
-  samples::GltfBuilder b;
-  samples::NodeData empty{"empty"};
+  cgh::GltfBuilder b;
+  cgh::NodeData empty{"empty"};
   b.addNode(empty);
   SceneGeometry g = geometryOf(b);
   ASSERT_EQ(g.triangleCount(), 0u);
   HologramSettings s = smallSettings();
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
     gpu::HologramPass pass(*ctx, g, bvh, gKernel);
@@ -379,8 +380,8 @@ TEST(HologramKernels, CoherentEqualsPerRayInComputeAccumulateAndUpdate) {
   s.width = 40;  // several 8x8 tiles, a partial one at the edge
   s.height = 20;
   s.stride = 2;
-  auto fan = runtime::makeFan(s);
-  runtime::Bvh bvh = runtime::buildBvh(g.position);
+  auto fan = cgh::makeFan(s);
+  cgh::Bvh bvh = cgh::buildBvh(g.position);
   auto ctx = makeValidatedContext();
   {
     gpu::HologramPass perRay(*ctx, g, bvh, gpu::HologramKernel::PerRay);
@@ -408,7 +409,7 @@ TEST(HologramKernels, CoherentEqualsPerRayInComputeAccumulateAndUpdate) {
     for (auto& p : g.position) p.x += 1e-3;
     g.bounds.min.x += 1e-3;
     g.bounds.max.x += 1e-3;
-    runtime::refitBvh(bvh, g.position);
+    cgh::refitBvh(bvh, g.position);
     gpu::GeometryChange change;
     change.positions = change.nodes = true;
     coherent.update(g, bvh, change);
@@ -444,7 +445,7 @@ class NoFp64 {
 
 // The float-float kernels against the double CPU reference, both source models, on the
 // pyramids (rays through shared edges and the apex included) and the textured CesiumMan: the
-// field within SPEC §9's 1e-4, the same rays cast as the fp64 kernel, and the same rays hit
+// field within spec §9's 1e-4, the same rays cast as the fp64 kernel, and the same rays hit
 // (a ray that the 48-bit test decides differently from the 53-bit one near a silhouette edge
 // would change the count by one: docs/precision.md measures none on these scenes).
 TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
@@ -457,11 +458,11 @@ TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
   cases.push_back({"pyramids", geometryOf(pyramids()), 20, 12});
   {
     // CesiumMan (4.7k textured, skinned triangles) fitted to the fan at 50 mm, as --fit does.
-    runtime::PlacementOptions placement;
+    anim::PlacementOptions placement;
     placement.fitDistance = 0.05;
-    placement.fitHalfAngle = runtime::makeFan(smallSettings()).thetaMax;
-    cases.push_back({"CesiumMan", runtime::buildSceneGeometry(
-                                      runtime::importGltf(std::string(HOLOCAST_TEST_DATA) +
+    placement.fitHalfAngle = cgh::makeFan(smallSettings()).thetaMax;
+    cases.push_back({"CesiumMan", anim::buildSceneGeometry(
+                                      cgh::importGltf(std::string(HOLOCAST_TEST_DATA) +
                                                           "/gltf-samples/CesiumMan/CesiumMan.glb"),
                                       placement),
                      12, 8});
@@ -471,13 +472,13 @@ TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
     HologramSettings s = smallSettings();
     s.width = c.width;
     s.height = c.height;
-    s.cellDistance = runtime::cellReferenceDistance(c.geometry.bounds);
-    const auto fan = runtime::makeFan(s);
-    const runtime::Bvh bvh = runtime::buildBvh(c.geometry.position);
-    for (runtime::SourceModel source : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
-      SCOPED_TRACE(source == runtime::SourceModel::Cell ? "source cell" : "source hit");
+    s.cellDistance = cgh::cellReferenceDistance(c.geometry.bounds);
+    const auto fan = cgh::makeFan(s);
+    const cgh::Bvh bvh = cgh::buildBvh(c.geometry.position);
+    for (cgh::SourceModel source : {cgh::SourceModel::Hit, cgh::SourceModel::Cell}) {
+      SCOPED_TRACE(source == cgh::SourceModel::Cell ? "source cell" : "source hit");
       s.source = source;
-      const auto cpu = runtime::computeHologramCpu(c.geometry, bvh, s, fan);
+      const auto cpu = cgh::computeHologramCpu(c.geometry, bvh, s, fan);
       gpu::GpuHologram fp64;
       {
         auto ctx = makeValidatedContext();
@@ -498,7 +499,7 @@ TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
         std::printf("  [%s, %s, %s] float-float |dH|/|H| = %.3g against the cpu (fp64 kernel: "
                     "%.3g); rays cast %llu, hit %llu (cpu %llu)\n",
                     c.name, gpu::kernelName(gKernel),
-                    source == runtime::SourceModel::Cell ? "cell" : "hit", error,
+                    source == cgh::SourceModel::Cell ? "cell" : "hit", error,
                     relativeError(fp64.field, cpu.field), (unsigned long long)ff.raysCast,
                     (unsigned long long)ff.raysHit, (unsigned long long)cpu.raysHit);
         EXPECT_GT(cpu.raysHit, 0u);

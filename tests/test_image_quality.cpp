@@ -1,7 +1,7 @@
-// Issue 13: a strided (interactive) hologram must still show the scene. A checkerboard of
+// A strided (interactive) hologram must still show the scene. A checkerboard of
 // 0.1 mm squares on a plane at 10 mm, 256 x 256 samples at 8 µm, 635 nm, Δθ = 0.03°: the
 // reconstruction through the quality pupil at the plane's depth, rated against the true image
-// (runtime/image_quality.h) inside the board (its envelope left out, so that only the pattern
+// (cgh/image_quality.h) inside the board (its envelope left out, so that only the pattern
 // counts), for the default source model of each stride and for the paper's hit model.
 #include <gtest/gtest.h>
 
@@ -9,14 +9,13 @@
 #include <cstdlib>
 #include <vector>
 
-#include "runtime/bvh.h"
-#include "runtime/cli/commands.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/hologram_output.h"
-#include "runtime/image_quality.h"
-#include "runtime/propagation.h"
-#include "runtime/reconstruction.h"
-#include "samples/scene_builder.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/image_quality.h"
+#include "holocast/cgh/propagation.h"
+#include "holocast/cgh/reconstruction.h"
+#include "holocast/cgh/scene_builder.h"
 #include "test_support.h"
 
 namespace holocast {
@@ -27,25 +26,25 @@ constexpr double kDepth = 10e-3;
 constexpr int kSquares = 12;          // per side
 constexpr double kSquare = 0.1e-3;    // metres
 
-samples::GltfBuilder checkerboard() {
-  samples::GltfBuilder b;
-  samples::TextureData board{"board", kSquares, kSquares, {}, true, true};
+cgh::GltfBuilder checkerboard() {
+  cgh::GltfBuilder b;
+  cgh::TextureData board{"board", kSquares, kSquares, {}, true, true};
   for (int y = 0; y < kSquares; ++y)
     for (int x = 0; x < kSquares; ++x) {
       const uint8_t v = (x + y) % 2 ? 255 : 40;
       board.rgba.insert(board.rgba.end(), {v, v, v, 255});
     }
   const int material = b.addMaterial({"board", glm::dvec4(1.0), b.addTexture(board)});
-  auto quad = samples::makeQuad("board", kSquares * kSquare, kSquares * kSquare);
+  auto quad = cgh::makeQuad("board", kSquares * kSquare, kSquares * kSquare);
   quad.material = material;
-  samples::NodeData node{"board", b.addMesh(quad)};
+  cgh::NodeData node{"board", b.addMesh(quad)};
   node.translation = {0.0, 0.0, -kDepth};
   b.addNode(node);
   return b;
 }
 
-runtime::HologramSettings settings(int stride, runtime::SourceModel source) {
-  runtime::HologramSettings s;
+cgh::HologramSettings settings(int stride, cgh::SourceModel source) {
+  cgh::HologramSettings s;
   s.width = s.height = 256;
   s.pitch = 8e-6;
   s.wavelength = 635e-9;
@@ -56,64 +55,64 @@ runtime::HologramSettings settings(int stride, runtime::SourceModel source) {
 }
 
 struct Rated {
-  runtime::ImageQuality quality;  // inside the board's inner squares: the pattern alone
-  runtime::ImageQuality whole;    // over the whole plane: the pattern and the board's outline
+  cgh::ImageQuality quality;  // inside the board's inner squares: the pattern alone
+  cgh::ImageQuality whole;    // over the whole plane: the pattern and the board's outline
   double cell = 0;
 };
 
 // The intensity averaged over `seeds` holograms with independent random phases (speckle).
-Rated rate(const runtime::SceneGeometry& g, const runtime::Bvh& bvh, runtime::HologramSettings s,
+Rated rate(const cgh::SceneGeometry& g, const cgh::Bvh& bvh, cgh::HologramSettings s,
            int seeds) {
-  s.cellDistance = runtime::cellReferenceDistance(g.bounds);
-  const runtime::Fan fan = runtime::makeFan(s);
-  const runtime::Pupil pupil = runtime::qualityPupil(s);
-  const auto propagate = [](const runtime::ComplexField& f, double z) { return runtime::propagate(f, z); };
+  s.cellDistance = cgh::cellReferenceDistance(g.bounds);
+  const cgh::Fan fan = cgh::makeFan(s);
+  const cgh::Pupil pupil = cgh::qualityPupil(s);
+  const auto propagate = [](const cgh::ComplexField& f, double z) { return cgh::propagate(f, z); };
   std::vector<double> image(size_t(s.width) * size_t(s.height), 0.0);
   for (int k = 0; k < seeds; ++k) {
     s.seed = uint32_t(1 + k);
-    const runtime::CpuHologram h = runtime::computeHologramCpu(g, bvh, s, fan);
-    runtime::ComplexField field{s.width, s.height, s.pitch, s.wavelength, h.field};
-    const std::vector<double> one = runtime::reconstructIntensity(field, kDepth, pupil, propagate);
+    const cgh::CpuHologram h = cgh::computeHologramCpu(g, bvh, s, fan);
+    cgh::ComplexField field{s.width, s.height, s.pitch, s.wavelength, h.field};
+    const std::vector<double> one = cgh::reconstructIntensity(field, kDepth, pupil, propagate);
     for (size_t n = 0; n < one.size(); ++n) image[n] += one[n] / seeds;
   }
-  const std::vector<double> truth = runtime::trueImage(g, bvh, s, kDepth, pupil);
+  const std::vector<double> truth = cgh::trueImage(g, bvh, s, kDepth, pupil);
   // The inner 10 x 10 squares of the board: the pattern, not the board's outline.
   const int half = int(5 * kSquare / s.pitch);
-  const runtime::PixelRegion inner{s.width / 2 - half, s.height / 2 - half, s.width / 2 + half,
+  const cgh::PixelRegion inner{s.width / 2 - half, s.height / 2 - half, s.width / 2 + half,
                                    s.height / 2 + half};
   if (const char* dump = std::getenv("HOLOCAST_TEST_DUMP")) {
     // For a look at what the numbers rate: the blurred reconstruction and truth as PNGs.
-    const double blur = runtime::qualityBlur(s, kDepth, pupil.radius) / s.pitch;
+    const double blur = cgh::qualityBlur(s, kDepth, pupil.radius) / s.pitch;
     for (const auto& [name, img] : {std::pair<const char*, const std::vector<double>*>{"recon", &image}, {"truth", &truth}}) {
-      const std::vector<double> b = runtime::gaussianBlur(*img, s.width, s.height, blur);
+      const std::vector<double> b = cgh::gaussianBlur(*img, s.width, s.height, blur);
       const std::vector<double> raw = *img;
-      const double white = runtime::whiteLevel(std::span(&raw, 1), 99.5);
+      const double white = cgh::whiteLevel(std::span(&raw, 1), 99.5);
       const std::string stem = std::string(dump) + "-s" + std::to_string(s.stride) +
-                               (s.source == runtime::SourceModel::Cell ? "-cell-" : "-hit-") + name;
-      runtime::writeGrayPng(stem + ".png", runtime::toneMap(raw, white), s.width, s.height);
-      const double bw = runtime::whiteLevel(std::span(&b, 1), 99.5);
-      runtime::writeGrayPng(stem + "-blur.png", runtime::toneMap(b, bw), s.width, s.height);
+                               (s.source == cgh::SourceModel::Cell ? "-cell-" : "-hit-") + name;
+      cgh::writeGrayPng(stem + ".png", cgh::toneMap(raw, white), s.width, s.height);
+      const double bw = cgh::whiteLevel(std::span(&b, 1), 99.5);
+      cgh::writeGrayPng(stem + "-blur.png", cgh::toneMap(b, bw), s.width, s.height);
     }
   }
   Rated r;
-  const double blur = runtime::qualityBlur(s, kDepth, pupil.radius);
-  r.quality = runtime::compareImages(image, truth, s.width, s.height, s.pitch, blur, inner);
-  r.whole = runtime::compareImages(image, truth, s.width, s.height, s.pitch, blur);
+  const double blur = cgh::qualityBlur(s, kDepth, pupil.radius);
+  r.quality = cgh::compareImages(image, truth, s.width, s.height, s.pitch, blur, inner);
+  r.whole = cgh::compareImages(image, truth, s.width, s.height, s.pitch, blur);
   r.cell = fan.phaseCell;
   std::printf("[ quality  ] stride %2d, source %-4s (cell %5.1f um), %d seed(s), at %.0f um detail: "
               "inner squares correlation %.3f, error %.3f; whole plane %.3f, %.3f\n",
-              s.stride, s.source == runtime::SourceModel::Cell ? "cell" : "hit", r.cell * 1e6,
+              s.stride, s.source == cgh::SourceModel::Cell ? "cell" : "hit", r.cell * 1e6,
               seeds, blur * 1e6, r.quality.correlation, r.quality.error, r.whole.correlation,
               r.whole.error);
   return r;
 }
 
 TEST(ImageQuality, StridedCheckerboardIsAnImageWithTheDefaultModel) {
-  const runtime::SceneGeometry g = test::geometryOf(checkerboard());
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
+  const cgh::SceneGeometry g = test::geometryOf(checkerboard());
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
   // Two seeds, as holocast report averages by default (speckle).
-  const Rated at4 = rate(g, bvh, settings(4, cli::defaultSource(4)), 2);
-  const Rated at10 = rate(g, bvh, settings(10, cli::defaultSource(10)), 2);
+  const Rated at4 = rate(g, bvh, settings(4, cgh::defaultSource(4)), 2);
+  const Rated at10 = rate(g, bvh, settings(10, cgh::defaultSource(10)), 2);
   // Over the whole plane (the outline counts, as in the issue's own measurement).
   EXPECT_GE(at4.whole.correlation, 0.95);
   EXPECT_GE(at10.whole.correlation, 0.90);
@@ -122,15 +121,15 @@ TEST(ImageQuality, StridedCheckerboardIsAnImageWithTheDefaultModel) {
   EXPECT_GE(at4.quality.correlation, 0.88);
   EXPECT_GE(at10.quality.correlation, 0.90);
   // The measure tells a haze from an image: the paper's model at stride 10 is far worse.
-  const Rated hit10 = rate(g, bvh, settings(10, runtime::SourceModel::Hit), 1);
+  const Rated hit10 = rate(g, bvh, settings(10, cgh::SourceModel::Hit), 1);
   EXPECT_LT(hit10.quality.correlation, at10.quality.correlation - 0.3);
 }
 
 TEST(ImageQuality, TrueImageIsTheBoardSeenFromThePupil) {
-  const runtime::SceneGeometry g = test::geometryOf(checkerboard());
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
-  const runtime::HologramSettings s = settings(1, runtime::SourceModel::Hit);
-  const std::vector<double> truth = runtime::trueImage(g, bvh, s, kDepth, runtime::qualityPupil(s));
+  const cgh::SceneGeometry g = test::geometryOf(checkerboard());
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  const cgh::HologramSettings s = settings(1, cgh::SourceModel::Hit);
+  const std::vector<double> truth = cgh::trueImage(g, bvh, s, kDepth, cgh::qualityPupil(s));
   // Seen face on, the board at its own depth: squares of 12.5 pixels, bright and dark in turn,
   // nothing outside it.
   auto at = [&](double x, double y) {
@@ -142,11 +141,11 @@ TEST(ImageQuality, TrueImageIsTheBoardSeenFromThePupil) {
   EXPECT_GT(std::max(a, b), 10 * std::min(a, b));
   EXPECT_EQ(at(0.9e-3, 0.9e-3), 0.0);
   // A perfect reconstruction rates 1 and 0; an unrelated image does not.
-  const runtime::ImageQuality same = runtime::compareImages(truth, truth, s.width, s.height, s.pitch, 20e-6);
+  const cgh::ImageQuality same = cgh::compareImages(truth, truth, s.width, s.height, s.pitch, 20e-6);
   EXPECT_NEAR(same.correlation, 1.0, 1e-12);
   EXPECT_NEAR(same.error, 0.0, 1e-6);
   std::vector<double> flat(truth.size(), 1.0);
-  const runtime::ImageQuality none = runtime::compareImages(flat, truth, s.width, s.height, s.pitch, 20e-6);
+  const cgh::ImageQuality none = cgh::compareImages(flat, truth, s.width, s.height, s.pitch, 20e-6);
   EXPECT_NEAR(none.correlation, 0.0, 1e-6);
 }
 

@@ -1,4 +1,4 @@
-// The stiffness suite (holocast check-numerics, SPEC §9) at its --quick sizes, with the
+// The stiffness suite (holocast check-numerics, spec §9) at its --quick sizes, with the
 // validation layer on: on every case the Vulkan field stays within 1e-4 of the double
 // reference, decides every traced ray as the reference does, and nothing is NaN/Inf; the naive
 // float32 k·t kernel fails where its rounding scale says it must and holds where it says it
@@ -16,10 +16,10 @@
 #include <set>
 #include <sstream>
 
-#include "runtime/cli/check_numerics.h"
-#include "runtime/error.h"
-#include "runtime/hologram_settings.h"
-#include "tests/test_support.h"
+#include "holocast/runtime/cli/check_numerics.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_settings.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
@@ -68,7 +68,7 @@ TEST_P(NumericsCaseTest, VulkanMatchesReferenceAndFloat32ShowsWhy) {
   EXPECT_TRUE(r.referenceFinite);
   EXPECT_TRUE(r.vulkan.finite);
 
-  // SPEC §9, and the design's stronger claim (docs/precision.md): same decisions, same hits.
+  // spec §9, and the design's stronger claim (docs/precision.md): same decisions, same hits.
   EXPECT_LE(r.vulkan.fieldError, cli::kNumericsTolerance);
   EXPECT_TRUE(r.passed()) << failuresOf(r);
   EXPECT_GT(r.vulkan.tracedRays, 0u);
@@ -80,7 +80,7 @@ TEST_P(NumericsCaseTest, VulkanMatchesReferenceAndFloat32ShowsWhy) {
   EXPECT_LE(r.vulkan.worstPhase, 1e-5);
 
   // The contrast. q = k·t_max·2⁻²⁴ is float32's rounding scale of k·t at the farthest hit
-  // (SPEC §9's "0.1 rad at 125 mm": q = 0.079 there). Measured on lavapipe (docs/numerics.md):
+  // (spec §9's "0.1 rad at 125 mm": q = 0.079 there). Measured on lavapipe (docs/numerics.md):
   // at q ≥ 0.025 (every case at 125 mm or more, and the band edge) the float32 kernel loses at
   // least 0.18 rad on some ray and 0.059 of the field; at q ≥ 0.5 (635 nm at 1 m and beyond) whole
   // radians and at least 0.9 of the field. The thresholds below leave a factor 2 or more.
@@ -120,10 +120,10 @@ TEST(NumericsSuite, CaseNamesListTheCasesAndTheSettingsAreValid) {
   for (size_t k = 0; k < cases.size(); ++k) {
     EXPECT_EQ(cases[k].name, names[k]);
     unique.insert(names[k]);
-    EXPECT_NO_THROW(runtime::makeFan(cases[k].settings)) << names[k];
+    EXPECT_NO_THROW(cgh::makeFan(cases[k].settings)) << names[k];
     EXPECT_GT(cases[k].geometry.triangleCount(), 0u) << names[k];
     EXPECT_FALSE(cases[k].traced.empty()) << names[k];
-    const runtime::Fan fan = runtime::makeFan(cases[k].settings);
+    const cgh::Fan fan = cgh::makeFan(cases[k].settings);
     fullFan = std::max(fullFan, uint64_t(fan.n) * uint64_t(fan.n));
   }
   EXPECT_EQ(unique.size(), names.size());
@@ -135,7 +135,7 @@ TEST(NumericsSuite, CaseNamesListTheCasesAndTheSettingsAreValid) {
 }
 
 TEST(NumericsSuite, RayComparisonWrapsPhaseAndCountsDisagreements) {
-  using gpu::RayRecord;
+  using cgh::RayRecord;
   const uint32_t miss = 0xFFFFFFFFu;
   std::vector<RayRecord> reference = {
       {3, 1, 0.1, 1000.0},   // hit
@@ -190,7 +190,7 @@ TEST(NumericsSuite, ReportsPerturbedNanAndEmptyFields) {
     for (auto& v : f.vulkan) v *= float(factor);
     return cli::evaluateNumericsCase(c, f);
   };
-  // The tolerance is where SPEC §9 puts it: 3e-5 passes, 3e-4 fails.
+  // The tolerance is where spec §9 puts it: 3e-5 passes, 3e-4 fails.
   EXPECT_TRUE(scaled(1 + 3e-5).passed());
   const NumericsResult off = scaled(1 + 3e-4);
   EXPECT_FALSE(off.passed());

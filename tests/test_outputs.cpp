@@ -1,5 +1,5 @@
-// runtime/hologram_output.h (SPEC §7 kinoform, §8 files, §10 no partial output) and the
-// progress line of runtime/progress.h.
+// cgh/hologram_output.h (spec §7 kinoform, §8 files, §10 no partial output) and the
+// progress line of cgh/progress.h.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "runtime/hologram_output.h"
+#include "holocast/cgh/hologram_output.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -29,10 +29,10 @@
 #pragma GCC diagnostic pop
 #endif
 
-#include "runtime/error.h"
-#include "runtime/progress.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/progress.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 namespace fs = std::filesystem;
@@ -446,4 +446,4 @@ TEST(ProgressBar, WritesNothingWhenStderrIsNotATerminal) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

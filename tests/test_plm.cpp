@@ -1,5 +1,5 @@
-// The TI phase light modulator's packing (device/slm_profile.h PlmLayout, the "plm" packing of
-// device/slm_encoding.h): the profile's table, the electrode map on hand-worked cells, every
+// The TI phase light modulator's packing (cgh/slm_profile.h PlmLayout, the "plm" packing of
+// cgh/slm_encoding.h): the profile's table, the electrode map on hand-worked cells, every
 // slot's round trip, the quantisation to the nearest state phase against TI's rule written out
 // here, and the GPU encoder against the CPU reference.
 #include <gtest/gtest.h>
@@ -13,24 +13,24 @@
 #include <string>
 #include <vector>
 
-#include "device/slm_encoding.h"
-#include "device/slm_profile.h"
-#include "gpu/slm_encode_pass.h"
-#include "runtime/error.h"
-#include "tests/test_support.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/cgh/slm_profile.h"
+#include "holocast/gpu/slm_encode_pass.h"
+#include "holocast/cgh/error.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
 
 using Complex = std::complex<float>;
-using device::Packing;
-using device::PackingKind;
-using device::PlmLayout;
-using device::SlmEncoding;
+using cgh::Packing;
+using cgh::PackingKind;
+using cgh::PlmLayout;
+using cgh::SlmEncoding;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-Packing p67() { return device::loadSlmProfile("ti-dlp6750-plm").packing; }
+Packing p67() { return cgh::loadSlmProfile("ti-dlp6750-plm").packing; }
 
 // A small layout of another shape: one row of three cells, the data flipped vertically.
 Packing rowOfThree() {
@@ -59,7 +59,7 @@ std::vector<Complex> randomField(int width, int height, uint32_t seed) {
 }
 
 TEST(PlmLayout, TheProfileCarriesTisTableForThe067InchPlm) {
-  const device::SlmProfile profile = device::loadSlmProfile("ti-dlp6750-plm");
+  const cgh::SlmProfile profile = cgh::loadSlmProfile("ti-dlp6750-plm");
   const PlmLayout& plm = profile.packing.plm;
   EXPECT_EQ(profile.width, 1358);
   EXPECT_EQ(profile.height, 800);
@@ -89,7 +89,7 @@ TEST(PlmPacking, TwoPixelsCellByCellAsWorkedByHand) {
   const Packing packing = p67();
   const std::vector<uint16_t> states = {0, 8};
   std::vector<uint8_t> frame(4 * 2 * 3, 0);
-  device::packLevels(packing, states, 2, 0, frame);
+  cgh::packLevels(packing, states, 2, 0, frame);
   const int expected[2][4] = {{1, 1, 0, 1}, {0, 1, 0, 1}};
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 4; ++x) {
@@ -102,7 +102,7 @@ TEST(PlmPacking, TwoPixelsCellByCellAsWorkedByHand) {
     }
   // Slot 9 is R bit 1, here with the states swapped: unflipped rows 1 1 1 0 / 1 0 1 0, flipped
   // 0 1 1 1 / 0 1 0 1. Slot 0 (G bit 0) stays.
-  device::packLevels(packing, std::vector<uint16_t>{8, 0}, 2, 9, frame);
+  cgh::packLevels(packing, std::vector<uint16_t>{8, 0}, 2, 9, frame);
   const int swapped[2][4] = {{0, 1, 1, 1}, {0, 1, 0, 1}};
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 4; ++x) {
@@ -110,8 +110,8 @@ TEST(PlmPacking, TwoPixelsCellByCellAsWorkedByHand) {
       EXPECT_EQ(frame[3 * pixel], swapped[y][x] << 1);
       EXPECT_EQ(frame[3 * pixel + 1], expected[y][x]);
     }
-  EXPECT_EQ(device::unpackLevels(packing, frame, 0, 2, 1), states);
-  EXPECT_EQ(device::unpackLevels(packing, frame, 9, 2, 1), (std::vector<uint16_t>{8, 0}));
+  EXPECT_EQ(cgh::unpackLevels(packing, frame, 0, 2, 1), states);
+  EXPECT_EQ(cgh::unpackLevels(packing, frame, 9, 2, 1), (std::vector<uint16_t>{8, 0}));
 }
 
 TEST(PlmPacking, EverySlotRoundTripsAndLeavesTheOthers) {
@@ -125,26 +125,26 @@ TEST(PlmPacking, EverySlotRoundTripsAndLeavesTheOthers) {
     std::vector<std::vector<uint16_t>> slots(24);
     for (int s = 0; s < 24; ++s) {
       for (int k = 0; k < w * h; ++k) slots[size_t(s)].push_back(uint16_t(state(rng)));
-      device::packLevels(packing, slots[size_t(s)], w, s, frame);
+      cgh::packLevels(packing, slots[size_t(s)], w, s, frame);
     }
     for (int s = 0; s < 24; ++s)
-      EXPECT_EQ(device::unpackLevels(packing, frame, s, w, h), slots[size_t(s)]) << "slot " << s;
+      EXPECT_EQ(cgh::unpackLevels(packing, frame, s, w, h), slots[size_t(s)]) << "slot " << s;
     // A row width that does not divide the levels, or a state beyond the LUT, is refused.
-    EXPECT_THROW(device::packLevels(packing, slots[0], w + 1, 0, frame), Error);
+    EXPECT_THROW(cgh::packLevels(packing, slots[0], w + 1, 0, frame), Error);
     std::vector<uint16_t> beyond = slots[0];
     beyond[5] = uint16_t(packing.plm.states());
-    EXPECT_THROW(device::packLevels(packing, beyond, w, 0, frame), Error);
+    EXPECT_THROW(cgh::packLevels(packing, beyond, w, 0, frame), Error);
   }
   // The plm packing refuses the calls that do not say the frame's size.
   std::vector<uint8_t> frame(4 * 3, 0);
-  EXPECT_THROW(device::packLevels(p67(), std::vector<uint16_t>{0}, 0, frame), Error);
-  EXPECT_THROW(device::unpackLevels(p67(), frame, 0, size_t(1)), Error);
+  EXPECT_THROW(cgh::packLevels(p67(), std::vector<uint16_t>{0}, 0, frame), Error);
+  EXPECT_THROW(cgh::unpackLevels(p67(), frame, 0, size_t(1)), Error);
 }
 
 TEST(PlmQuantisation, EachPhaseTakesTheNearestStateAsTisRuleDoes) {
   // TI's ti_plm quantize, written out: the state phases, the midpoints between neighbours and 2π
   // as bucket edges, the state = number of edges at or below the phase, modulo N.
-  const device::SlmProfile profile = device::loadSlmProfile("ti-dlp6750-plm");
+  const cgh::SlmProfile profile = cgh::loadSlmProfile("ti-dlp6750-plm");
   const std::vector<double> phases = profile.packing.plm.statePhases();
   std::vector<double> edges;
   for (size_t k = 0; k < phases.size(); ++k)
@@ -154,7 +154,7 @@ TEST(PlmQuantisation, EachPhaseTakesTheNearestStateAsTisRuleDoes) {
     return int(std::upper_bound(edges.begin(), edges.end(), phi) - edges.begin()) % n;
   };
 
-  SlmEncoding e = device::encodingForProfile(profile, 633e-9);
+  SlmEncoding e = cgh::encodingForProfile(profile, 633e-9);
   e.width = 200;
   e.height = 100;
   e.validate();
@@ -174,7 +174,7 @@ TEST(PlmQuantisation, EachPhaseTakesTheNearestStateAsTisRuleDoes) {
     phi[size_t(s)] = std::arg(std::complex<double>(field[size_t(s)]));
     if (phi[size_t(s)] < 0) phi[size_t(s)] += kTwoPi;
   }
-  const std::vector<uint16_t> got = device::encodeLevels(e, field);
+  const std::vector<uint16_t> got = cgh::encodeLevels(e, field);
   for (int s = 0; s < n; ++s) EXPECT_EQ(got[size_t(s)], s) << "state centre " << s;
   // The 65536-entry LUT resolves a phase to 2π/65536: only phases within half an entry of an
   // edge may land on the neighbouring state.
@@ -196,7 +196,7 @@ TEST(PlmQuantisation, EachPhaseTakesTheNearestStateAsTisRuleDoes) {
 
 TEST(PlmGpu, TheEncoderAgreesWithTheCpuReferenceInEverySlot) {
   auto ctx = test::makeValidatedContext();
-  const device::SlmProfile profile = device::loadSlmProfile("ti-dlp6750-plm");
+  const cgh::SlmProfile profile = cgh::loadSlmProfile("ti-dlp6750-plm");
   struct Case {
     Packing packing;
     int w, h;
@@ -207,7 +207,7 @@ TEST(PlmGpu, TheEncoderAgreesWithTheCpuReferenceInEverySlot) {
   for (const Case& c : cases) {
     SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h));
     SlmEncoding e;
-    if (c.stateLut) e = device::encodingForProfile(profile, 633e-9);
+    if (c.stateLut) e = cgh::encodingForProfile(profile, 633e-9);
     e.width = c.w;
     e.height = c.h;
     e.pitchMetres = 10.8e-6;
@@ -220,13 +220,13 @@ TEST(PlmGpu, TheEncoderAgreesWithTheCpuReferenceInEverySlot) {
     std::vector<uint8_t> cpu(e.frameBytes(), 0), frame;
     for (int slot : {0, 1, 13, 23}) {
       const std::vector<Complex> field = randomField(c.w, c.h, 40 + uint32_t(slot));
-      device::packLevels(e.packing, device::encodeLevels(e, field), e.width, slot, cpu);
+      cgh::packLevels(e.packing, cgh::encodeLevels(e, field), e.width, slot, cpu);
       frame = encoder.encode(field, slot);
       ASSERT_EQ(frame.size(), e.frameBytes());
       for (int s : {0, 1, 13, 23}) {
         if (s > slot) break;
-        const std::vector<uint16_t> g = device::unpackLevels(e.packing, frame, s, c.w, c.h);
-        const std::vector<uint16_t> r = device::unpackLevels(e.packing, cpu, s, c.w, c.h);
+        const std::vector<uint16_t> g = cgh::unpackLevels(e.packing, frame, s, c.w, c.h);
+        const std::vector<uint16_t> r = cgh::unpackLevels(e.packing, cpu, s, c.w, c.h);
         for (size_t k = 0; k < g.size(); ++k) {
           ++total;
           if (g[k] == r[k]) continue;
@@ -255,15 +255,15 @@ TEST(PlmOptics, ABlazeThroughThePlmStatesDiffractsIntoThePredictedOrder) {
   // the grating equation puts it), with an efficiency no lower than the quantisation allows:
   // every phase is within half the widest gap g between neighbouring states (circularly), so
   // |mean exp(i·error)| >= cos(g/2) and the +1 order keeps at least cos²(g/2) of the light.
-  const device::SlmProfile profile = device::loadSlmProfile("ti-dlp6750-plm");
-  SlmEncoding e = device::encodingForProfile(profile, 633e-9);
+  const cgh::SlmProfile profile = cgh::loadSlmProfile("ti-dlp6750-plm");
+  SlmEncoding e = cgh::encodingForProfile(profile, 633e-9);
   const int n = 64;
   e.width = n;
   e.height = 1;
   e.blaze = {1.0 / 8.0, 0};
   e.validate();
   const std::vector<uint16_t> states =
-      device::encodeLevels(e, std::vector<Complex>(size_t(n), Complex(1, 0)));
+      cgh::encodeLevels(e, std::vector<Complex>(size_t(n), Complex(1, 0)));
   const std::vector<double> phases = profile.packing.plm.statePhases();
   double widest = kTwoPi - phases.back() + phases.front();
   for (size_t k = 1; k < phases.size(); ++k) widest = std::max(widest, phases[k] - phases[k - 1]);
@@ -286,7 +286,7 @@ TEST(PlmOptics, ABlazeThroughThePlmStatesDiffractsIntoThePredictedOrder) {
 }
 
 TEST(PlmPlanes, AllSlotsPutsTheHologramInEveryBitplaneOnCpuAndGpu) {
-  // device::kAllSlots (the stream's default, --planes repeat): every slot holds the hologram.
+  // cgh::kAllSlots (the stream's default, --planes repeat): every slot holds the hologram.
   auto ctx = test::makeValidatedContext();
   const int w = 19, h = 11;
   for (const std::string name : {"plm", "bitplane:4", "bitplane:1", "bitplane:5"}) {
@@ -296,18 +296,18 @@ TEST(PlmPlanes, AllSlotsPutsTheHologramInEveryBitplaneOnCpuAndGpu) {
     e.height = h;
     e.pitchMetres = 10.8e-6;
     e.wavelengthMetres = 633e-9;
-    e.packing = name == "plm" ? p67() : device::parsePacking(name, "--packing");
+    e.packing = name == "plm" ? p67() : cgh::parsePacking(name, "--packing");
     e.phaseLevels = e.packing.capacity();
     e.validate();
     const std::vector<Complex> field = randomField(w, h, 9);
-    const std::vector<uint16_t> levels = device::encodeLevels(e, field);
+    const std::vector<uint16_t> levels = cgh::encodeLevels(e, field);
     std::vector<uint8_t> cpu(e.frameBytes(), 0);
-    device::packLevels(e.packing, levels, w, device::kAllSlots, cpu);
+    cgh::packLevels(e.packing, levels, w, cgh::kAllSlots, cpu);
     for (int s = 0; s < e.packing.slots(); ++s)
-      EXPECT_EQ(device::unpackLevels(e.packing, cpu, s, w, h), levels) << "slot " << s;
+      EXPECT_EQ(cgh::unpackLevels(e.packing, cpu, s, w, h), levels) << "slot " << s;
     gpu::SlmEncoder encoder(*ctx, e);
     encoder.encode(randomField(w, h, 10), 0);  // an older hologram in slot 0, overwritten below
-    EXPECT_EQ(encoder.encode(field, device::kAllSlots), cpu);
+    EXPECT_EQ(encoder.encode(field, cgh::kAllSlots), cpu);
   }
   EXPECT_NO_VALIDATION(*ctx);
 }
@@ -318,7 +318,7 @@ TEST(PlmProfile, APlmPackingNeedsItsLayoutAndRefusesABadOne) {
   e.height = 4;
   e.pitchMetres = 10.8e-6;
   e.wavelengthMetres = 633e-9;
-  e.packing = device::parsePacking("plm", "--packing");
+  e.packing = cgh::parsePacking("plm", "--packing");
   e.phaseLevels = 16;
   try {
     e.validate();
@@ -334,7 +334,7 @@ TEST(PlmProfile, APlmPackingNeedsItsLayoutAndRefusesABadOne) {
     "usb": {"vendor_id": "0x0451", "product_id": "0xC900"}, "source": "test",
     "plm": {"displacement_ratios": [0, 0.2, 0.6, 1], "memory_lut": [1, 3, 0, 2],
             "electrode_layout": [[0], [1]], "data_flip": [true, false]}})";
-  const device::SlmProfile ok = device::parseSlmProfile(base, "plm.json");
+  const cgh::SlmProfile ok = cgh::parseSlmProfile(base, "plm.json");
   EXPECT_EQ(ok.packing.plm.rows, 2);
   EXPECT_EQ(ok.packing.plm.cols, 1);
   EXPECT_TRUE(ok.packing.plm.flipRows);
@@ -360,7 +360,7 @@ TEST(PlmProfile, APlmPackingNeedsItsLayoutAndRefusesABadOne) {
     ASSERT_NE(at, std::string::npos);
     text.replace(at, b.from.size(), b.to);
     try {
-      device::parseSlmProfile(text, "plm.json");
+      cgh::parseSlmProfile(text, "plm.json");
       ADD_FAILURE() << "accepted";
     } catch (const Error& error) {
       EXPECT_EQ(error.kind(), ErrorKind::Input);
@@ -370,9 +370,9 @@ TEST(PlmProfile, APlmPackingNeedsItsLayoutAndRefusesABadOne) {
   // A "plm" object on another packing, and packing plm without one.
   std::string other = base;
   other.replace(other.find("\"packing\": \"plm\""), 16, "\"packing\": \"gray8\"");
-  EXPECT_THROW(device::parseSlmProfile(other, "plm.json"), Error);
+  EXPECT_THROW(cgh::parseSlmProfile(other, "plm.json"), Error);
   std::string none = base.substr(0, base.find(",\n    \"plm\"")) + "}";
-  EXPECT_THROW(device::parseSlmProfile(none, "plm.json"), Error);
+  EXPECT_THROW(cgh::parseSlmProfile(none, "plm.json"), Error);
 }
 
 }  // namespace

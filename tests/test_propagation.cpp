@@ -1,5 +1,5 @@
-// runtime/propagation.h (band-limited angular spectrum propagation, Matsushima & Shimobaba 2009)
-// and runtime/hologram_input.h (reading PREFIX.npy / PREFIX.png with PREFIX.json back).
+// cgh/propagation.h (band-limited angular spectrum propagation, Matsushima & Shimobaba 2009)
+// and cgh/hologram_input.h (reading PREFIX.npy / PREFIX.png with PREFIX.json back).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,13 +21,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "runtime/error.h"
-#include "runtime/hologram_input.h"
-#include "runtime/hologram_output.h"
-#include "runtime/propagation.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_input.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/propagation.h"
 #include "tests/test_support.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 namespace fs = std::filesystem;
@@ -36,7 +36,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kPitch = 8e-6;
 constexpr double kLambda = 635e-9;
 
-// SPEC §1: the centre of column i and of row j.
+// spec §1: the centre of column i and of row j.
 double xOf(int i, int width, double pitch) { return (i - (width - 1) / 2.0) * pitch; }
 double yOf(int j, int height, double pitch) { return ((height - 1) / 2.0 - j) * pitch; }
 
@@ -119,9 +119,9 @@ double rightHalfEnergy(const ComplexField& field) {
   return sum * field.pitch * field.pitch;
 }
 
-// The wave exp(i k r)/r of a point at (x0, y0, −D) on the hologram plane (SPEC §4), kept only
+// The wave exp(i k r)/r of a point at (x0, y0, −D) on the hologram plane (spec §4), kept only
 // where the grid samples it without aliasing: where its local frequency, sin θ / λ per axis, is
-// below the Nyquist frequency 1/(2p) (the ray fan of SPEC §2 stops at the same angle).
+// below the Nyquist frequency 1/(2p) (the ray fan of spec §2 stops at the same angle).
 ComplexField pointSource(int width, int height, double x0, double y0, double depth) {
   ComplexField field = emptyField(width, height);
   const double k = 2 * kPi / kLambda, sinMax = 0.95 * kLambda / (2 * kPitch);
@@ -564,4 +564,4 @@ TEST(HologramInput, RefusesBrokenFiles) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

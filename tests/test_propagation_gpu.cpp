@@ -1,5 +1,5 @@
 // The Vulkan angular-spectrum propagation (gpu/propagation_pass.h, VkFFT in double) against the
-// CPU path (runtime::propagate, KISS FFT in float), with the validation layer on.
+// CPU path (cgh::propagate, KISS FFT in float), with the validation layer on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,16 +10,16 @@
 #include <random>
 #include <vector>
 
-#include "gpu/propagation_pass.h"
-#include "runtime/error.h"
-#include "runtime/propagation.h"
-#include "tests/test_support.h"
+#include "holocast/gpu/propagation_pass.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/propagation.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast::test {
 namespace {
 
-using runtime::ComplexField;
-using runtime::PropagationOptions;
+using cgh::ComplexField;
+using cgh::PropagationOptions;
 
 constexpr double kPitch = 8e-6, kWavelength = 635e-9;
 
@@ -84,14 +84,14 @@ TEST(PropagationGpu, MatchesCpuOnNonSquareGrid) {
     for (double z : {1e-3, -3e-3, 20e-3, -50e-3, 0.2, -0.2}) {
       SCOPED_TRACE("distance " + std::to_string(z));
       ComplexField gpu = pass.propagate(field, z);
-      ComplexField cpu = runtime::propagate(field, z);
+      ComplexField cpu = cgh::propagate(field, z);
       EXPECT_EQ(gpu.width, 96);
       EXPECT_EQ(gpu.height, 72);
       EXPECT_EQ(gpu.pitch, kPitch);
       EXPECT_EQ(gpu.wavelength, kWavelength);
       const double error = relativeError(gpu.values, cpu.values);
       std::printf("[ propagation ] 96x72 z=%+.3f m: GPU vs CPU %.2e, |U| ratio %.3f\n", z, error,
-                  std::sqrt(runtime::energy(gpu) / runtime::energy(field)));
+                  std::sqrt(cgh::energy(gpu) / cgh::energy(field)));
       EXPECT_LE(error, 1e-5);
     }
   }
@@ -186,7 +186,7 @@ TEST(PropagationGpu, OptionsAndRoundedSizesMatchCpu) {
     EXPECT_EQ(pass.paddedHeight(), 100);
     for (double z : {2e-3, -0.03}) {
       const double error = relativeError(pass.propagate(field, z).values,
-                                         runtime::propagate(field, z, options).values);
+                                         cgh::propagate(field, z, options).values);
       std::printf("[ propagation ] 45x33 pad 3, no band limit, z=%+.3f m: GPU vs CPU %.2e\n", z,
                   error);
       EXPECT_LE(error, 1e-5) << "distance " << z;
@@ -201,7 +201,7 @@ TEST(PropagationGpu, OptionsAndRoundedSizesMatchCpu) {
     EXPECT_EQ(pass.paddedHeight(), 36);
     const double z = 5e-3;
     const double error = relativeError(pass.propagate(field, z).values,
-                                       runtime::propagate(field, z, options).values);
+                                       cgh::propagate(field, z, options).values);
     std::printf("[ propagation ] 36x33 pad 1, z=%+.3f m: GPU vs CPU %.2e\n", z, error);
     EXPECT_LE(error, 1e-5);
   }
@@ -294,7 +294,7 @@ TEST(PropagationGpu, BadSizesAndInputsThrow) {
     expectError(ErrorKind::Usage, [&] { pass.propagate(badSample, 1e-3); });
     // The pass still works after the refusals.
     EXPECT_LE(
-        relativeError(pass.propagate(field, 1e-3).values, runtime::propagate(field, 1e-3).values),
+        relativeError(pass.propagate(field, 1e-3).values, cgh::propagate(field, 1e-3).values),
         1e-5);
   }
   EXPECT_NO_VALIDATION(*ctx);

@@ -1,5 +1,5 @@
-// Issue 5: the two depth cues the paper claims, shown on numerical reconstructions of holograms
-// rendered by the engine (the CPU reference; the Vulkan pass equals it to SPEC §9 elsewhere).
+// The two depth cues the paper claims, shown on numerical reconstructions of holograms
+// rendered by the engine (the CPU reference; the Vulkan pass equals it to spec §9 elsewhere).
 //   - Accommodation: each of two textured patches at two depths is sharpest when the camera
 //     focuses at that patch's depth.
 //   - Occlusion with motion parallax: a black strip in front of a diffuse patch hides a band of
@@ -14,22 +14,22 @@
 #include <cstdlib>
 #include <vector>
 
-#include "gpu/hologram_pass.h"
-#include "runtime/bvh.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/hologram_output.h"
-#include "runtime/propagation.h"
-#include "runtime/reconstruction.h"
-#include "samples/scene_builder.h"
-#include "test_support.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/propagation.h"
+#include "holocast/cgh/reconstruction.h"
+#include "holocast/cgh/scene_builder.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-runtime::HologramSettings settings(uint32_t seed, int height = 64, double thetaStepDeg = 0.08) {
-  runtime::HologramSettings s;
+cgh::HologramSettings settings(uint32_t seed, int height = 64, double thetaStepDeg = 0.08) {
+  cgh::HologramSettings s;
   s.width = 256;
   s.height = height;
   s.pitch = 8e-6;
@@ -40,11 +40,11 @@ runtime::HologramSettings settings(uint32_t seed, int height = 64, double thetaS
   return s;
 }
 
-runtime::ComplexField render(const samples::GltfBuilder& builder, const runtime::HologramSettings& s) {
-  const runtime::SceneGeometry g = test::geometryOf(builder);
-  const runtime::Fan fan = runtime::makeFan(s);
-  const runtime::CpuHologram h = runtime::computeHologramCpu(g, runtime::buildBvh(g.position), s, fan);
-  runtime::ComplexField field;
+cgh::ComplexField render(const cgh::GltfBuilder& builder, const cgh::HologramSettings& s) {
+  const cgh::SceneGeometry g = test::geometryOf(builder);
+  const cgh::Fan fan = cgh::makeFan(s);
+  const cgh::CpuHologram h = cgh::computeHologramCpu(g, cgh::buildBvh(g.position), s, fan);
+  cgh::ComplexField field;
   field.width = s.width;
   field.height = s.height;
   field.pitch = s.pitch;
@@ -53,16 +53,16 @@ runtime::ComplexField render(const samples::GltfBuilder& builder, const runtime:
   return field;
 }
 
-const runtime::Propagator kCpu = [](const runtime::ComplexField& f, double z) {
-  return runtime::propagate(f, z);
+const cgh::Propagator kCpu = [](const cgh::ComplexField& f, double z) {
+  return cgh::propagate(f, z);
 };
 
 // A quad facing the hologram, centred at (x, y, -depth).
-void addQuad(samples::GltfBuilder& builder, const std::string& name, double x, double y,
+void addQuad(cgh::GltfBuilder& builder, const std::string& name, double x, double y,
              double depth, double width, double height, int material) {
-  samples::MeshData quad = samples::makeQuad(name, width, height);
+  cgh::MeshData quad = cgh::makeQuad(name, width, height);
   quad.material = material;
-  samples::NodeData node;
+  cgh::NodeData node;
   node.name = name;
   node.mesh = builder.addMesh(quad);
   node.translation = {x, y, -depth};
@@ -75,7 +75,7 @@ void addQuad(samples::GltfBuilder& builder, const std::string& name, double x, d
 // (B - D) / (B + D) of the mean intensities of its bright and dark quadrants (the inner 60% of
 // each, away from the edges), which the defocus blur mixes. Quadrants as the texture lies on
 // makeQuad: texel (0, 0), dark, at the top left; (1, 0) bright at the top right.
-double checkerContrast(const std::vector<double>& image, const runtime::HologramSettings& s,
+double checkerContrast(const std::vector<double>& image, const cgh::HologramSettings& s,
                        double cx, double cy, double side) {
   double bright = 0, dark = 0;
   int nb = 0, nd = 0;
@@ -97,8 +97,8 @@ double checkerContrast(const std::vector<double>& image, const runtime::Hologram
 
 TEST(Reconstruction, EachPatchIsSharpestAtItsOwnDepth) {
   constexpr double kNear = 10e-3, kFar = 15e-3;
-  samples::GltfBuilder builder;
-  samples::TextureData stripes;
+  cgh::GltfBuilder builder;
+  cgh::TextureData stripes;
   stripes.name = "stripes";
   stripes.width = stripes.height = 2;
   // A 2 x 2 checkerboard, RGBA: dark (30) at the top left and bottom right.
@@ -114,14 +114,14 @@ TEST(Reconstruction, EachPatchIsSharpestAtItsOwnDepth) {
 
   const int rows = 64;
   const double step = 0.07;  // degrees: ghosts λ/Δθ = 0.52 mm away
-  const runtime::HologramSettings s0 = settings(1, rows, step);
-  std::vector<runtime::ComplexField> holograms;
+  const cgh::HologramSettings s0 = settings(1, rows, step);
+  std::vector<cgh::ComplexField> holograms;
   for (uint32_t seed : {1u, 2u, 3u, 4u}) holograms.push_back(render(builder, settings(seed, rows, step)));
   std::vector<double> depths, nearCurve, farCurve;
   for (double depth = 8e-3; depth <= 17.01e-3; depth += 0.25e-3) {
     std::vector<double> mean(size_t(s0.width) * size_t(s0.height), 0.0);
-    for (const runtime::ComplexField& h : holograms) {
-      const std::vector<double> image = runtime::reconstructIntensity(h, depth, {}, kCpu);
+    for (const cgh::ComplexField& h : holograms) {
+      const std::vector<double> image = cgh::reconstructIntensity(h, depth, {}, kCpu);
       for (size_t k = 0; k < mean.size(); ++k) mean[k] += image[k];
     }
     const double near = checkerContrast(mean, s0, -0.1125e-3, 0, 0.15e-3);
@@ -158,8 +158,8 @@ constexpr double kStripDepth = 10e-3, kBackDepth = 15e-3;
 constexpr double kStripHalfWidth = 0.15e-3, kBackHalfWidth = 0.55e-3;
 constexpr double kPupilX = 0.25e-3, kPupilRadius = 0.2e-3;
 
-runtime::HologramSettings parallaxSettings(uint32_t seed) {
-  runtime::HologramSettings s;
+cgh::HologramSettings parallaxSettings(uint32_t seed) {
+  cgh::HologramSettings s;
   s.width = 384;
   s.height = 16;
   s.pitch = 4e-6;
@@ -170,14 +170,14 @@ runtime::HologramSettings parallaxSettings(uint32_t seed) {
   return s;
 }
 
-runtime::ComplexField renderVulkan(gpu::VulkanContext& ctx, const samples::GltfBuilder& builder,
-                                   const runtime::HologramSettings& s) {
-  const runtime::SceneGeometry g = test::geometryOf(builder);
-  const runtime::Fan fan = runtime::makeFan(s);
-  const runtime::Bvh bvh = runtime::buildBvh(g.position);
+cgh::ComplexField renderVulkan(gpu::VulkanContext& ctx, const cgh::GltfBuilder& builder,
+                                   const cgh::HologramSettings& s) {
+  const cgh::SceneGeometry g = test::geometryOf(builder);
+  const cgh::Fan fan = cgh::makeFan(s);
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
   gpu::HologramPass pass(ctx, g, bvh);
   const gpu::GpuHologram h = pass.compute(s, fan);
-  runtime::ComplexField field;
+  cgh::ComplexField field;
   field.width = s.width;
   field.height = s.height;
   field.pitch = s.pitch;
@@ -195,7 +195,7 @@ struct Band {
 // The hidden band in the column profile (mean over rows) of an intensity image: the run of
 // columns around `expected` whose smoothed level stays under half the visible level (the median
 // of the profile over the rest of the back patch).
-Band findBand(const std::vector<double>& image, const runtime::HologramSettings& s, double expected,
+Band findBand(const std::vector<double>& image, const cgh::HologramSettings& s, double expected,
               double expectedHalfWidth) {
   const int w = s.width, h = s.height;
   std::vector<double> profile(size_t(w), 0.0);
@@ -250,11 +250,11 @@ Band findBand(const std::vector<double>& image, const runtime::HologramSettings&
 
 // The parallax check: through pupils at ±kPupilX, focused on the back patch, the hidden band is
 // found, dark, and moves between them by what the geometry predicts.
-// quantum: the grid that positions snap to (SPEC §5b's cell with --source cell, else 0): each
+// quantum: the grid that positions snap to (spec §5b's cell with --source cell, else 0): each
 // band edge may move by up to one cell, so the shift of the band between two pupils by two.
-bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const char* what,
+bool parallaxHolds(const std::vector<cgh::ComplexField>& holograms, const char* what,
                    double quantum = 0) {
-  const runtime::HologramSettings s = parallaxSettings(1);
+  const cgh::HologramSettings s = parallaxSettings(1);
   // A back-plane point x_b is hidden from the pupil centre X when the line to it crosses the
   // strip: x_b = X + (x_s − X)·d2/d1 for x_s in the strip, so the band is centred at X·(1 − d2/d1)
   // and 2·w·d2/d1 wide, widened by the pupil's own size: ±R·(d2/d1 − 1).
@@ -263,9 +263,9 @@ bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const ch
   std::vector<Band> bands;
   for (double X : {-kPupilX, kPupilX}) {
     std::vector<double> mean(size_t(s.width) * size_t(s.height), 0.0);
-    for (const runtime::ComplexField& h : holograms) {
+    for (const cgh::ComplexField& h : holograms) {
       const std::vector<double> image =
-          runtime::reconstructIntensity(h, kBackDepth, {X, 0, kPupilRadius, ""}, kCpu);
+          cgh::reconstructIntensity(h, kBackDepth, {X, 0, kPupilRadius, ""}, kCpu);
       for (size_t k = 0; k < mean.size(); ++k) mean[k] += image[k];
     }
     bands.push_back(findBand(mean, s, X * (1 - ratio), halfWidth));
@@ -286,8 +286,8 @@ bool parallaxHolds(const std::vector<runtime::ComplexField>& holograms, const ch
 }
 
 TEST(Reconstruction, OcclusionHidesABandThatMovesWithThePupil) {
-  samples::GltfBuilder occluded, backOnly;
-  for (samples::GltfBuilder* b : {&occluded, &backOnly}) {
+  cgh::GltfBuilder occluded, backOnly;
+  for (cgh::GltfBuilder* b : {&occluded, &backOnly}) {
     const int white = b->addMaterial({"white", glm::dvec4(1.0), -1});
     addQuad(*b, "back", 0, 0, kBackDepth, 2 * kBackHalfWidth, 0.1e-3, white);
   }
@@ -295,19 +295,19 @@ TEST(Reconstruction, OcclusionHidesABandThatMovesWithThePupil) {
   addQuad(occluded, "strip", 0, 0, kStripDepth, 2 * kStripHalfWidth, 0.2e-3, black);
 
   auto ctx = test::makeValidatedContext();
-  // Both source models of SPEC §5b: with `cell` the ray still decides visibility, so the strip
+  // Both source models of spec §5b: with `cell` the ray still decides visibility, so the strip
   // hides the same band (cells sized for the back patch's distance, as --phase-cell auto does).
-  for (runtime::SourceModel model : {runtime::SourceModel::Hit, runtime::SourceModel::Cell}) {
-    const std::string name = model == runtime::SourceModel::Cell ? "cell" : "hit";
+  for (cgh::SourceModel model : {cgh::SourceModel::Hit, cgh::SourceModel::Cell}) {
+    const std::string name = model == cgh::SourceModel::Cell ? "cell" : "hit";
     SCOPED_TRACE("source " + name);
     auto settingsOf = [&](uint32_t seed) {
-      runtime::HologramSettings s = parallaxSettings(seed);
+      cgh::HologramSettings s = parallaxSettings(seed);
       s.source = model;
       s.cellDistance = kBackDepth;
       return s;
     };
-    const double quantum = model == runtime::SourceModel::Cell ? runtime::makeFan(settingsOf(1)).phaseCell : 0.0;
-    std::vector<runtime::ComplexField> withOcclusion, summed;
+    const double quantum = model == cgh::SourceModel::Cell ? cgh::makeFan(settingsOf(1)).phaseCell : 0.0;
+    std::vector<cgh::ComplexField> withOcclusion, summed;
     for (uint32_t seed : {1u, 2u, 3u}) {
       withOcclusion.push_back(renderVulkan(*ctx, occluded, settingsOf(seed)));
       // Occlusion switched off: each surface's hologram on its own, summed. The strip is black,

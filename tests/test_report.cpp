@@ -1,5 +1,5 @@
 // `holocast report` end to end through the CLI binary (tiny sizes), and the plotting helper
-// (runtime/plot.h) it draws its chart with.
+// (cgh/plot.h) it draws its chart with.
 #include <gtest/gtest.h>
 #include <stb_image.h>
 #include <sys/wait.h>
@@ -13,8 +13,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "runtime/error.h"
-#include "runtime/plot.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/plot.h"
 #include "tests/test_support.h"
 
 namespace holocast::test {
@@ -71,6 +71,30 @@ void expectPng(const std::string& path, int width, int height) {
   EXPECT_GT(coloured, 50u);
 }
 
+// The default without a GPU: the sweep on the CPU fast path, its field checked against the
+// double reference at every density (the fast path makes the reference's decisions).
+TEST(Report, FastCpuSweepComparesWithTheReference) {
+  TempDir dir;
+  const std::string prefix = dir.file("fast");
+  ReportRun r = runHolocast(dir, "report '" + kPyramids + "' " + kTiny +
+                                     " --strides 3,1 --backend fast-cpu --progressive 0 --json --out '" +
+                                     prefix + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(readAll(prefix + ".json"));
+  EXPECT_EQ(j["backend"], "fast-cpu");
+  ASSERT_EQ(j["densities"].size(), 4u);
+  for (const auto& d : j["densities"]) {
+    SCOPED_TRACE("stride " + std::to_string(d["stride"].get<int>()) + ", source " +
+                 d["source"].get<std::string>());
+    // The same decisions as the reference; the wave's arithmetic differs in the last bits and
+    // both fields are compared as complex64 (the file's precision): far inside spec §9's 1e-4.
+    ASSERT_TRUE(d["numerical_error"].is_number());
+    EXPECT_LE(d["numerical_error"].get<double>(), 1e-7);
+    EXPECT_GT(d["rays_cast"].get<uint64_t>(), 0u);
+    ASSERT_TRUE(d["image_error"].is_number());
+  }
+}
+
 TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
   TempDir dir;
   const std::string prefix = dir.file("sweep");
@@ -107,7 +131,7 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
     EXPECT_GT(d["rays_cast"].get<uint64_t>(), 0u);
     EXPECT_GT(d["seconds_per_frame"].get<double>(), 0.0);
     ASSERT_TRUE(d["numerical_error"].is_number());
-    EXPECT_LE(d["numerical_error"].get<double>(), 1e-4) << "SPEC §9";
+    EXPECT_LE(d["numerical_error"].get<double>(), 1e-4) << "spec §9";
     ASSERT_EQ(d["reconstruction_error_per_object"].size(), 2u);
     if (d["reference"].get<bool>()) {
       ++references;
@@ -148,7 +172,7 @@ TEST(Report, VulkanSweepMeasuresEveryDensityAndTheProgressiveCurve) {
   }
   EXPECT_GT(points[0]["field_error"].get<double>(), 1e-3);
   EXPECT_LE(points.back()["field_error"].get<double>(), 1e-5)
-      << "SPEC §6: the mean of s^2 sub-frames is the full field";
+      << "spec §6: the mean of s^2 sub-frames is the full field";
   EXPECT_TRUE(points[0]["reconstruction_error"].is_number());
   EXPECT_TRUE(points.back()["reconstruction_error"].is_number());
   EXPECT_LT(points.back()["reconstruction_error"].get<double>(), 1e-4);
@@ -240,56 +264,56 @@ TEST(Report, RefusesWhatItCannotSweep) {
 }
 
 TEST(ReportPlot, DecadeLabels) {
-  EXPECT_EQ(runtime::decadeLabel(-5), "1e-5");
-  EXPECT_EQ(runtime::decadeLabel(-2), "0.01");
-  EXPECT_EQ(runtime::decadeLabel(0), "1");
-  EXPECT_EQ(runtime::decadeLabel(2), "100");
-  EXPECT_EQ(runtime::decadeLabel(3), "1e3");
+  EXPECT_EQ(cgh::decadeLabel(-5), "1e-5");
+  EXPECT_EQ(cgh::decadeLabel(-2), "0.01");
+  EXPECT_EQ(cgh::decadeLabel(0), "1");
+  EXPECT_EQ(cgh::decadeLabel(2), "100");
+  EXPECT_EQ(cgh::decadeLabel(3), "1e3");
 }
 
 TEST(ReportPlot, CanvasDrawsClippedLinesMarkersAndText) {
-  runtime::Canvas c(40, 30);
-  const runtime::Rgb red{255, 0, 0}, white{255, 255, 255};
+  cgh::Canvas c(40, 30);
+  const cgh::Rgb red{255, 0, 0}, white{255, 255, 255};
   c.line(0, 5, 39, 5, red);
   for (int x = 0; x < 40; ++x) EXPECT_EQ(c.at(x, 5), red) << x;
   EXPECT_EQ(c.at(0, 6), white);
   c.line(-1000, -1000, 1000, 1000, red, 3);  // far outside: clipped, no crash
   EXPECT_EQ(c.at(20, 20), red);
-  c.marker(30, 20, runtime::Marker::Square, {0, 0, 255}, 5);
-  EXPECT_EQ(c.at(30, 20), (runtime::Rgb{0, 0, 255}));
+  c.marker(30, 20, cgh::Marker::Square, {0, 0, 255}, 5);
+  EXPECT_EQ(c.at(30, 20), (cgh::Rgb{0, 0, 255}));
   c.clip(0, 0, 9, 9);
   c.fillRect(0, 0, 39, 29, {1, 2, 3});
-  EXPECT_EQ(c.at(9, 9), (runtime::Rgb{1, 2, 3}));
+  EXPECT_EQ(c.at(9, 9), (cgh::Rgb{1, 2, 3}));
   EXPECT_EQ(c.at(10, 10), red) << "outside the clip rectangle";
   c.resetClip();
-  runtime::Canvas t(60, 12);
+  cgh::Canvas t(60, 12);
   t.text(1, 1, "1e-3 µ", {0, 0, 0});
   int ink = 0;
   for (int y = 0; y < 12; ++y)
-    for (int x = 0; x < 60; ++x) ink += t.at(x, y) == runtime::Rgb{0, 0, 0};
+    for (int x = 0; x < 60; ++x) ink += t.at(x, y) == cgh::Rgb{0, 0, 0};
   EXPECT_GT(ink, 10);
-  EXPECT_GT(runtime::Canvas::textWidth("1e-3"), 10);
-  EXPECT_THROW(runtime::Canvas(0, 10), Error);
+  EXPECT_GT(cgh::Canvas::textWidth("1e-3"), 10);
+  EXPECT_THROW(cgh::Canvas(0, 10), Error);
 }
 
 TEST(ReportPlot, LogLogChartPutsPointsOnTheirDecades) {
-  runtime::LogLogChart chart;
+  cgh::LogLogChart chart;
   chart.title = "t";
   chart.xLabel = "x (s)";
   chart.yLabel = "error";
-  runtime::PlotSeries s{
-      "a", {0.01, 0.1, 1}, {1e-1, 1e-2, 0.0}, {200, 0, 0}, runtime::Marker::Circle};
+  cgh::PlotSeries s{
+      "a", {0.01, 0.1, 1}, {1e-1, 1e-2, 0.0}, {200, 0, 0}, cgh::Marker::Circle};
   chart.series.push_back(s);  // the 0 is left out (log axis)
   chart.width = 400;
   chart.height = 300;
-  const runtime::Canvas c = runtime::renderLogLogChart(chart);
+  const cgh::Canvas c = cgh::renderLogLogChart(chart);
   EXPECT_EQ(c.width(), 400);
   EXPECT_EQ(c.height(), 300);
   int red = 0;
   for (int y = 0; y < c.height(); ++y)
-    for (int x = 0; x < c.width(); ++x) red += c.at(x, y) == runtime::Rgb{200, 0, 0};
+    for (int x = 0; x < c.width(); ++x) red += c.at(x, y) == cgh::Rgb{200, 0, 0};
   EXPECT_GT(red, 50);
-  const std::vector<uint8_t> png = runtime::rgbPng(c);
+  const std::vector<uint8_t> png = cgh::rgbPng(c);
   int w = 0, h = 0, n = 0;
   stbi_uc* back = stbi_load_from_memory(png.data(), int(png.size()), &w, &h, &n, 3);
   ASSERT_NE(back, nullptr);

@@ -1,4 +1,4 @@
-// samples/scene_builder.h: what GltfBuilder writes, read back with tinygltf directly (not with
+// cgh/scene_builder.h: what GltfBuilder writes, read back with tinygltf directly (not with
 // holocast's importer, so that the two check each other), and the geometry helpers.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,13 +15,13 @@
 #include <utility>
 #include <vector>
 
-#include "samples/scene_builder.h"
+#include "holocast/cgh/scene_builder.h"
 
-#include "runtime/tiny_gltf_include.h"
+#include "holocast/cgh/tiny_gltf_include.h"
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
-namespace holocast::samples {
+namespace holocast::cgh {
 namespace {
 
 namespace fs = std::filesystem;
@@ -505,4 +505,4 @@ TEST(GltfBuilder, WritingIntoAMissingDirectoryIsAnInputError) {
 }
 
 }  // namespace
-}  // namespace holocast::samples
+}  // namespace holocast::cgh

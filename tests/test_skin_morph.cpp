@@ -1,4 +1,4 @@
-// Issue 4: skins, morph targets, the per-frame runtime (pose, update, refit) and baking, on the
+// Skins, morph targets, the per-frame runtime (pose, update, refit) and baking, on the
 // Khronos sample models in tests/data/gltf-samples (licences in its SOURCES.md).
 //
 // The expected values come from an evaluation written here from the glTF 2.0 specification and
@@ -21,17 +21,19 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "anim/animated_scene.h"
-#include "anim/pose.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/scene_geometry.h"
-#include "runtime/tiny_gltf_include.h"
-#include "samples/scene_builder.h"
+#include "holocast/anim/bake_pose.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/anim/pose.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/scene_geometry.h"
+#include "holocast/cgh/tiny_gltf_include.h"
+#include "holocast/cgh/scene_builder.h"
 #include "gltf_bytes.h"
-#include "test_support.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
@@ -217,14 +219,14 @@ struct Reference {
   }
 };
 
-runtime::SceneGeometry posedGeometry(const std::string& path, double t) {
-  runtime::Scene scene = runtime::importGltf(path);
+cgh::SceneGeometry posedGeometry(const std::string& path, double t) {
+  cgh::Scene scene = cgh::importGltf(path);
   anim::poseScene(scene, t, {});
-  return runtime::buildSceneGeometry(scene, {});
+  return anim::buildSceneGeometry(scene, {});
 }
 
 double extentOf(const std::vector<glm::dvec3>& points) {
-  runtime::Aabb box;
+  cgh::Aabb box;
   for (const glm::dvec3& p : points) box.grow(p);
   return glm::length(box.extent());
 }
@@ -244,9 +246,9 @@ void expectCornersMatch(const std::string& file, const std::vector<double>& time
   for (double t : times) {
     SCOPED_TRACE(file + " at t = " + std::to_string(t));
     const std::vector<glm::dvec3> expected = reference.corners(node, t);
-    const runtime::SceneGeometry g = posedGeometry(path, t);
+    const cgh::SceneGeometry g = posedGeometry(path, t);
     ASSERT_EQ(g.position.size(), expected.size());
-    // The engine stores a deformed vertex as float32 in world space (runtime/deform.h): half
+    // The engine stores a deformed vertex as float32 in world space (anim/deform.h): half
     // a float ulp of the scene's size, and the test's own rounding; 1e-6 of the size bounds both.
     const double tolerance = 1e-6 * extentOf(expected);
     double worst = 0;
@@ -272,25 +274,25 @@ TEST(Skinning, CesiumManMatchesAnIndependentEvaluation) {
 
 TEST(Skinning, TheVerticesActuallyMoveAndTheRestPoseStays) {
   // Not a test that cannot fail: the skinned corners at two times differ by a visible amount,
-  // while the rest positions (SPEC §5) stay the bind pose.
+  // while the rest positions (spec §5) stay the bind pose.
   const std::string path = kSamples + "CesiumMan/CesiumMan.glb";
-  runtime::SceneGeometry a = posedGeometry(path, 0.0), b = posedGeometry(path, 0.5);
+  cgh::SceneGeometry a = posedGeometry(path, 0.0), b = posedGeometry(path, 0.5);
   double moved = 0;
   for (size_t k = 0; k < a.position.size(); ++k) moved = std::max(moved, glm::length(a.position[k] - b.position[k]));
   EXPECT_GT(moved, 0.05);  // metres: the man walks
   EXPECT_EQ(a.restPosition, b.restPosition);
-  runtime::Scene scene = runtime::importGltf(path);
-  const runtime::Primitive& p = scene.meshes[0].primitives[0];
+  cgh::Scene scene = cgh::importGltf(path);
+  const cgh::Primitive& p = scene.meshes[0].primitives[0];
   EXPECT_EQ(a.restPosition[0], p.positions[p.indices[0]]);
 }
 
 TEST(Skinning, SkinnedNormalsGoByTheInverseTranspose) {
   // A joint with a non-uniform scale: normals must stay perpendicular to the skinned surface.
   // Built in code: one triangle, one joint scaled (1, 4, 1) and rotated.
-  runtime::Scene scene;
+  cgh::Scene scene;
   scene.sourcePath = "code";
-  runtime::Mesh mesh;
-  runtime::Primitive p;
+  cgh::Mesh mesh;
+  cgh::Primitive p;
   p.positions = {{0, 0, 0}, {1, 1, 0}, {0, 1, 1}};
   const glm::dvec3 n = glm::normalize(glm::cross(glm::dvec3(1, 1, 0), glm::dvec3(0, 1, 1)));
   p.normals.assign(3, glm::vec3(n));
@@ -300,15 +302,15 @@ TEST(Skinning, SkinnedNormalsGoByTheInverseTranspose) {
   p.weights = {0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0};
   mesh.primitives.push_back(p);
   scene.meshes.push_back(mesh);
-  runtime::Node skinned;
+  cgh::Node skinned;
   skinned.mesh = 0;
   skinned.skin = 0;
-  runtime::Node joint0, joint1;
+  cgh::Node joint0, joint1;
   joint1.world = glm::scale(glm::rotate(glm::dmat4(1.0), 0.4, glm::dvec3(0, 0, 1)), glm::dvec3(1, 4, 1));
   joint1.world[3] = glm::dvec4(0.1, 0.2, -1.0, 1.0);
   scene.nodes = {skinned, joint0, joint1};
-  scene.skins.push_back(runtime::Skin{"s", {1, 2}, {glm::dmat4(1.0), glm::dmat4(1.0)}});
-  const runtime::SceneGeometry g = runtime::buildSceneGeometry(scene, {});
+  scene.skins.push_back(cgh::Skin{"s", {1, 2}, {glm::dmat4(1.0), glm::dmat4(1.0)}});
+  const cgh::SceneGeometry g = anim::buildSceneGeometry(scene, {});
   ASSERT_EQ(g.position.size(), 3u);
   for (int v = 0; v < 3; ++v)
     EXPECT_LT(glm::length(g.position[size_t(v)] - glm::dvec3(joint1.world * glm::dvec4(glm::dvec3(p.positions[size_t(v)]), 1))), 1e-6);
@@ -331,28 +333,28 @@ TEST(Morphing, AnimatedMorphCubeWeightsAndPositionsMatchAnIndependentEvaluation)
   for (double t : {0.6, 1.37, 3.3}) {
     std::map<int, std::vector<double>> expected;
     reference.worlds(t, &expected);
-    runtime::Scene scene = runtime::importGltf(kSamples + file);
+    cgh::Scene scene = cgh::importGltf(kSamples + file);
     anim::poseScene(scene, t, {});
     ASSERT_EQ(scene.nodes[0].weights.size(), 2u);
     for (size_t k = 0; k < 2; ++k) EXPECT_NEAR(scene.nodes[0].weights[k], expected[0][k], 1e-6);
   }
   // Weights really change through the clip (so the position check above means something).
-  runtime::Scene scene = runtime::importGltf(kSamples + file);
+  cgh::Scene scene = cgh::importGltf(kSamples + file);
   anim::poseScene(scene, 1.37, {});
   EXPECT_GT(std::abs(scene.nodes[0].weights[0]) + std::abs(scene.nodes[0].weights[1]), 0.1);
 }
 
 TEST(Morphing, SimpleMorphDefaultMeshWeightsApplyAtRest) {
   const std::string path = kSamples + "SimpleMorph/SimpleMorph.gltf";
-  runtime::Scene scene = runtime::importGltf(path);
+  cgh::Scene scene = cgh::importGltf(path);
   ASSERT_EQ(scene.meshes[0].morphTargets, 2);
   EXPECT_EQ(scene.meshes[0].weights, (std::vector<double>{0.5, 0.5}));
   EXPECT_EQ(scene.nodes[0].restWeights, (std::vector<double>{0.5, 0.5}));
   // No animation playing: the mesh's default weights displace the rest pose.
-  runtime::Scene unposed = scene;
+  cgh::Scene unposed = scene;
   unposed.animations.clear();
-  const runtime::SceneGeometry g = runtime::buildSceneGeometry(unposed, {});
-  const runtime::Primitive& p = scene.meshes[0].primitives[0];
+  const cgh::SceneGeometry g = anim::buildSceneGeometry(unposed, {});
+  const cgh::Primitive& p = scene.meshes[0].primitives[0];
   for (size_t k = 0; k < 3; ++k) {
     const uint32_t v = p.indices[k];
     glm::dvec3 expected(p.positions[v]);
@@ -369,8 +371,8 @@ std::string importError(const std::string& gltf) {
   const std::string path = dir.file("bad.gltf");
   { std::FILE* f = std::fopen(path.c_str(), "wb"); std::fwrite(gltf.data(), 1, gltf.size(), f); std::fclose(f); }
   try {
-    runtime::Scene scene = runtime::importGltf(path);
-    runtime::buildSceneGeometry(scene, {});
+    cgh::Scene scene = cgh::importGltf(path);
+    anim::buildSceneGeometry(scene, {});
   } catch (const Error& e) {
     return e.what();
   }
@@ -417,12 +419,12 @@ TEST(SkinImport, WeightsOfTheWrongCountOrTypeAreRefused) {
 // --- the frame runtime -----------------------------------------------------------------------
 
 // Every node's box contains its subtree's triangles, and traversal equals brute force.
-void expectBvhSound(const runtime::Bvh& bvh, const runtime::SceneGeometry& g, std::mt19937& rng) {
+void expectBvhSound(const cgh::Bvh& bvh, const cgh::SceneGeometry& g, std::mt19937& rng) {
   const auto& nodes = bvh.nodes;
   std::vector<int> parent(nodes.size(), -1);
   for (size_t i = 0; i < nodes.size(); ++i)
     if (nodes[i].count == 0 && !bvh.empty()) parent[nodes[i].first] = parent[nodes[i].first + 1] = int(i);
-  auto contains = [&](const gpu::BvhNode& n, const glm::dvec3& p) {
+  auto contains = [&](const cgh::BvhNode& n, const glm::dvec3& p) {
     return p.x >= n.minX && p.x <= n.maxX && p.y >= n.minY && p.y <= n.maxY && p.z >= n.minZ && p.z <= n.maxZ;
   };
   for (size_t i = 0; i < nodes.size() && !bvh.empty(); ++i) {
@@ -440,8 +442,8 @@ void expectBvhSound(const runtime::Bvh& bvh, const runtime::SceneGeometry& g, st
     const glm::dvec3 target = lo + glm::dvec3(u(rng), u(rng), u(rng)) * extent;
     const glm::dvec3 origin = target + glm::dvec3(u(rng) - 0.5, u(rng) - 0.5, 1.0) * (glm::length(extent) + 0.1);
     const glm::dvec3 dir = glm::normalize(target - origin);
-    const runtime::BvhHit a = runtime::traverseBvh(bvh, g.position, origin, dir, 0.0, 1e30);
-    const runtime::BvhHit b = runtime::intersectBruteForce(g.position, origin, dir, 0.0, 1e30);
+    const cgh::BvhHit a = cgh::traverseBvh(bvh, g.position, origin, dir, 0.0, 1e30);
+    const cgh::BvhHit b = cgh::intersectBruteForce(g.position, origin, dir, 0.0, 1e30);
     ASSERT_EQ(a.triangle, b.triangle);
     if (a.triangle != UINT32_MAX) {
       ASSERT_EQ(a.hit.t, b.hit.t);
@@ -458,7 +460,7 @@ TEST(AnimatedScene, RefitKeepsTheBvhSoundAndEqualsAFreshBuildOfEachFrame) {
     const std::string path = kSamples + file;
     anim::AnimatedSceneOptions options;
     options.selection = anim::AnimationSelection::parse("all");
-    anim::AnimatedScene animated(runtime::importGltf(path), options);
+    anim::AnimatedScene animated(cgh::importGltf(path), options);
     uint64_t refits = 0;
     for (int frame = 0; frame < 24; ++frame) {
       const double t = 0.173 * frame;
@@ -466,9 +468,9 @@ TEST(AnimatedScene, RefitKeepsTheBvhSoundAndEqualsAFreshBuildOfEachFrame) {
       refits += stats.refitted;
       expectBvhSound(animated.bvh(), animated.geometry(), rng);
       // The incremental update equals a fresh build of the scene posed at t, bit for bit.
-      runtime::Scene fresh = runtime::importGltf(path);
+      cgh::Scene fresh = cgh::importGltf(path);
       anim::poseScene(fresh, t, options.selection);
-      const runtime::SceneGeometry expected = runtime::buildSceneGeometry(fresh, {});
+      const cgh::SceneGeometry expected = anim::buildSceneGeometry(fresh, {});
       ASSERT_EQ(animated.geometry().position, expected.position) << "frame " << frame;
       ASSERT_EQ(animated.geometry().normal, expected.normal) << "frame " << frame;
       ASSERT_EQ(animated.geometry().flags, expected.flags) << "frame " << frame;
@@ -480,7 +482,7 @@ TEST(AnimatedScene, RefitKeepsTheBvhSoundAndEqualsAFreshBuildOfEachFrame) {
 }
 
 TEST(AnimatedScene, AStaticSceneDoesNothingAfterItsFirstFrame) {
-  anim::AnimatedScene still(runtime::importGltf(std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf"), {});
+  anim::AnimatedScene still(cgh::importGltf(std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf"), {});
   const anim::FrameStats first = still.advance(0.0);
   EXPECT_TRUE(first.posed);
   EXPECT_TRUE(first.change.any());
@@ -504,7 +506,7 @@ TEST(AnimatedScene, OnlyTheInstancesAChannelDrivesAreRecomputed) {
   // InterpolationTest: one cube per clip; playing one clip moves one cube of nine.
   anim::AnimatedSceneOptions options;
   options.selection = anim::AnimationSelection::parse("0");
-  anim::AnimatedScene scene(runtime::importGltf(kSamples + "InterpolationTest/InterpolationTest.gltf"), options);
+  anim::AnimatedScene scene(cgh::importGltf(kSamples + "InterpolationTest/InterpolationTest.gltf"), options);
   scene.advance(0.0);
   const size_t instances = scene.geometry().instances.size();
   ASSERT_GT(instances, 2u);
@@ -514,11 +516,11 @@ TEST(AnimatedScene, OnlyTheInstancesAChannelDrivesAreRecomputed) {
   EXPECT_TRUE(s.change.positions);
   EXPECT_FALSE(s.change.lights);
   // A skinned scene reports its stages; a morphed one does no skinning work.
-  anim::AnimatedScene skinned(runtime::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), {});
+  anim::AnimatedScene skinned(cgh::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), {});
   skinned.advance(0);
   EXPECT_TRUE(skinned.stages().skinning);
   EXPECT_FALSE(skinned.stages().morphing);
-  anim::AnimatedScene morphed(runtime::importGltf(kSamples + "AnimatedMorphCube/AnimatedMorphCube.glb"), {});
+  anim::AnimatedScene morphed(cgh::importGltf(kSamples + "AnimatedMorphCube/AnimatedMorphCube.glb"), {});
   morphed.advance(0);
   EXPECT_FALSE(morphed.stages().skinning);
   EXPECT_TRUE(morphed.stages().morphAnimation);
@@ -528,7 +530,7 @@ TEST(AnimatedScene, ADegradedTreeIsRebuiltAndCounted) {
   // A threshold just above 1 makes any loss of quality trigger a rebuild.
   anim::AnimatedSceneOptions options;
   options.rebuildThreshold = 1.0 + 1e-9;
-  anim::AnimatedScene scene(runtime::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), options);
+  anim::AnimatedScene scene(cgh::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), options);
   scene.advance(0.0);
   uint64_t rebuilt = 0;
   for (int f = 1; f <= 10; ++f) rebuilt += scene.advance(0.1 * f).rebuilt;
@@ -536,54 +538,54 @@ TEST(AnimatedScene, ADegradedTreeIsRebuiltAndCounted) {
   EXPECT_EQ(scene.totals().rebuilds, rebuilt + 1);
   EXPECT_EQ(scene.totals().refits, 10u);
   // The default threshold keeps the tree for a short walk.
-  anim::AnimatedScene relaxed(runtime::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), {});
+  anim::AnimatedScene relaxed(cgh::importGltf(kSamples + "CesiumMan/CesiumMan.glb"), {});
   relaxed.advance(0.0);
   for (int f = 1; f <= 3; ++f) relaxed.advance(0.01 * f);
   EXPECT_EQ(relaxed.totals().rebuilds, 1u);
-  EXPECT_LT(relaxed.last().sahRatio, runtime::kBvhRebuildThreshold);
+  EXPECT_LT(relaxed.last().sahRatio, cgh::kBvhRebuildThreshold);
 }
 
 // --- baking: the animated hologram equals the baked one ------------------------------------
 
 TEST(Bake, HologramOfAnAnimatedSceneEqualsTheHologramOfItsBakedPose) {
-  runtime::HologramSettings s;
+  cgh::HologramSettings s;
   s.width = 12;
   s.height = 10;
   s.pitch = 8e-6;
   s.wavelength = 532e-9;
   s.thetaStep = 0.12 * 3.14159265358979323846 / 180.0;
   s.stride = 1;
-  const runtime::Fan fan = runtime::makeFan(s);
+  const cgh::Fan fan = cgh::makeFan(s);
   for (const char* file : {"RiggedSimple/RiggedSimple.glb", "AnimatedMorphCube/AnimatedMorphCube.glb",
                            "BoxAnimated/BoxAnimated.gltf", "SimpleSkin/SimpleSkin.gltf"}) {
     SCOPED_TRACE(file);
     const std::string path = kSamples + file;
-    runtime::Scene scene = runtime::importGltf(path);
-    runtime::PlacementOptions placement;
+    cgh::Scene scene = cgh::importGltf(path);
+    anim::PlacementOptions placement;
     placement.fitDistance = 0.02;
     placement.fitHalfAngle = fan.thetaMax;
-    const runtime::Aabb reference = anim::fitReferenceBounds(scene, {}, placement);
+    const cgh::Aabb reference = anim::fitReferenceBounds(scene, {}, placement);
     placement.fitReference = &reference;
     const double t = 0.83;
     anim::poseScene(scene, t, {});
-    const runtime::SceneGeometry animated = runtime::buildSceneGeometry(scene, placement);
+    const cgh::SceneGeometry animated = anim::buildSceneGeometry(scene, placement);
 
     test::TempDir dir;
-    samples::GltfBuilder builder;
-    samples::bakePose(scene, builder);
+    cgh::GltfBuilder builder;
+    anim::bakePose(scene, builder);
     builder.write(dir.file("baked.gltf"));
-    runtime::Scene baked = runtime::importGltf(dir.file("baked.gltf"));
+    cgh::Scene baked = cgh::importGltf(dir.file("baked.gltf"));
     EXPECT_TRUE(baked.animations.empty());
     EXPECT_TRUE(baked.skins.empty());
-    const runtime::SceneGeometry still = runtime::buildSceneGeometry(baked, placement);
+    const cgh::SceneGeometry still = anim::buildSceneGeometry(baked, placement);
     ASSERT_EQ(still.position.size(), animated.position.size());
     EXPECT_EQ(still.restPosition, animated.restPosition);
 
-    const auto a = runtime::computeHologramCpu(animated, runtime::buildBvh(animated.position), s, fan);
-    const auto b = runtime::computeHologramCpu(still, runtime::buildBvh(still.position), s, fan);
+    const auto a = cgh::computeHologramCpu(animated, cgh::buildBvh(animated.position), s, fan);
+    const auto b = cgh::computeHologramCpu(still, cgh::buildBvh(still.position), s, fan);
     EXPECT_GT(a.raysHit, 0u);
     const double error = test::relativeError(b.field, a.field);
-    EXPECT_LE(error, 1e-4);  // SPEC §9
+    EXPECT_LE(error, 1e-4);  // spec §9
     std::printf("[ bake     ] %s: %llu rays hit, baked against animated %.3g\n", file,
                 static_cast<unsigned long long>(a.raysHit), error);
   }
@@ -621,7 +623,7 @@ TEST(SceneCommand, JsonGivesMorphWeightsSkinsAndStagesAndBakes) {
   Cli r = runCli(dir, "scene '" + kSamples + "AnimatedMorphCube/AnimatedMorphCube.glb' --time 1.37s --json");
   ASSERT_EQ(r.status, 0) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out);
-  runtime::Scene scene = runtime::importGltf(kSamples + "AnimatedMorphCube/AnimatedMorphCube.glb");
+  cgh::Scene scene = cgh::importGltf(kSamples + "AnimatedMorphCube/AnimatedMorphCube.glb");
   anim::poseScene(scene, 1.37, {});
   ASSERT_EQ(j["nodes"][0]["weights"].size(), 2u);
   for (size_t k = 0; k < 2; ++k)
@@ -638,11 +640,11 @@ TEST(SceneCommand, JsonGivesMorphWeightsSkinsAndStagesAndBakes) {
   EXPECT_TRUE(j["stages"]["refit"].get<bool>());
   ASSERT_EQ(j["skins"].size(), 1u);
   EXPECT_EQ(j["skins"][0]["joints"], nlohmann::json::array({3, 4}));
-  runtime::Scene still = runtime::importGltf(baked);
+  cgh::Scene still = cgh::importGltf(baked);
   EXPECT_TRUE(still.animations.empty());
   EXPECT_TRUE(still.skins.empty());
   // The skinned instance's bounds in the JSON are those of the posed (skinned) vertices.
-  const runtime::SceneGeometry g = runtime::buildSceneGeometry(still, {});
+  const cgh::SceneGeometry g = anim::buildSceneGeometry(still, {});
   const nlohmann::json& box = j["meshes"][0]["instances"][0]["bounds"];
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(box["min"][c].get<double>(), g.bounds.min[c], 1e-6);
@@ -653,24 +655,24 @@ TEST(SceneCommand, JsonGivesMorphWeightsSkinsAndStagesAndBakes) {
 }  // namespace
 }  // namespace holocast
 
-#include "gpu/hologram_pass.h"
+#include "holocast/gpu/hologram_pass.h"
 
 namespace holocast {
 namespace {
 
 TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
-  runtime::HologramSettings s;
+  cgh::HologramSettings s;
   s.width = 10;
   s.height = 8;
   s.thetaStep = 0.15 * 3.14159265358979323846 / 180.0;
   s.stride = 1;
-  const runtime::Fan fan = runtime::makeFan(s);
+  const cgh::Fan fan = cgh::makeFan(s);
   auto ctx = test::makeValidatedContext();
   {
     anim::AnimatedSceneOptions options;
     options.placement.fitDistance = 0.02;
     options.placement.fitHalfAngle = fan.thetaMax;
-    anim::AnimatedScene scene(runtime::importGltf(kSamples + "RiggedSimple/RiggedSimple.glb"), options);
+    anim::AnimatedScene scene(cgh::importGltf(kSamples + "RiggedSimple/RiggedSimple.glb"), options);
     scene.advance(0.0);
     gpu::HologramPass pass(*ctx, scene.geometry(), scene.bvh());
     for (int f = 1; f <= 3; ++f) {
@@ -681,7 +683,7 @@ TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
       const uint64_t sent = pass.bytesUploaded() - before;
       const uint64_t triangles = scene.geometry().triangleCount();
       // Positions, normals and nodes; never the static per-triangle data, materials or texels.
-      EXPECT_EQ(sent, triangles * (72 + 40) + scene.bvh().nodes.size() * sizeof(gpu::BvhNode) +
+      EXPECT_EQ(sent, triangles * (72 + 40) + scene.bvh().nodes.size() * sizeof(cgh::BvhNode) +
                           (stats.change.topology ? triangles * 72 : 0));
       const gpu::GpuHologram updated = pass.compute(s, fan);
       gpu::HologramPass fresh(*ctx, scene.geometry(), scene.bvh());
@@ -692,7 +694,7 @@ TEST(AnimatedScene, TheGpuGetsOnlyWhatChangedAndMatchesAFreshPassEveryFrame) {
   }
   {
     // A still scene: nothing to send after the first frame.
-    anim::AnimatedScene still(runtime::importGltf(std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf"), {});
+    anim::AnimatedScene still(cgh::importGltf(std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf"), {});
     still.advance(0.0);
     gpu::HologramPass pass(*ctx, still.geometry(), still.bvh());
     const uint64_t atStart = pass.bytesUploaded();

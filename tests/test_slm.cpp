@@ -1,5 +1,5 @@
-// The SLM device layer (issue 7 items 1-4): device/slm_profile.h (profiles), device/calibration.h
-// (phase LUTs, correction maps), device/slm_encoding.h (carriers, quantisation, packings; the CPU
+// The SLM device layer: cgh/slm_profile.h (profiles), cgh/calibration.h
+// (phase LUTs, correction maps), cgh/slm_encoding.h (carriers, quantisation, packings; the CPU
 // reference), gpu/slm_encode_pass.h (the same on the device, against the reference on lavapipe
 // with validation), and a reconstruction that shows the blaze moving the image by the grating
 // equation's angle.
@@ -18,24 +18,24 @@
 #include <string>
 #include <vector>
 
-#include "device/calibration.h"
-#include "device/slm_encoding.h"
-#include "device/slm_profile.h"
-#include "gpu/encode_pass.h"
-#include "gpu/slm_encode_pass.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
-#include "runtime/propagation.h"
-#include "runtime/reconstruction.h"
-#include "tests/test_support.h"
+#include "holocast/cgh/calibration.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/cgh/slm_profile.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/gpu/slm_encode_pass.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/propagation.h"
+#include "holocast/cgh/reconstruction.h"
+#include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
 
 using Complex = std::complex<float>;
-using device::Packing;
-using device::PackingKind;
-using device::SlmEncoding;
+using cgh::Packing;
+using cgh::PackingKind;
+using cgh::SlmEncoding;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -137,13 +137,13 @@ SlmEncoding plainEncoding(int width, int height, int levels, Packing packing = {
 // --- profiles ------------------------------------------------------------------------------------
 
 TEST(SlmProfile, BuiltInsLoadWithSaneValues) {
-  std::vector<std::string> names = device::listSlmProfiles();
+  std::vector<std::string> names = cgh::listSlmProfiles();
   EXPECT_EQ(names,
             (std::vector<std::string>{"holoeye-gaea-2", "holoeye-heo-1080p", "holoeye-pluto-2.1",
                                       "meadowlark-1920x1152", "santec-slm-200", "ti-dlp6750-plm"}));
   for (const std::string& name : names) {
     SCOPED_TRACE(name);
-    device::SlmProfile p = device::loadSlmProfile(name);
+    cgh::SlmProfile p = cgh::loadSlmProfile(name);
     EXPECT_EQ(p.name, name);
     EXPECT_GE(p.width, 640);
     EXPECT_GE(p.height, 480);
@@ -163,21 +163,21 @@ TEST(SlmProfile, BuiltInsLoadWithSaneValues) {
     }
     EXPECT_GT(p.source.size(), 40u);
   }
-  device::SlmProfile heo = device::loadSlmProfile("holoeye-heo-1080p");  // the paper's SLM
+  cgh::SlmProfile heo = cgh::loadSlmProfile("holoeye-heo-1080p");  // the paper's SLM
   EXPECT_EQ(heo.width, 1920);
   EXPECT_EQ(heo.height, 1080);
   EXPECT_DOUBLE_EQ(heo.pitchMetres, 8e-6);
   EXPECT_EQ(heo.phaseLevels, 256);
   EXPECT_EQ(heo.packing, (Packing{PackingKind::Gray8, 1}));
-  device::SlmProfile gaea = device::loadSlmProfile("holoeye-gaea-2");
+  cgh::SlmProfile gaea = cgh::loadSlmProfile("holoeye-gaea-2");
   EXPECT_EQ(gaea.width, 4160);
   EXPECT_DOUBLE_EQ(gaea.pitchMetres, 3.74e-6);
-  device::SlmProfile meadowlark = device::loadSlmProfile("meadowlark-1920x1152");
+  cgh::SlmProfile meadowlark = cgh::loadSlmProfile("meadowlark-1920x1152");
   EXPECT_EQ(meadowlark.height, 1152);
   EXPECT_DOUBLE_EQ(meadowlark.pitchMetres, 9.2e-6);
   EXPECT_EQ(meadowlark.packing.kind, PackingKind::Gray8);  // the HDMI SLM reads 8 bits, red channel
   EXPECT_EQ(meadowlark.phaseLevels, 256);
-  device::SlmProfile plm = device::loadSlmProfile("ti-dlp6750-plm");
+  cgh::SlmProfile plm = cgh::loadSlmProfile("ti-dlp6750-plm");
   EXPECT_EQ(plm.packing.kind, PackingKind::Plm);
   EXPECT_EQ(plm.phaseLevels, 16);
   EXPECT_EQ(plm.packing.capacity(), 16);
@@ -187,10 +187,10 @@ TEST(SlmProfile, BuiltInsLoadWithSaneValues) {
 }
 
 TEST(SlmProfile, NamesAreCaseInsensitiveAndUnknownNamesListTheKnownOnes) {
-  EXPECT_EQ(device::loadSlmProfile("HOLOEYE-PLUTO-2.1").name, "holoeye-pluto-2.1");
-  expectError([] { device::loadSlmProfile("pluto3"); }, ErrorKind::Usage,
+  EXPECT_EQ(cgh::loadSlmProfile("HOLOEYE-PLUTO-2.1").name, "holoeye-pluto-2.1");
+  expectError([] { cgh::loadSlmProfile("pluto3"); }, ErrorKind::Usage,
               {"--slm", "'pluto3'", "holoeye-heo-1080p", "ti-dlp6750-plm"});
-  expectError([] { device::loadSlmProfile("/nonexistent/slm.json"); }, ErrorKind::Input,
+  expectError([] { cgh::loadSlmProfile("/nonexistent/slm.json"); }, ErrorKind::Input,
               {"/nonexistent/slm.json", "cannot open"});
 }
 
@@ -203,7 +203,7 @@ TEST(SlmProfile, LoadsFromAPathAndRefusesMalformedProfiles) {
     "usb": {"vendor_id": "0x1234", "product_id": "0xABCD"}, "source": "lab measurement"})";
   const std::string path = dir.file("lab.json");
   writeText(path, good);
-  device::SlmProfile p = device::loadSlmProfile(path);
+  cgh::SlmProfile p = cgh::loadSlmProfile(path);
   EXPECT_EQ(p.width, 64);
   EXPECT_EQ(p.usbProductId, uint16_t(0xABCD));
   EXPECT_FALSE(p.hasDisplay);
@@ -233,27 +233,27 @@ TEST(SlmProfile, LoadsFromAPathAndRefusesMalformedProfiles) {
     ASSERT_NE(at, std::string::npos);
     text.replace(at, c.from.size(), c.to);
     writeText(path, text);
-    expectError([&] { device::loadSlmProfile(path); }, ErrorKind::Input, {path, c.expected});
+    expectError([&] { cgh::loadSlmProfile(path); }, ErrorKind::Input, {path, c.expected});
   }
   writeText(path, "");
-  expectError([&] { device::loadSlmProfile(path); }, ErrorKind::Input, {path, "not valid JSON"});
+  expectError([&] { cgh::loadSlmProfile(path); }, ErrorKind::Input, {path, "not valid JSON"});
   writeText(path, "[1, 2]");
-  expectError([&] { device::loadSlmProfile(path); }, ErrorKind::Input, {path, "JSON object"});
+  expectError([&] { cgh::loadSlmProfile(path); }, ErrorKind::Input, {path, "JSON object"});
 }
 
 TEST(SlmPacking, ParsesNamesAndKnowsItsCapacity) {
-  EXPECT_EQ(device::parsePacking("gray8", "--packing"), (Packing{PackingKind::Gray8, 1}));
-  EXPECT_EQ(device::parsePacking("bitplane", "--packing"), (Packing{PackingKind::Bitplane, 1}));
-  Packing four = device::parsePacking("bitplane:4", "--packing");
+  EXPECT_EQ(cgh::parsePacking("gray8", "--packing"), (Packing{PackingKind::Gray8, 1}));
+  EXPECT_EQ(cgh::parsePacking("bitplane", "--packing"), (Packing{PackingKind::Bitplane, 1}));
+  Packing four = cgh::parsePacking("bitplane:4", "--packing");
   EXPECT_EQ(four.capacity(), 16);
   EXPECT_EQ(four.slots(), 6);
   EXPECT_EQ(four.channels(), 3);
-  EXPECT_EQ(device::packingName(four), "bitplane:4");
-  EXPECT_EQ(device::parsePacking("rgb10", "x").capacity(), 1024);
-  EXPECT_EQ(device::parsePacking("rg16", "x").capacity(), 65536);
-  EXPECT_EQ(device::parsePacking("bitplane:3", "x").slots(), 8);
+  EXPECT_EQ(cgh::packingName(four), "bitplane:4");
+  EXPECT_EQ(cgh::parsePacking("rgb10", "x").capacity(), 1024);
+  EXPECT_EQ(cgh::parsePacking("rg16", "x").capacity(), 65536);
+  EXPECT_EQ(cgh::parsePacking("bitplane:3", "x").slots(), 8);
   for (const char* bad : {"", "gray", "bitplane:0", "bitplane:9", "bitplane:", "RGB10", "rg16 "})
-    expectError([&] { device::parsePacking(bad, "--packing"); }, ErrorKind::Usage, {"--packing"});
+    expectError([&] { cgh::parsePacking(bad, "--packing"); }, ErrorKind::Usage, {"--packing"});
 }
 
 // --- LUTs ----------------------------------------------------------------------------------------
@@ -262,7 +262,7 @@ TEST(SlmLut, ReadsEachFormat) {
   test::TempDir dir;
   const auto load = [&](const std::string& name, const std::string& text) {
     writeText(dir.file(name), text);
-    return device::loadPhaseLut(dir.file(name));
+    return cgh::loadPhaseLut(dir.file(name));
   };
   const std::vector<uint16_t> expected = {0, 300, 700, 1023};
   EXPECT_EQ(load("a.csv", "level\n0\n300\n700\n1023\n").levels, expected);
@@ -277,7 +277,7 @@ TEST(SlmLut, ReadsEachFormat) {
   EXPECT_EQ(
       load("gamma.txt", "# HOLOEYE-style gamma export\n0\n300\n; comment\n700\n1023\n").levels,
       expected);
-  device::PhaseLut json =
+  cgh::PhaseLut json =
       load("lut.json", R"({"levels": [0, 300, 700, 1023], "wavelength_m": 6.33e-7})");
   EXPECT_EQ(json.levels, expected);
   EXPECT_DOUBLE_EQ(json.wavelengthMetres, 6.33e-7);
@@ -296,7 +296,7 @@ TEST(SlmLut, InvertsAMeasuredResponseToTheNearestLevel) {
     csv += std::to_string(l) + "," + std::to_string(2 * kPi * cycles[l] + (l == 3 ? 2 * kPi : 0)) +
            "\n";
   writeText(dir.file("plm.csv"), csv);
-  device::PhaseLut lut = device::loadPhaseLut(dir.file("plm.csv"));
+  cgh::PhaseLut lut = cgh::loadPhaseLut(dir.file("plm.csv"));
   ASSERT_EQ(lut.levels.size(), 4096u);
   EXPECT_EQ(lut.levelFor(0.05), 0);
   EXPECT_EQ(lut.levelFor(0.15), 1);
@@ -307,7 +307,7 @@ TEST(SlmLut, InvertsAMeasuredResponseToTheNearestLevel) {
   writeText(
       dir.file("plm.json"),
       R"({"level_phase_rad": [0, 1.2566370614359172, 3.4557519189487724, 5.026548245743669]})");
-  EXPECT_EQ(device::loadPhaseLut(dir.file("plm.json")).levels, lut.levels);
+  EXPECT_EQ(cgh::loadPhaseLut(dir.file("plm.json")).levels, lut.levels);
 }
 
 TEST(SlmLut, RefusesMalformedFilesNamingFileAndLine) {
@@ -338,11 +338,11 @@ TEST(SlmLut, RefusesMalformedFilesNamingFileAndLine) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     writeText(dir.file(c.name), c.text);
-    expectError([&] { device::loadPhaseLut(dir.file(c.name)); }, ErrorKind::Input, {c.expected});
+    expectError([&] { cgh::loadPhaseLut(dir.file(c.name)); }, ErrorKind::Input, {c.expected});
   }
-  expectError([&] { device::loadPhaseLut(dir.file("x.lut")); }, ErrorKind::Input,
+  expectError([&] { cgh::loadPhaseLut(dir.file("x.lut")); }, ErrorKind::Input,
               {"x.lut", "cannot open"});
-  expectError([&] { device::loadPhaseLut(dir.file("x.xlsx")); }, ErrorKind::Usage,
+  expectError([&] { cgh::loadPhaseLut(dir.file("x.xlsx")); }, ErrorKind::Usage,
               {"x.xlsx", "unknown LUT format"});
 }
 
@@ -354,45 +354,45 @@ TEST(SlmCorrection, ReadsGrayImagesOfTheSlmSizeOnly) {
   std::vector<uint8_t> gray(w * h);
   for (int k = 0; k < w * h; ++k) gray[size_t(k)] = uint8_t(k * 10);
   ASSERT_TRUE(stbi_write_png(dir.file("c8.png").c_str(), w, h, 1, gray.data(), w));
-  device::CorrectionMap map = device::loadCorrectionMap(dir.file("c8.png"), w, h);
+  cgh::CorrectionMap map = cgh::loadCorrectionMap(dir.file("c8.png"), w, h);
   ASSERT_EQ(map.cycles.size(), size_t(w * h));
   EXPECT_FLOAT_EQ(map.cycles[0], 0.f);
   EXPECT_FLOAT_EQ(map.cycles[5], 50.f / 256.f);
   EXPECT_FLOAT_EQ(map.cycles[23], 230.f / 256.f);
   // A 2π level of 200 (a vendor's value for the wavelength): 230 -> 230/200 - 1.
-  map = device::loadCorrectionMap(dir.file("c8.png"), w, h, 200);
+  map = cgh::loadCorrectionMap(dir.file("c8.png"), w, h, 200);
   EXPECT_FLOAT_EQ(map.cycles[23], float(230.0 / 200.0 - 1.0));
   // The same as a 24-bit BMP (R = G = B), as vendors ship them.
   std::vector<uint8_t> rgb;
   for (uint8_t g : gray) rgb.insert(rgb.end(), 3, g);
   ASSERT_TRUE(stbi_write_bmp(dir.file("c8.bmp").c_str(), w, h, 3, rgb.data()));
-  EXPECT_EQ(device::loadCorrectionMap(dir.file("c8.bmp"), w, h).cycles,
-            device::loadCorrectionMap(dir.file("c8.png"), w, h).cycles);
+  EXPECT_EQ(cgh::loadCorrectionMap(dir.file("c8.bmp"), w, h).cycles,
+            cgh::loadCorrectionMap(dir.file("c8.png"), w, h).cycles);
   // 16-bit PNG: level v is v / 65536 cycles.
   std::vector<uint16_t> wide(size_t(w * h));
   for (int k = 0; k < w * h; ++k) wide[size_t(k)] = uint16_t(k * 2731);
   writeText(dir.file("c16.png"), png16(wide, w, h));
-  map = device::loadCorrectionMap(dir.file("c16.png"), w, h);
+  map = cgh::loadCorrectionMap(dir.file("c16.png"), w, h);
   EXPECT_FLOAT_EQ(map.cycles[1], float(2731 / 65536.0));
   EXPECT_FLOAT_EQ(map.cycles[23], float(23 * 2731 / 65536.0));
   // 16-bit PNM is refused (Debian's stb 2.27 reads its big-endian samples byte-swapped).
   std::string pgm = "P5\n6 4\n65535\n" + std::string(size_t(2 * w * h), '\x01');
   writeText(dir.file("c16.pgm"), pgm);
-  expectError([&] { device::loadCorrectionMap(dir.file("c16.pgm"), w, h); }, ErrorKind::Input,
+  expectError([&] { cgh::loadCorrectionMap(dir.file("c16.pgm"), w, h); }, ErrorKind::Input,
               {"c16.pgm", "16-bit corrections must be PNG"});
 
-  expectError([&] { device::loadCorrectionMap(dir.file("c8.png"), 8, 4); }, ErrorKind::Input,
+  expectError([&] { cgh::loadCorrectionMap(dir.file("c8.png"), 8, 4); }, ErrorKind::Input,
               {"c8.png", "the correction is 6x4, the SLM is 8x4"});
   rgb[4] = 99;  // pixel 1: R = G != B
   ASSERT_TRUE(stbi_write_png(dir.file("colour.png").c_str(), w, h, 3, rgb.data(), 3 * w));
-  expectError([&] { device::loadCorrectionMap(dir.file("colour.png"), w, h); }, ErrorKind::Input,
+  expectError([&] { cgh::loadCorrectionMap(dir.file("colour.png"), w, h); }, ErrorKind::Input,
               {"colour.png", "pixel (1, 0) is not gray"});
   writeText(dir.file("junk.png"), "not an image");
-  expectError([&] { device::loadCorrectionMap(dir.file("junk.png"), w, h); }, ErrorKind::Input,
+  expectError([&] { cgh::loadCorrectionMap(dir.file("junk.png"), w, h); }, ErrorKind::Input,
               {"junk.png", "cannot be decoded"});
   // An encoding refuses a correction of another size.
   SlmEncoding e = plainEncoding(8, 4, 256);
-  e.correction = device::loadCorrectionMap(dir.file("c8.png"), w, h);
+  e.correction = cgh::loadCorrectionMap(dir.file("c8.png"), w, h);
   expectError([&] { e.validate(); }, ErrorKind::Usage, {"--correction", "6x4, the SLM is 8x4"});
 }
 
@@ -402,21 +402,21 @@ TEST(SlmCarrier, BlazeAndLensHaveTheirKnownValues) {
   SlmEncoding e = plainEncoding(4, 3, 256);
   e.blaze = {0.25, 0.125};
   // x = i − 1.5, y = 1 − j: 0.25·x + 0.125·y, wrapped.
-  EXPECT_DOUBLE_EQ(device::carrierCycles(e, 0, 0), 0.25 * -1.5 + 0.125 + 1);  // 0.75
-  EXPECT_DOUBLE_EQ(device::carrierCycles(e, 3, 0), 0.375 + 0.125);
-  EXPECT_DOUBLE_EQ(device::carrierCycles(e, 3, 2), 0.375 - 0.125);
+  EXPECT_DOUBLE_EQ(cgh::carrierCycles(e, 0, 0), 0.25 * -1.5 + 0.125 + 1);  // 0.75
+  EXPECT_DOUBLE_EQ(cgh::carrierCycles(e, 3, 0), 0.375 + 0.125);
+  EXPECT_DOUBLE_EQ(cgh::carrierCycles(e, 3, 2), 0.375 - 0.125);
   // The lens: −r²/(2λF) cycles, r = p·(x, y).
   SlmEncoding lens = plainEncoding(5, 5, 256);
   lens.lensFocalMetres = 0.1;
   const double r2 = 2 * (2 * 8e-6) * (2 * 8e-6);  // corner pixel (0, 0): x = −2, y = 2
   double expected = -r2 / (2 * 633e-9 * 0.1);
   expected -= std::floor(expected);
-  EXPECT_NEAR(device::carrierCycles(lens, 0, 0), expected, 1e-15);
-  EXPECT_DOUBLE_EQ(device::carrierCycles(lens, 2, 2), 0.0);  // the centre
+  EXPECT_NEAR(cgh::carrierCycles(lens, 0, 0), expected, 1e-15);
+  EXPECT_DOUBLE_EQ(cgh::carrierCycles(lens, 2, 2), 0.0);  // the centre
   // The grating equation: sin θ = λ f / p.
-  device::Blaze b = device::blazeFromAngles(0.5 * kPi / 180, 0, 633e-9, 8e-6);
+  cgh::Blaze b = cgh::blazeFromAngles(0.5 * kPi / 180, 0, 633e-9, 8e-6);
   EXPECT_NEAR(b.cyclesPerPixelX, 8e-6 * std::sin(0.5 * kPi / 180) / 633e-9, 1e-15);
-  EXPECT_NEAR(device::blazeAngle(b.cyclesPerPixelX, 633e-9, 8e-6), 0.5 * kPi / 180, 1e-15);
+  EXPECT_NEAR(cgh::blazeAngle(b.cyclesPerPixelX, 633e-9, 8e-6), 0.5 * kPi / 180, 1e-15);
 }
 
 TEST(SlmCarrier, LosesNothingAtLargeCoordinates) {
@@ -429,7 +429,7 @@ TEST(SlmCarrier, LosesNothingAtLargeCoordinates) {
     long double x = i - 32767.5L;
     long double c = (long double)(e.blaze.cyclesPerPixelX) * x - a * x * x;
     c -= std::floor(c);
-    double d = std::abs(double(c) - device::carrierCycles(e, i, 0));
+    double d = std::abs(double(c) - cgh::carrierCycles(e, i, 0));
     worst = std::max(worst, std::min(d, 1 - d));
   }
   // ~2.7e5 cycles of lens at the edge: double keeps ~1e-11 cycles there (a float would lose all).
@@ -437,27 +437,27 @@ TEST(SlmCarrier, LosesNothingAtLargeCoordinates) {
 }
 
 TEST(SlmCarrier, ParsesBlazeAndLensOptions) {
-  device::Blaze b = device::parseBlaze("0.125,-0.0625", 0, 0, "--blaze");
-  EXPECT_EQ(b, (device::Blaze{0.125, -0.0625}));
-  EXPECT_EQ(device::parseBlaze("0.2", 0, 0, "--blaze"), (device::Blaze{0.2, 0}));
-  b = device::parseBlaze("0.5deg,2mrad", 633e-9, 8e-6, "--blaze");
+  cgh::Blaze b = cgh::parseBlaze("0.125,-0.0625", 0, 0, "--blaze");
+  EXPECT_EQ(b, (cgh::Blaze{0.125, -0.0625}));
+  EXPECT_EQ(cgh::parseBlaze("0.2", 0, 0, "--blaze"), (cgh::Blaze{0.2, 0}));
+  b = cgh::parseBlaze("0.5deg,2mrad", 633e-9, 8e-6, "--blaze");
   EXPECT_NEAR(b.cyclesPerPixelX, 8e-6 * std::sin(0.5 * kPi / 180) / 633e-9, 1e-15);
   EXPECT_NEAR(b.cyclesPerPixelY, 8e-6 * std::sin(2e-3) / 633e-9, 1e-15);
-  EXPECT_DOUBLE_EQ(device::parseLensFocal("250mm", "--lens"), 0.25);
-  EXPECT_DOUBLE_EQ(device::parseLensFocal("-1m", "--lens"), -1.0);
-  expectError([] { device::parseBlaze("0.6", 0, 0, "--blaze"); }, ErrorKind::Usage,
+  EXPECT_DOUBLE_EQ(cgh::parseLensFocal("250mm", "--lens"), 0.25);
+  EXPECT_DOUBLE_EQ(cgh::parseLensFocal("-1m", "--lens"), -1.0);
+  expectError([] { cgh::parseBlaze("0.6", 0, 0, "--blaze"); }, ErrorKind::Usage,
               {"--blaze", "0.5"});
-  expectError([] { device::parseBlaze("5deg", 633e-9, 8e-6, "--blaze"); }, ErrorKind::Usage,
+  expectError([] { cgh::parseBlaze("5deg", 633e-9, 8e-6, "--blaze"); }, ErrorKind::Usage,
               {"--blaze"});
-  expectError([] { device::parseBlaze("1deg", 0, 0, "--blaze"); }, ErrorKind::Usage,
+  expectError([] { cgh::parseBlaze("1deg", 0, 0, "--blaze"); }, ErrorKind::Usage,
               {"--blaze", "wavelength"});
-  expectError([] { device::parseBlaze("0.1,0.1,0.1", 0, 0, "--blaze"); }, ErrorKind::Usage,
+  expectError([] { cgh::parseBlaze("0.1,0.1,0.1", 0, 0, "--blaze"); }, ErrorKind::Usage,
               {"--blaze"});
-  expectError([] { device::parseBlaze("abc", 0, 0, "--blaze"); }, ErrorKind::Usage, {"--blaze"});
-  expectError([] { device::parseBlaze(",0.1", 0, 0, "--blaze"); }, ErrorKind::Usage, {"--blaze"});
-  expectError([] { device::parseLensFocal("0mm", "--lens"); }, ErrorKind::Usage,
+  expectError([] { cgh::parseBlaze("abc", 0, 0, "--blaze"); }, ErrorKind::Usage, {"--blaze"});
+  expectError([] { cgh::parseBlaze(",0.1", 0, 0, "--blaze"); }, ErrorKind::Usage, {"--blaze"});
+  expectError([] { cgh::parseLensFocal("0mm", "--lens"); }, ErrorKind::Usage,
               {"--lens", "nonzero"});
-  expectError([] { device::parseLensFocal("250", "--lens"); }, ErrorKind::Usage, {"--lens"});
+  expectError([] { cgh::parseLensFocal("250", "--lens"); }, ErrorKind::Usage, {"--lens"});
 }
 
 // --- quantisation and packing
@@ -475,7 +475,7 @@ TEST(SlmEncoding, PlainEncodingIsTheSpecKinoformBitForBit) {
   field[6] = {1.f, -1e-30f};
   SlmEncoding e = plainEncoding(97, 61, 256);
   EXPECT_TRUE(e.plainKinoform());
-  EXPECT_EQ(device::encodeFrame(e, field), runtime::encodeKinoform(field));
+  EXPECT_EQ(cgh::encodeFrame(e, field), cgh::encodeKinoform(field));
 }
 
 TEST(SlmEncoding, QuantisesCarriersToKnownLevels) {
@@ -484,51 +484,51 @@ TEST(SlmEncoding, QuantisesCarriersToKnownLevels) {
   SlmEncoding e = plainEncoding(4, 1, 4);
   e.blaze = {0.25, 0};
   std::vector<Complex> ones(4, Complex(1.f, 0.f));
-  EXPECT_EQ(device::encodeFrame(e, ones), (std::vector<uint8_t>{3, 0, 1, 2}));
+  EXPECT_EQ(cgh::encodeFrame(e, ones), (std::vector<uint8_t>{3, 0, 1, 2}));
   // With a LUT mapping index k to 10·k + 1.
   e.lut.levels = {1, 11, 21, 31};
   e.lut.origin = "test";
-  EXPECT_EQ(device::encodeFrame(e, ones), (std::vector<uint8_t>{31, 1, 11, 21}));
+  EXPECT_EQ(cgh::encodeFrame(e, ones), (std::vector<uint8_t>{31, 1, 11, 21}));
   // A correction of half a cycle everywhere moves every index by 2.
   e.lut = {};
-  e.correction = device::correctionFromLevels(std::vector<uint16_t>(4, 128), 4, 1, 8, 0, "half");
-  EXPECT_EQ(device::encodeFrame(e, ones), (std::vector<uint8_t>{1, 2, 3, 0}));
+  e.correction = cgh::correctionFromLevels(std::vector<uint16_t>(4, 128), 4, 1, 8, 0, "half");
+  EXPECT_EQ(cgh::encodeFrame(e, ones), (std::vector<uint8_t>{1, 2, 3, 0}));
   // H = i (phase π/2) on 256 levels with no carrier: 64; with a correction of 1/256 cycle: 65.
   SlmEncoding k = plainEncoding(1, 1, 256);
   std::vector<Complex> i1{Complex(0.f, 1.f)};
-  EXPECT_EQ(device::encodeFrame(k, i1), (std::vector<uint8_t>{64}));
-  k.correction = device::correctionFromLevels(std::vector<uint16_t>{1}, 1, 1, 8, 0, "one");
-  EXPECT_EQ(device::encodeFrame(k, i1), (std::vector<uint8_t>{65}));
+  EXPECT_EQ(cgh::encodeFrame(k, i1), (std::vector<uint8_t>{64}));
+  k.correction = cgh::correctionFromLevels(std::vector<uint16_t>{1}, 1, 1, 8, 0, "one");
+  EXPECT_EQ(cgh::encodeFrame(k, i1), (std::vector<uint8_t>{65}));
 }
 
 TEST(SlmPacking, PacksKnownBytes) {
   const std::vector<uint16_t> levels = {1023, 682, 0, 1};
   std::vector<uint8_t> frame(12, 0xEE);
-  device::packLevels({PackingKind::Rgb10, 1}, levels, 0, frame);
+  cgh::packLevels({PackingKind::Rgb10, 1}, levels, 0, frame);
   EXPECT_EQ(frame, (std::vector<uint8_t>{255, 0, 3, 170, 0, 2, 0, 0, 0, 0, 0, 1}));
   const std::vector<uint16_t> wide = {0xBEEF, 0x0102, 0xFFFF, 0};
-  device::packLevels({PackingKind::Rg16, 1}, wide, 0, frame);
+  cgh::packLevels({PackingKind::Rg16, 1}, wide, 0, frame);
   EXPECT_EQ(frame, (std::vector<uint8_t>{0xBE, 0xEF, 0, 1, 2, 0, 255, 255, 0, 0, 0, 0}));
   // bitplane:1: slot 0 -> G bit 0, slot 8 -> R bit 0, slot 23 -> B bit 7.
   std::vector<uint8_t> planes(3, 0);
   const std::vector<uint16_t> one = {1};
-  device::packLevels({PackingKind::Bitplane, 1}, one, 0, planes);
+  cgh::packLevels({PackingKind::Bitplane, 1}, one, 0, planes);
   EXPECT_EQ(planes, (std::vector<uint8_t>{0, 1, 0}));
-  device::packLevels({PackingKind::Bitplane, 1}, one, 8, planes);
-  device::packLevels({PackingKind::Bitplane, 1}, one, 23, planes);
+  cgh::packLevels({PackingKind::Bitplane, 1}, one, 8, planes);
+  cgh::packLevels({PackingKind::Bitplane, 1}, one, 23, planes);
   EXPECT_EQ(planes, (std::vector<uint8_t>{1, 1, 0x80}));
   // bitplane:4: slot k holds planes 4k..4k+3: slot 1 -> G bits 4..7, slot 2 -> R bits 0..3,
   // slot 5 -> B bits 4..7; other slots' bits are kept.
   std::vector<uint8_t> four(3, 0);
   const std::vector<uint16_t> ten = {0xA}, five = {0x5}, three = {0x3};
-  device::packLevels({PackingKind::Bitplane, 4}, ten, 1, four);
-  device::packLevels({PackingKind::Bitplane, 4}, five, 2, four);
-  device::packLevels({PackingKind::Bitplane, 4}, three, 5, four);
+  cgh::packLevels({PackingKind::Bitplane, 4}, ten, 1, four);
+  cgh::packLevels({PackingKind::Bitplane, 4}, five, 2, four);
+  cgh::packLevels({PackingKind::Bitplane, 4}, three, 5, four);
   EXPECT_EQ(four, (std::vector<uint8_t>{0x05, 0xA0, 0x30}));
-  device::packLevels({PackingKind::Bitplane, 4}, three, 1, four);  // rewrite slot 1 only
+  cgh::packLevels({PackingKind::Bitplane, 4}, three, 1, four);  // rewrite slot 1 only
   EXPECT_EQ(four, (std::vector<uint8_t>{0x05, 0x30, 0x30}));
   std::vector<uint8_t> gray(4);
-  device::packLevels({PackingKind::Gray8, 1}, std::vector<uint16_t>{0, 7, 128, 255}, 0, gray);
+  cgh::packLevels({PackingKind::Gray8, 1}, std::vector<uint16_t>{0, 7, 128, 255}, 0, gray);
   EXPECT_EQ(gray, (std::vector<uint8_t>{0, 7, 128, 255}));
 }
 
@@ -538,16 +538,16 @@ TEST(SlmPacking, EveryPackingRoundTripsThroughItsDecoder) {
   for (const char* name : {"gray8", "rgb10", "rg16", "bitplane:1", "bitplane:2", "bitplane:3",
                            "bitplane:4", "bitplane:5", "bitplane:8"}) {
     SCOPED_TRACE(name);
-    Packing packing = device::parsePacking(name, "test");
+    Packing packing = cgh::parsePacking(name, "test");
     std::uniform_int_distribution<int> level(0, packing.capacity() - 1);
     std::vector<uint8_t> frame(pixels * size_t(packing.channels()), 0);
     std::vector<std::vector<uint16_t>> slots(size_t(packing.slots()));
     for (int s = 0; s < packing.slots(); ++s) {
       for (size_t p = 0; p < pixels; ++p) slots[size_t(s)].push_back(uint16_t(level(rng)));
-      device::packLevels(packing, slots[size_t(s)], s, frame);
+      cgh::packLevels(packing, slots[size_t(s)], s, frame);
     }
     for (int s = 0; s < packing.slots(); ++s)
-      EXPECT_EQ(device::unpackLevels(packing, frame, s, pixels), slots[size_t(s)]) << "slot " << s;
+      EXPECT_EQ(cgh::unpackLevels(packing, frame, s, pixels), slots[size_t(s)]) << "slot " << s;
   }
 }
 
@@ -567,7 +567,7 @@ TEST(SlmEncoding, ValidateRefusesWhatThePackingCannotCarry) {
   e.wavelengthMetres = 0;
   expectError([&] { e.validate(); }, ErrorKind::Usage, {"--lens", "wavelength"});
   SlmEncoding fromProfile =
-      device::encodingForProfile(device::loadSlmProfile("ti-dlp6750-plm"), 633e-9);
+      cgh::encodingForProfile(cgh::loadSlmProfile("ti-dlp6750-plm"), 633e-9);
   EXPECT_EQ(fromProfile.width, 1358);
   EXPECT_EQ(fromProfile.phaseLevels, 16);
   EXPECT_EQ(fromProfile.frameWidth(), 2716);  // the PLM's 2x2 memory cells per pixel
@@ -581,7 +581,7 @@ TEST(SlmEncoding, ValidateRefusesWhatThePackingCannotCarry) {
 // -----------------------------------------------------------------
 
 // Adversarial samples: zeros of both signs, non-finite values, denormals, phases at and a few
-// ulps around level centres and SPEC §7's boundaries.
+// ulps around level centres and spec §7's boundaries.
 std::vector<Complex> adversarialField(int width, int* height) {
   const float inf = std::numeric_limits<float>::infinity();
   const float tiny = std::numeric_limits<float>::denorm_min();
@@ -637,18 +637,18 @@ TEST(SlmGpu, PlainEncodingMatchesTheKinoformEncoderBitForBit) {
   gpu::SlmEncoder encoder(*ctx, e);
   for (const auto* f : {&field, &random}) {
     std::vector<uint8_t> expected = kinoform.encode(*f);
-    EXPECT_EQ(expected, runtime::encodeKinoform(*f));
+    EXPECT_EQ(expected, cgh::encodeKinoform(*f));
     EXPECT_EQ(encoder.encode(*f), expected);
   }
   // The exact path with a LUT and a 16-bit packing: LUT[kinoform level], bit for bit.
   SlmEncoding lut = plainEncoding(113, height, 256, {PackingKind::Rg16, 1});
   for (int k = 0; k < 256; ++k) lut.lut.levels.push_back(uint16_t(65535 - 251 * k));
   gpu::SlmEncoder lutEncoder(*ctx, lut);
-  EXPECT_EQ(lutEncoder.encode(field), device::encodeFrame(lut, field));
+  EXPECT_EQ(lutEncoder.encode(field), cgh::encodeFrame(lut, field));
   // The field already on the device.
   gpu::Buffer onDevice =
       gpu::uploadStorageBuffer(*ctx, random.data(), random.size() * sizeof(Complex));
-  EXPECT_EQ(encoder.encode(onDevice), runtime::encodeKinoform(random));
+  EXPECT_EQ(encoder.encode(onDevice), cgh::encodeKinoform(random));
   EXPECT_NO_VALIDATION(*ctx);
 }
 
@@ -663,8 +663,8 @@ Agreement compareFrames(const SlmEncoding& e, const std::vector<uint8_t>& gpu,
                         const std::vector<uint8_t>& cpu, int slot) {
   Agreement a;
   const size_t pixels = size_t(e.width) * size_t(e.height);
-  std::vector<uint16_t> g = device::unpackLevels(e.packing, gpu, slot, pixels);
-  std::vector<uint16_t> c = device::unpackLevels(e.packing, cpu, slot, pixels);
+  std::vector<uint16_t> g = cgh::unpackLevels(e.packing, gpu, slot, pixels);
+  std::vector<uint16_t> c = cgh::unpackLevels(e.packing, cpu, slot, pixels);
   const int n = e.indexCount();
   for (size_t p = 0; p < pixels; ++p) {
     ++a.samples;
@@ -683,13 +683,13 @@ TEST(SlmGpu, CarriersCorrectionAndPackingsAgreeWithTheCpuWithinOneLevel) {
   std::uniform_int_distribution<int> level8(0, 255);
   std::vector<uint16_t> correctionLevels(size_t(w) * h);
   for (uint16_t& v : correctionLevels) v = uint16_t(level8(rng));
-  const device::CorrectionMap correction =
-      device::correctionFromLevels(correctionLevels, w, h, 8, 0, "random");
+  const cgh::CorrectionMap correction =
+      cgh::correctionFromLevels(correctionLevels, w, h, 8, 0, "random");
 
   struct Config {
     const char* packing;
     int levels;
-    device::Blaze blaze;
+    cgh::Blaze blaze;
     double lens;
     bool correction;
   };
@@ -705,7 +705,7 @@ TEST(SlmGpu, CarriersCorrectionAndPackingsAgreeWithTheCpuWithinOneLevel) {
   size_t total = 0, totalDiffering = 0;
   for (const Config& config : configs) {
     SlmEncoding e =
-        plainEncoding(w, h, config.levels, device::parsePacking(config.packing, "test"));
+        plainEncoding(w, h, config.levels, cgh::parsePacking(config.packing, "test"));
     SCOPED_TRACE(std::string(config.packing) + " L=" + std::to_string(config.levels));
     e.blaze = config.blaze;
     e.lensFocalMetres = config.lens;
@@ -714,7 +714,7 @@ TEST(SlmGpu, CarriersCorrectionAndPackingsAgreeWithTheCpuWithinOneLevel) {
     std::vector<uint8_t> cpuFrame(e.frameBytes(), 0), gpuFrame;
     for (int slot = 0; slot < std::min(e.packing.slots(), 3); ++slot) {
       std::vector<Complex> field = randomField(w, h, 100 + uint32_t(slot));
-      device::packLevels(e.packing, device::encodeLevels(e, field), slot, cpuFrame);
+      cgh::packLevels(e.packing, cgh::encodeLevels(e, field), slot, cpuFrame);
       gpuFrame = encoder.encode(field, slot);
       for (int s = 0; s <= slot; ++s) {
         Agreement a = compareFrames(e, gpuFrame, cpuFrame, s);
@@ -729,7 +729,7 @@ TEST(SlmGpu, CarriersCorrectionAndPackingsAgreeWithTheCpuWithinOneLevel) {
     if (e.packing.slots() > 1) {
       encoder.clearFrame();
       std::vector<uint8_t> cleared = encoder.encode(randomField(w, h, 7), 1);
-      EXPECT_EQ(device::unpackLevels(e.packing, cleared, 0, size_t(w) * h),
+      EXPECT_EQ(cgh::unpackLevels(e.packing, cleared, 0, size_t(w) * h),
                 std::vector<uint16_t>(size_t(w) * h, 0));
     }
   }
@@ -754,7 +754,7 @@ TEST(SlmGpu, RefusesWrongSizesAndSlots) {
 // ---------------------
 
 struct Peak {
-  double x = 0, y = 0;  // metres, SPEC §1 frame
+  double x = 0, y = 0;  // metres, spec §1 frame
   double value = 0;
 };
 
@@ -776,7 +776,7 @@ Peak findPeak(const std::vector<double>& image, int width, int height, double pi
 
 // The hologram of a point at (0, 0, −depth) — exp(ikr), phase formed in double — encoded for the
 // SLM, turned back into the field the SLM shows (exp(2πi·level/L)), refocused at the point's
-// depth (runtime/reconstruction.h) and the image's peak found.
+// depth (cgh/reconstruction.h) and the image's peak found.
 Peak reconstructedPeak(const SlmEncoding& e, double depth, double focusDepth) {
   std::vector<Complex> field(size_t(e.width) * size_t(e.height));
   for (int j = 0; j < e.height; ++j)
@@ -788,18 +788,18 @@ Peak reconstructedPeak(const SlmEncoding& e, double depth, double focusDepth) {
       field[size_t(j) * size_t(e.width) + size_t(i)] =
           Complex(float(std::cos(2 * kPi * cycles)), float(std::sin(2 * kPi * cycles)));
     }
-  std::vector<uint16_t> levels = device::encodeLevels(e, field);
-  runtime::ComplexField slm;
+  std::vector<uint16_t> levels = cgh::encodeLevels(e, field);
+  cgh::ComplexField slm;
   slm.width = e.width;
   slm.height = e.height;
   slm.pitch = e.pitchMetres;
   slm.wavelength = e.wavelengthMetres;
   for (uint16_t l : levels) slm.values.push_back(std::polar(1.0, 2 * kPi * l / e.indexCount()));
-  runtime::Propagator propagate = [](const runtime::ComplexField& f, double distance) {
-    return runtime::propagate(f, distance);
+  cgh::Propagator propagate = [](const cgh::ComplexField& f, double distance) {
+    return cgh::propagate(f, distance);
   };
   std::vector<double> image =
-      runtime::reconstructIntensity(slm, focusDepth, runtime::Pupil{}, propagate);
+      cgh::reconstructIntensity(slm, focusDepth, cgh::Pupil{}, propagate);
   return findPeak(image, e.width, e.height, e.pitchMetres);
 }
 
@@ -815,19 +815,19 @@ TEST(SlmReconstruction, TheBlazeMovesTheImageByTheGratingAngle) {
   // Refocusing at z = −depth (a virtual image behind the SLM) carries the tilted wave back by
   // depth, so the image moves by −depth·tan θ, sin θ = λ f / p.
   const double tolerance = 0.125 * e.pitchMetres;  // 1 µm; the displacements are 0.2 .. 0.6 mm
-  for (device::Blaze blaze :
-       {device::Blaze{0.1, 0}, device::Blaze{0, -0.15}, device::Blaze{0.07, 0.05},
-        device::parseBlaze("0.3deg,0deg", e.wavelengthMetres, e.pitchMetres, "--blaze")}) {
+  for (cgh::Blaze blaze :
+       {cgh::Blaze{0.1, 0}, cgh::Blaze{0, -0.15}, cgh::Blaze{0.07, 0.05},
+        cgh::parseBlaze("0.3deg,0deg", e.wavelengthMetres, e.pitchMetres, "--blaze")}) {
     SCOPED_TRACE(std::to_string(blaze.cyclesPerPixelX) + "," +
                  std::to_string(blaze.cyclesPerPixelY));
     e.blaze = blaze;
     const Peak moved = reconstructedPeak(e, depth, depth);
     const double expectedX =
         -depth *
-        std::tan(device::blazeAngle(blaze.cyclesPerPixelX, e.wavelengthMetres, e.pitchMetres));
+        std::tan(cgh::blazeAngle(blaze.cyclesPerPixelX, e.wavelengthMetres, e.pitchMetres));
     const double expectedY =
         -depth *
-        std::tan(device::blazeAngle(blaze.cyclesPerPixelY, e.wavelengthMetres, e.pitchMetres));
+        std::tan(cgh::blazeAngle(blaze.cyclesPerPixelY, e.wavelengthMetres, e.pitchMetres));
     std::cout << "[ measured ] blaze (" << blaze.cyclesPerPixelX << ", " << blaze.cyclesPerPixelY
               << ") c/px: image at (" << moved.x * 1e6 << ", " << moved.y * 1e6
               << ") um, grating equation (" << expectedX * 1e6 << ", " << expectedY * 1e6

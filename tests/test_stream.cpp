@@ -1,4 +1,4 @@
-// Issue 6 (first parts): the frame loop through the CLI: record and replay bit for bit,
+// The frame loop through the CLI: record and replay bit for bit,
 // replay naming the first differing frame, progressive accumulation of a still scene, sinks.
 #include <gtest/gtest.h>
 
@@ -15,8 +15,8 @@
 #include <stb_image.h>
 
 #include "test_support.h"
-#include "device/slm_encoding.h"
-#include "runtime/hologram_input.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/cgh/hologram_input.h"
 
 namespace holocast {
 namespace {
@@ -80,7 +80,7 @@ TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
   EXPECT_EQ(cli(dir, "replay '" + dir.file("nothing") + "'").status, 1);
 }
 
-// Issue 14: the streaming engine on the coherent kernel. The recording stores the kernel, so
+// The streaming engine on the coherent kernel. The recording stores the kernel, so
 // the replay runs it again and every frame matches bit for bit.
 TEST(Stream, CoherentKernelRecordsAndReplaysBitForBit) {
   test::TempDir dir;
@@ -96,7 +96,7 @@ TEST(Stream, CoherentKernelRecordsAndReplaysBitForBit) {
   EXPECT_NE(r.out.find("all 6 frames match"), std::string::npos) << r.out;
 }
 
-// SPEC §6 for both models of SPEC §5b: the running mean of the s² offsets is the full fan's
+// spec §6 for both models of spec §5b: the running mean of the s² offsets is the full fan's
 // field of the same model (for cell, with the same cells: docs/spec.md §6).
 TEST(Stream, AStillSceneConvergesToFullQualityAfterStrideSquaredFrames) {
   test::TempDir dir;
@@ -173,16 +173,16 @@ TEST(Stream, APlmStreamsItsMemoryCellImageWithTheHologramInEveryBitplane) {
   ASSERT_EQ(r.status, 0) << r.out;
   r = cli(dir, "render '" + kPyramids + "' --backend vulkan --quality full --out '" + dir.file("full") + "'" + plm);
   ASSERT_EQ(r.status, 0) << r.out;
-  const runtime::ComplexField field = runtime::loadHologram(dir.file("full.npy"));
-  const device::SlmEncoding e =
+  const cgh::ComplexField field = cgh::loadHologram(dir.file("full.npy"));
+  const cgh::SlmEncoding e =
       [] {
-        device::SlmEncoding x = device::encodingForProfile(device::loadSlmProfile("ti-dlp6750-plm"), 635e-9);
+        cgh::SlmEncoding x = cgh::encodingForProfile(cgh::loadSlmProfile("ti-dlp6750-plm"), 635e-9);
         x.width = 32;
         x.height = 24;
         return x;
       }();
   const std::vector<std::complex<float>> samples(field.values.begin(), field.values.end());
-  const std::vector<uint16_t> expected = device::encodeLevels(e, samples);
+  const std::vector<uint16_t> expected = cgh::encodeLevels(e, samples);
   auto load = [&](const std::string& path) {
     int w = 0, h = 0, channels = 0;
     unsigned char* pixels = stbi_load(path.c_str(), &w, &h, &channels, 3);
@@ -197,7 +197,7 @@ TEST(Stream, APlmStreamsItsMemoryCellImageWithTheHologramInEveryBitplane) {
   const std::vector<uint8_t> repeat = load(dir.file("repeat") + "/frame-000000.png");
   ASSERT_EQ(repeat.size(), e.frameBytes());
   for (int s = 0; s < 24; ++s) {
-    const std::vector<uint16_t> got = device::unpackLevels(e.packing, repeat, s, 32, 24);
+    const std::vector<uint16_t> got = cgh::unpackLevels(e.packing, repeat, s, 32, 24);
     size_t differ = 0;
     for (size_t k = 0; k < got.size(); ++k) differ += got[k] != expected[k];
     // The GPU's double atan may put a phase on the other side of a state edge: within 1e-4.
@@ -207,9 +207,9 @@ TEST(Stream, APlmStreamsItsMemoryCellImageWithTheHologramInEveryBitplane) {
   // not recomputed and slot 1 keeps the cleared frame's memory value 0: state 4 everywhere.
   const std::vector<uint8_t> cycle = load(dir.file("cycle") + "/frame-000001.png");
   ASSERT_EQ(cycle.size(), e.frameBytes());
-  EXPECT_EQ(device::unpackLevels(e.packing, cycle, 0, 32, 24),
-            device::unpackLevels(e.packing, repeat, 0, 32, 24));
-  EXPECT_EQ(device::unpackLevels(e.packing, cycle, 1, 32, 24), std::vector<uint16_t>(32 * 24, 4));
+  EXPECT_EQ(cgh::unpackLevels(e.packing, cycle, 0, 32, 24),
+            cgh::unpackLevels(e.packing, repeat, 0, 32, 24));
+  EXPECT_EQ(cgh::unpackLevels(e.packing, cycle, 1, 32, 24), std::vector<uint16_t>(32 * 24, 4));
   const nlohmann::json manifest = nlohmann::json::parse(slurp(dir.file("repeat") + "/manifest.json"));
   EXPECT_EQ(manifest["width"], 64);
   EXPECT_EQ(manifest["height"], 48);
@@ -220,7 +220,7 @@ TEST(Stream, APlmStreamsItsMemoryCellImageWithTheHologramInEveryBitplane) {
 
 TEST(Stream, AnSlmEncodingReachesTheSinksPackedAsTheDeviceTakesIt) {
   // rgb10 with a blaze and a lens, at full quality (one frame is the whole field): the frame the
-  // files sink gets is the CPU reference encoding (device/slm_encoding.h) of the rendered field.
+  // files sink gets is the CPU reference encoding (cgh/slm_encoding.h) of the rendered field.
   test::TempDir dir;
   const std::string frames = dir.file("frames");
   const std::string encoding = " --packing rgb10 --blaze 0.1,-0.05 --lens 200mm";
@@ -229,25 +229,25 @@ TEST(Stream, AnSlmEncodingReachesTheSinksPackedAsTheDeviceTakesIt) {
   ASSERT_EQ(r.status, 0) << r.out;
   r = cli(dir, "render '" + kPyramids + "' --backend vulkan " + kSmall + " --quality full --out '" + dir.file("full") + "'");
   ASSERT_EQ(r.status, 0) << r.out;
-  const runtime::ComplexField field = runtime::loadHologram(dir.file("full.npy"));
-  device::SlmEncoding e;
+  const cgh::ComplexField field = cgh::loadHologram(dir.file("full.npy"));
+  cgh::SlmEncoding e;
   e.width = 32;
   e.height = 24;
   e.pitchMetres = 8e-6;
   e.wavelengthMetres = 635e-9;
-  e.packing = device::parsePacking("rgb10", "--packing");
+  e.packing = cgh::parsePacking("rgb10", "--packing");
   e.phaseLevels = 1024;  // all that rgb10 carries (the CLI's default without --slm)
-  e.blaze = device::parseBlaze("0.1,-0.05", e.wavelengthMetres, e.pitchMetres, "--blaze");
+  e.blaze = cgh::parseBlaze("0.1,-0.05", e.wavelengthMetres, e.pitchMetres, "--blaze");
   e.lensFocalMetres = 0.2;
   std::vector<std::complex<float>> samples(field.values.begin(), field.values.end());
-  const std::vector<uint16_t> expected = device::encodeLevels(e, samples);
+  const std::vector<uint16_t> expected = cgh::encodeLevels(e, samples);
   int w = 0, h = 0, channels = 0;
   unsigned char* pixels = stbi_load((frames + "/frame-000000.png").c_str(), &w, &h, &channels, 3);
   ASSERT_NE(pixels, nullptr);
   ASSERT_EQ(w * h, 32 * 24);
   const std::vector<uint8_t> rgb(pixels, pixels + size_t(w) * h * 3);
   stbi_image_free(pixels);
-  const std::vector<uint16_t> got = device::unpackLevels(e.packing, rgb, 0, size_t(w) * h);
+  const std::vector<uint16_t> got = cgh::unpackLevels(e.packing, rgb, 0, size_t(w) * h);
   size_t differ = 0;
   for (size_t k = 0; k < got.size(); ++k) {
     const int d = std::abs(int(got[k]) - int(expected[k]));

@@ -1,5 +1,6 @@
-// Shared helpers of the tests: temporary folders, scenes written with the sample builder and
-// imported back, Vulkan contexts with validation, and field comparisons.
+// Shared helpers of the tests: temporary folders, scenes written with the glTF builder and
+// imported back, and field comparisons. CPU only (the CPU test binary uses it); Vulkan contexts
+// with validation are in tests/vulkan_support.h.
 #pragma once
 
 #include <complex>
@@ -11,10 +12,10 @@
 
 #include <gtest/gtest.h>
 
-#include "gpu/vulkan_context.h"
-#include "runtime/gltf_import.h"
-#include "runtime/scene_geometry.h"
-#include "samples/scene_builder.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/scene_geometry.h"
+#include "holocast/cgh/scene_builder.h"
 
 namespace holocast::test {
 
@@ -39,44 +40,31 @@ class TempDir {
 };
 
 // Writes the builder's scene to a temporary .gltf and imports it back.
-inline runtime::Scene roundTrip(const samples::GltfBuilder& builder) {
+inline cgh::Scene roundTrip(const cgh::GltfBuilder& builder) {
   TempDir dir;
   std::string path = dir.file("scene.gltf");
   builder.write(path);
-  return runtime::importGltf(path);
+  return cgh::importGltf(path);
 }
 
-inline runtime::SceneGeometry geometryOf(const samples::GltfBuilder& builder,
-                                         const runtime::PlacementOptions& placement = {}) {
-  return runtime::buildSceneGeometry(roundTrip(builder), placement);
+inline cgh::SceneGeometry geometryOf(const cgh::GltfBuilder& builder,
+                                         const anim::PlacementOptions& placement = {}) {
+  return anim::buildSceneGeometry(roundTrip(builder), placement);
 }
 
 // A small two-object scene in front of the plane: an icosphere "ball" (1 mm, at 50 mm) and a
 // 4 x 3 mm quad "card" at 60 mm behind it, each its own node (the streaming tests move "ball").
-inline samples::GltfBuilder ballAndCardBuilder() {
-  samples::GltfBuilder b;
-  samples::NodeData ball{"ball", b.addMesh(samples::makeIcosphere("ball", 0.001, 1))};
+inline cgh::GltfBuilder ballAndCardBuilder() {
+  cgh::GltfBuilder b;
+  cgh::NodeData ball{"ball", b.addMesh(cgh::makeIcosphere("ball", 0.001, 1))};
   ball.translation = {0.0003, 0.0, -0.05};
   b.addNode(ball);
-  samples::NodeData card{"card", b.addMesh(samples::makeQuad("card", 0.004, 0.003))};
+  cgh::NodeData card{"card", b.addMesh(cgh::makeQuad("card", 0.004, 0.003))};
   card.translation = {-0.0005, 0.0005, -0.06};
   b.addNode(card);
   return b;
 }
 
-// Every Vulkan test runs with the validation layer on; the context's messages are checked by
-// the caller (EXPECT_NO_VALIDATION) before it is destroyed.
-inline std::unique_ptr<gpu::VulkanContext> makeValidatedContext() {
-  return std::make_unique<gpu::VulkanContext>("", true);
-}
-
-#define EXPECT_NO_VALIDATION(ctx)                                    \
-  do {                                                               \
-    auto messages__ = (ctx).validationMessages();                    \
-    EXPECT_TRUE(messages__.empty())                                  \
-        << messages__.size() << " validation message(s), first: "   \
-        << (messages__.empty() ? std::string() : messages__[0]);     \
-  } while (0)
 
 // ‖a − b‖₂ / ‖b‖₂ over two fields of equal size.
 template <class A, class B>

@@ -1,14 +1,14 @@
-// runtime/units.h: quantities with units on the command line (SPEC §1, §10).
+// cgh/units.h: quantities with units on the command line (spec §1, §10).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <string>
 
-#include "runtime/error.h"
-#include "runtime/units.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/units.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 // The message of the usage error that `parse` throws, or "" if it throws none.
@@ -238,4 +238,4 @@ TEST(FormatAngle, WritesDegrees) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
-#include "device/dlpc900.h"
-#include "device/dlpc900_sink.h"
-#include "device/erle.h"
-#include "device/usb.h"
-#include "runtime/error.h"
+#include "holocast/device/dlpc900.h"
+#include "holocast/device/dlpc900_sink.h"
+#include "holocast/device/erle.h"
+#include "holocast/device/usb.h"
+#include "holocast/cgh/error.h"
 
 namespace dev = holocast::device;
 namespace dlpc = holocast::device::dlpc900;

@@ -18,11 +18,15 @@
 #include <string>
 #include <vector>
 
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/scene_geometry.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
+
+using anim::buildSceneGeometry;
+using anim::PlacementOptions;
 namespace {
 
 const std::filesystem::path kCorpus = std::filesystem::path(HOLOCAST_TEST_DATA) / "gltf-validator";
@@ -129,4 +133,4 @@ TEST(ValidatorCorpus, EveryFileLoadsOrIsRefusedWithOneLineNamingIt) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

@@ -1,4 +1,4 @@
-// The watertight ray/triangle test (runtime/ray_triangle.h): no leaks through shared edges and
+// The watertight ray/triangle test (cgh/ray_triangle.h): no leaks through shared edges and
 // vertices of closed meshes, exact hit geometry, and no NaN or false hit from grazing rays and
 // degenerate triangles.
 #include <gtest/gtest.h>
@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "runtime/bvh.h"
-#include "runtime/ray_triangle.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/ray_triangle.h"
 
-namespace holocast::runtime {
+namespace holocast::cgh {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -356,7 +356,7 @@ double lineTriangleDistance(const glm::dvec3& origin, const glm::dvec3& directio
 // A reported hit must be real: finite; weights in [0, 1] summing to 1; the ray's line passes
 // within rounding of the triangle; and t lies within the triangle's extent along the ray (where
 // the ray crosses the vertices' planes of constant kz). For an edge-on or zero-area triangle t is
-// only that well determined: the weights are then rounding noise (see runtime/bvh.h).
+// only that well determined: the weights are then rounding noise (see cgh/bvh.h).
 // lineMustMeet = false for a ray that lies in the triangle's plane up to rounding: there all
 // three edge functions are rounding noise, and the test (as the paper's) may accept a line that
 // passes beside the triangle in its plane. Only the bounds on t and the weights still hold.
@@ -517,4 +517,4 @@ TEST(WatertightIntersection, AxisAlignedAndSignedDirectionsKeepBothWindings) {
 }
 
 }  // namespace
-}  // namespace holocast::runtime
+}  // namespace holocast::cgh

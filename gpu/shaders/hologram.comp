@@ -1,10 +1,10 @@
-// The ray-casting hologram pass: SPEC §2–§6, one invocation per hologram sample.
+// The ray-casting hologram pass: spec §2–§6, one invocation per hologram sample.
 // Zhang, Tan, Jin, "Full parallax three-dimensional computer generated hologram with occlusion
 // effect using ray casting technique", J. Phys. Conf. Ser. 415 012048 (2013).
 //
 // Precision (docs/precision.md): traversal of the BVH is float (boxes are padded outward on the
 // host), every ray/triangle test and the hit distance t are double, so hit decisions and t
-// agree with the double CPU reference (runtime/hologram_cpu.cpp); the phase is reduced to
+// agree with the double CPU reference (cgh/hologram_cpu.cpp); the phase is reduced to
 // cycles in double, fract(t/λ + φ/2π), before any float arithmetic; the sample sum is a
 // compensated (Kahan) double sum in a fixed order (no atomics), so frames are bit-identical run
 // to run.
@@ -59,7 +59,7 @@ void main() {
     double q = 1.0lf - sx * sx - sy * sy;
     bool dumping = kRayDump && i == tile.dumpColumn;
     if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, 0.0lf, 0.0lf);
-    if (q <= 0.0lf) continue;  // evanescent (SPEC §2)
+    if (q <= 0.0lf) continue;  // evanescent (spec §2)
     dvec3 d = dvec3(sx, sy, -sqrt(q));
     ++state.raysCast;
     if (dumping) dump[k - 1u].wasCast = 1u;
@@ -168,7 +168,7 @@ void main() {
     bool dumping = kRayDump && i == tile.dumpColumn;
     if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, vec2(0.0), vec2(0.0));
     mat3x2 d;
-    if (!fanDirection(m, n, d)) continue;  // evanescent (SPEC §2)
+    if (!fanDirection(m, n, d)) continue;  // evanescent (spec §2)
     ++state.raysCast;
     if (dumping) dump[k - 1u].wasCast = 1u;
     Ray ray = prepareRay(origin, d);

@@ -1,4 +1,4 @@
-// The direction-coherent hologram kernel (issue 14): the same hologram as hologram.comp (the
+// The direction-coherent hologram kernel: the same hologram as hologram.comp (the
 // per-ray kernel) and the CPU reference, computed direction-major.
 //
 // A workgroup owns a tile of HC_COHERENT_TILE x HC_COHERENT_TILE samples and walks the union of
@@ -14,7 +14,7 @@
 // the sample position (for a fixed d they are affine in it), with an error bound. Every sample
 // then evaluates them in float with two FMAs each: a sign certain beyond the bound rejects the
 // triangle (most candidates); what is not certainly rejected takes the reference's own double
-// test (runtime/ray_triangle.cpp, the same function as the per-ray kernel), so hit decisions,
+// test (cgh/ray_triangle.cpp, the same function as the per-ray kernel), so hit decisions,
 // t, ties and barycentrics are the reference's bit for bit. Decisions the float filter could not
 // make (a sign within its bound) are counted in SampleAccum::exactFallbacks. docs/precision.md
 // gives the bound and why it is one.
@@ -256,7 +256,7 @@ void main() {
     if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, 0.0lf, 0.0lf);
     const double sx = sines[m], sy = sines[n];
     const double q = 1.0lf - sx * sx - sy * sy;
-    if (q <= 0.0lf) continue;  // evanescent (SPEC §2), for the whole tile
+    if (q <= 0.0lf) continue;  // evanescent (spec §2), for the whole tile
     const dvec3 d = dvec3(sx, sy, -sqrt(q));
     if (mine) ++state.raysCast;
     if (dumping) dump[k - 1u].wasCast = 1u;
@@ -493,7 +493,7 @@ void main() {
     const bool dumping = kRayDump && mine && i == tile.dumpColumn;
     if (dumping) dump[k - 1u] = RayRecord(0xFFFFFFFFu, 0u, vec2(0.0), vec2(0.0));
     mat3x2 d;
-    if (!fanDirection(m, n, d)) continue;  // evanescent (SPEC §2), for the whole tile
+    if (!fanDirection(m, n, d)) continue;  // evanescent (spec §2), for the whole tile
     if (mine) ++state.raysCast;
     if (dumping) dump[k - 1u].wasCast = 1u;
     const Ray ray = prepareRay(origin, d);  // the same for every sample but the origin

@@ -1,6 +1,6 @@
 // What both hologram kernels share (gpu/shaders/hologram.comp: per ray; hologram_coherent.comp:
 // direction-coherent): bindings, the phase lattice, cis, the watertight double ray/triangle test
-// of runtime/ray_triangle.cpp, the box test, shading and a ray's contribution (SPEC §3–§5), and
+// of cgh/ray_triangle.cpp, the box test, shading and a ray's contribution (spec §3–§5), and
 // the culling windows. Included after `#version`, the extensions and gpu/shared_types.h.
 // Precision: docs/precision.md.
 // Two variants from this one source: HOLOCAST_FP64 = 1 (the default: double, as the reference)
@@ -16,7 +16,7 @@ layout(constant_id = 1) const bool kPointLights = true;   // any light is a poin
 layout(constant_id = 2) const bool kPhaseLattice = true;  // false: --phase-field zero
 layout(constant_id = 3) const bool kVertexNormals = true; // any triangle has vertex normals
 layout(constant_id = 4) const bool kRayDump = false;      // record every ray of one column
-layout(constant_id = 5) const bool kCellSource = false;   // SPEC §5b --source cell
+layout(constant_id = 5) const bool kCellSource = false;   // spec §5b --source cell
 
 layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
@@ -54,7 +54,7 @@ layout(push_constant) uniform TileBlock { TilePush tile; };
 
 const float kPi = 3.14159265358979;
 
-// ---- SPEC §5: the phase lattice (runtime/phase_field.h, same constants) ------------------------
+// ---- spec §5: the phase lattice (cgh/phase_field.h, same constants) ------------------------
 uint lowbias32(uint x) {
   x ^= x >> 16;
   x *= 0x7feb352du;
@@ -131,7 +131,7 @@ int emit(uint op, int a, int b) {
 }
 
 // The reference's cells floor(rest / cell) of the current ray's hit on triangle `tri`, from the
-// reference's own double operations (runtime/ray_triangle.cpp and hologram_cpu.cpp, in their
+// reference's own double operations (cgh/ray_triangle.cpp and hologram_cpu.cpp, in their
 // order) on the doubles the host gave, emulated in integers (soft_double.glsl). The operations
 // run as a small program through one loop, so each is inlined once. False if a value left the
 // normal range (the caller then keeps the float-float cells).
@@ -244,7 +244,7 @@ vec2 cisCycles(vec2 cycles) {
 #endif
 
 #if HOLOCAST_FP64
-// ---- Watertight ray/triangle test (runtime/ray_triangle.cpp, same order of operations) ---------
+// ---- Watertight ray/triangle test (cgh/ray_triangle.cpp, same order of operations) ---------
 struct Ray {
   dvec3 origin;
   int kx, ky, kz;
@@ -370,7 +370,7 @@ bool intersectTriangle(Ray ray, uint tri, vec2 tMin, vec2 tMax, out vec2 t, out 
 }
 #endif
 
-// ---- Float slab test against a padded node box (runtime/bvh.cpp hitBox, same rule) ----------
+// ---- Float slab test against a padded node box (cgh/bvh.cpp hitBox, same rule) ----------
 // The ray's line must meet the box (any t), and the box's slab along the watertight test's kz
 // axis must meet [tMin, tMax]: a degenerate triangle's t can lie anywhere within its kz slab,
 // so clipping the usual three-slab interval could skip a triangle the reference keeps.
@@ -406,7 +406,7 @@ bool hitBox(BvhNode n, mat3x2 o, vec3 inv, int kz, vec2 tMin, vec2 tMax) {
 }
 #endif
 
-// ---- Texture and shading (SPEC §3) ----------------------------------------------------------
+// ---- Texture and shading (spec §3) ----------------------------------------------------------
 int wrapIndex(int i, int size, uint mode) {
   if (mode == 1u) return clamp(i, 0, size - 1);
   if (mode == 2u) {
@@ -440,7 +440,7 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
-// SPEC §3's amplitude sqrt(ρ·(ka·ambient + kd·Σ lights)) at the point source (float: amplitude
+// spec §3's amplitude sqrt(ρ·(ka·ambient + kd·Σ lights)) at the point source (float: amplitude
 // errors add linearly, ~1e-7), for both precisions: `normal` is the interpolated vertex normal
 // or the face's (any length; zero turns it into −view), turned toward −fd (the view).
 float shadedAmplitude(TriangleNormals tn, TriangleShading s, vec3 fb, vec3 normal, vec3 fd,
@@ -473,9 +473,9 @@ float shadedAmplitude(TriangleNormals tn, TriangleShading s, vec3 fb, vec3 norma
 }
 
 #if HOLOCAST_FP64
-// SPEC §5b --source cell: the centre of the lattice cell that the ray hit (rest pose), projected
+// spec §5b --source cell: the centre of the lattice cell that the ray hit (rest pose), projected
 // onto the rest triangle's plane as weights w of its vertices; the same weights of the current
-// vertices place the point source. Same formulas and order as runtime/hologram_cpu.cpp
+// vertices place the point source. Same formulas and order as cgh/hologram_cpu.cpp
 // sourcePoint(). A rest triangle of (almost) no area keeps the hit's barycentrics.
 dvec3 cellWeights(TriangleShading s, dvec3 rest, dvec3 b) {
   double cell = P.phaseCell;
@@ -545,7 +545,7 @@ vec2 ffWeighted(mat3x2 b, float r0, float r1, float r2) {
   return ffAdd(ffAdd(ffMulFloat(b[0], r0), ffMulFloat(b[1], r1)), ffMulFloat(b[2], r2));
 }
 
-// SPEC §5b --source cell, as the double variant (same formulas and order), in float-float.
+// spec §5b --source cell, as the double variant (same formulas and order), in float-float.
 mat3x2 cellWeights(TriangleShading s, uvec3 cells, mat3x2 b) {
   vec2 cell = P.phaseCell;
   mat3x2 centre = mat3x2(ffMul(ffAddFloat(ffFromInt(int(cells.x)), 0.5), cell),
@@ -615,7 +615,7 @@ bool contribution(uint tri, mat3x2 origin, mat3x2 d, vec2 t, mat3x2 b, out vec2 
 #endif
 
 // ---- Culling: the fan's rays that can meet the scene bounds --------------------------------
-// A unit direction's x component is the ray's sin θ_m (SPEC §2), so a ray can meet the box only
+// A unit direction's x component is the ray's sin θ_m (spec §2), so a ray can meet the box only
 // if sin θ_m lies in the range of x/|q − o| over the box, which is exact per axis because
 // x/sqrt(x² + B) is monotonic in x and in B.
 #if HOLOCAST_FP64
@@ -707,7 +707,7 @@ mat3x2 sampleOrigin(uint i, uint j) {
                 ffMulFloat(P.pitch, 0.5 * float(P.height - 1u) - float(j)), vec2(0.0));
 }
 
-// The fan direction (sin θm, sin θn, −√(1 − …)); false when evanescent (SPEC §2).
+// The fan direction (sin θm, sin θn, −√(1 − …)); false when evanescent (spec §2).
 bool fanDirection(uint m, uint n, out mat3x2 d) {
   vec2 sx = sines[m], sy = sines[n];
   vec2 q = ffSub(ffSub(vec2(1.0, 0.0), ffMul(sx, sx)), ffMul(sy, sy));

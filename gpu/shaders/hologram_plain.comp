@@ -1,8 +1,8 @@
 // The seed method written plainly: the bench's baseline (holocast bench --kernels), not an exact
 // kernel. Zhang, Tan, Jin (2013) as a competent engineer would code it from the paper: one
-// invocation per hologram sample, the strided fan of SPEC §2, and for every ray a float
+// invocation per hologram sample, the strided fan of spec §2, and for every ray a float
 // brute-force loop over all triangles (Möller–Trumbore, nearest hit, two-sided), no BVH, no
-// culling; shading as SPEC §3, the wave of SPEC §4 with the phase formed in float
+// culling; shading as spec §3, the wave of spec §4 with the phase formed in float
 // (fract(t/λ) + φ/2π). Expect ‖ΔH‖/‖H‖ of a few per cent against the double reference: float
 // t alone is off by ~1e-8 m at 150 mm, a few hundredths of a cycle (docs/precision.md).
 // The host splits the rays (and, for large scenes, the triangles) over dispatches, so that no
@@ -31,7 +31,7 @@ layout(std430, set = 0, binding = 8) buffer SamplesBlock { PlainSample samples[]
 
 layout(push_constant) uniform PushBlock { PlainPush push; };
 
-// SPEC §5: the phase lattice (the same hash as runtime/phase_field.h), cell index in float.
+// spec §5: the phase lattice (the same hash as cgh/phase_field.h), cell index in float.
 uint lowbias32(uint x) {
   x ^= x >> 16;
   x *= 0x7feb352du;
@@ -52,7 +52,7 @@ float phaseCycles(uint phaseId, vec3 rest) {
   return float(h >> 8) * (1.0 / 16777216.0);
 }
 
-// SPEC §3: base colour luminance, texture sampled bilinearly or nearest with its wrap modes.
+// spec §3: base colour luminance, texture sampled bilinearly or nearest with its wrap modes.
 int wrapIndex(int i, int size, uint mode) {
   if (mode == 1u) return clamp(i, 0, size - 1);
   if (mode == 2u) {
@@ -84,7 +84,7 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
-// The wave of one ray that hit triangle `tri` at distance t (SPEC §3, §4), without ΔΩ·s².
+// The wave of one ray that hit triangle `tri` at distance t (spec §3, §4), without ΔΩ·s².
 vec2 contribution(uint tri, vec3 origin, vec3 d, float t, float u, float v) {
   vec3 b = vec3(1.0 - u - v, u, v);
   TriangleShading s = shading[tri];
@@ -141,7 +141,7 @@ void main() {
   const bool lastTriangles = push.tri1 == P.triangleCount;
   for (uint k = push.ray0; k < push.ray1; ++k) {
     vec4 dw = directions[k];
-    if (dw.w == 0.0) continue;  // evanescent (SPEC §2): not cast
+    if (dw.w == 0.0) continue;  // evanescent (spec §2): not cast
     vec3 d = dw.xyz;
     if (push.tri0 == 0u) {
       st.bestT = 3.0e38;

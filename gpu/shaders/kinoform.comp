@@ -1,4 +1,4 @@
-// SPEC §7 kinoform encoding on the device: g = round(256 · wrap(arg H) / 2π) mod 256, H = 0 -> 0
+// spec §7 kinoform encoding on the device: g = round(256 · wrap(arg H) / 2π) mod 256, H = 0 -> 0
 // (and a NaN or infinite component -> 0), bit for bit as runtime::encodeKinoform on the host.
 //
 // No atan: the level is decided exactly. In the first quadrant (a = |re|, b = |im|) the level is

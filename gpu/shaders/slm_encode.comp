@@ -1,9 +1,9 @@
-// The SLM encoding on the device (issue 7): device/slm_encoding.h's rule, sample for sample:
+// The SLM encoding on the device: cgh/slm_encoding.h's rule, sample for sample:
 //   u = wrap(arg H / 2π + carrier + correction), index = floor(N·u + ½) mod N, level = LUT[index]
 //   or index, then the packing (gray8, rgb10, rg16, bitplane:B, plm) into the frame's bytes.
 //
 // Two ways to the index (specialization constant kExact):
-//  - exact (no carrier, no correction, N = 256): SPEC §7's kinoform level decided without atan,
+//  - exact (no carrier, no correction, N = 256): spec §7's kinoform level decided without atan,
 //    by exact double-double comparisons against the 64 first-quadrant boundaries, bit for bit
 //    runtime::encodeKinoform. This is gpu/shaders/kinoform.comp's method and table, repeated here
 //    (kinoform.comp documents why it is exact; keep the two in step).

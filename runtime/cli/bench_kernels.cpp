@@ -11,14 +11,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "runtime/statistics.h"
-#include "runtime/cli/commands.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/progress.h"
-#include "runtime/scene.h"
-#include "samples/scene_builder.h"
+#include "holocast/cgh/statistics.h"
+#include "holocast/runtime/cli/commands.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/scene.h"
+#include "holocast/cgh/scene_builder.h"
 
 namespace holocast::cli {
 
@@ -30,7 +30,7 @@ struct BenchKernel {
   const char* name;
   Backend backend;
   Kernel kernel;
-  bool exact;      // meets SPEC §9 against the CPU reference (plain does not)
+  bool exact;      // meets spec §9 against the CPU reference (plain does not)
   bool byDefault;
   bool floatFloat = false;  // the float-float variant, even on a device with shaderFloat64
 };
@@ -93,7 +93,7 @@ std::vector<const BenchKernel*> selectedKernels(const BenchOptions& o) {
   return list;
 }
 
-double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
+double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
 
 std::string human(double v) {
   char buf[32];
@@ -105,9 +105,9 @@ std::string human(double v) {
 }
 
 uint64_t fanRaysPerSample(const RenderRequest& q) {
-  const runtime::Fan fan = runtime::makeFan(q.settings);
+  const cgh::Fan fan = cgh::makeFan(q.settings);
   const auto& s = q.settings;
-  return runtime::stridedRaysPerSample(s, fan);
+  return cgh::stridedRaysPerSample(s, fan);
 }
 
 // One kernel's timing on one scene.
@@ -286,12 +286,12 @@ std::string benchKernelList() {
 }
 
 int runKernelsBench(const BenchOptions& o) {
-  const std::string scene = o.scene.empty() ? std::string(HOLOCAST_DEFAULT_SCENE) : o.scene;
+  const std::string scene = o.scene.empty() ? shippedScene("pyramids.gltf") : o.scene;
   RenderRequest base = makeRequest(o.render, scene);
-  base.progress = runtime::stderrIsTerminal();
-  // The kernels are compared on the paper's model (SPEC §5b hit): the plain seed method knows
+  base.progress = cgh::stderrIsTerminal();
+  // The kernels are compared on the paper's model (spec §5b hit): the plain seed method knows
   // no other, and the models cost the same per ray on the exact kernels.
-  base.settings.source = runtime::SourceModel::Hit;
+  base.settings.source = cgh::SourceModel::Hit;
   const std::vector<const BenchKernel*> kernels = selectedKernels(o);
   const size_t triangles = triangleCount(base);
   const uint64_t raysPerSample = fanRaysPerSample(base);
@@ -335,7 +335,7 @@ int runKernelsBench(const BenchOptions& o) {
   for (const KernelRun& r : runs)
     if (!lead && !r.skipped) lead = &r;
   const auto& s = base.settings;
-  const runtime::Fan fan = runtime::makeFan(s);
+  const cgh::Fan fan = cgh::makeFan(s);
   nlohmann::json list = nlohmann::json::array();
   for (const KernelRun& r : runs) list.push_back(runJson(r, runs));
   nlohmann::json j = {{"scene", scene},
@@ -400,16 +400,16 @@ namespace {
 // The scaling bench's scenes, one row each.
 struct ScalingScene {
   const char* name;
-  const char* path;
-  int copies;  // > 1: that many copies side by side (samples::replicateScene, 2 m apart)
+  const char* file;  // shippedScene's file name
+  int copies;  // > 1: that many copies side by side (cgh::replicateScene, 2 m apart)
 };
 
 const std::vector<ScalingScene>& scalingScenes() {
   static const std::vector<ScalingScene> scenes = {
-      {"pyramids", HOLOCAST_DEFAULT_SCENE, 1},
-      {"fox", HOLOCAST_FOX_SCENE, 1},
-      {"cesium-man", HOLOCAST_ANIM_BENCH_SCENE, 1},
-      {"cesium-man-x22", HOLOCAST_ANIM_BENCH_SCENE, 22},
+      {"pyramids", "pyramids.gltf", 1},
+      {"fox", "Fox.glb", 1},
+      {"cesium-man", "CesiumMan.glb", 1},
+      {"cesium-man-x22", "CesiumMan.glb", 22},
   };
   return scenes;
 }
@@ -421,7 +421,7 @@ int runScalingBench(const BenchOptions& o) {
   if (options.size.empty() && options.slm.empty()) options.size = "480x270";
   if (options.fit.empty()) options.fit = "150mm";
   const std::vector<const BenchKernel*> kernels = selectedKernels(o);
-  const bool terminal = runtime::stderrIsTerminal();
+  const bool terminal = cgh::stderrIsTerminal();
 
   struct SceneRuns {
     const ScalingScene* scene;
@@ -433,12 +433,13 @@ int runScalingBench(const BenchOptions& o) {
   uint64_t raysPerSample = 0;
   RenderRequest first;
   for (const ScalingScene& sc : scalingScenes()) {
-    RenderRequest base = makeRequest(options, sc.path);
+    const std::string path = shippedScene(sc.file);
+    RenderRequest base = makeRequest(options, path);
     base.progress = terminal;
-    base.settings.source = runtime::SourceModel::Hit;  // as runKernelsBench: the plain kernel's
+    base.settings.source = cgh::SourceModel::Hit;  // as runKernelsBench: the plain kernel's
     if (sc.copies > 1)
-      base.scene = std::make_shared<runtime::Scene>(
-          samples::replicateScene(runtime::importGltf(sc.path), sc.copies, 2.0));
+      base.scene = std::make_shared<cgh::Scene>(
+          cgh::replicateScene(cgh::importGltf(path), sc.copies, 2.0));
     if (results.empty()) first = base;
     raysPerSample = fanRaysPerSample(base);
     SceneRuns sr;
@@ -470,7 +471,7 @@ int runScalingBench(const BenchOptions& o) {
       list.push_back(j);
     }
     scenes.push_back({{"name", sr.scene->name},
-                      {"path", sr.scene->path},
+                      {"path", shippedScene(sr.scene->file)},
                       {"copies", sr.scene->copies},
                       {"triangles", sr.triangles},
                       {"kernels", list}});

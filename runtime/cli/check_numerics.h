@@ -1,10 +1,10 @@
-// `holocast check-numerics`: the stiffness suite of SPEC §9. Each case is a small scene and
+// `holocast check-numerics`: the stiffness suite of spec §9. Each case is a small scene and
 // hologram chosen to stress one thing (distance, wavelength, pitch, fan size, grazing or
 // degenerate triangles, huge or tiny geometry, geometry at or across the hologram plane); for
 // each it computes the hologram three ways:
-//   - the double CPU reference (runtime/hologram_cpu.h), the oracle;
-//   - the Vulkan pass (gpu/hologram_pass.h), which SPEC §9 holds to ‖ΔH‖/‖H‖ ≤ 1e-4;
-//   - a naive float32 `k·t` kernel (runtime/numerics_float32.h), for contrast only;
+//   - the double CPU reference (cgh/hologram_cpu.h), the oracle;
+//   - the Vulkan pass (gpu/hologram_pass.h), which spec §9 holds to ‖ΔH‖/‖H‖ ≤ 1e-4;
+//   - a naive float32 `k·t` kernel (cgh/numerics_float32.h), for contrast only;
 // and compares the fields (‖ΔH‖₂/‖H_ref‖₂ over all samples) and, ray by ray on a few traced
 // samples, the hit decisions (share of rays where hit/miss or the triangle differ) and the
 // phase (worst |2π·wrap(cycles − cycles_ref)| over the rays that hit the same triangle, wrapped
@@ -24,11 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "gpu/shared_types.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/hologram_settings.h"
-#include "gpu/hologram_kernel.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/hologram_settings.h"
+#include "holocast/gpu/hologram_kernel.h"
+#include "holocast/cgh/scene_geometry.h"
+#include "holocast/cgh/stiff_cases.h"
 
 namespace holocast::cli {
 
@@ -42,27 +43,14 @@ struct CheckNumericsOptions {
 };
 
 CLI::App* addCheckNumericsCommand(CLI::App& app, CheckNumericsOptions& options);
-// Exit status: 0 all cases pass, 1 any fails (SPEC §10); throws Error(Usage) for an unknown case.
+// Exit status: 0 all cases pass, 1 any fails (spec §10); throws Error(Usage) for an unknown case.
 int runCheckNumericsCommand(const CheckNumericsOptions& options);
 
-constexpr double kNumericsTolerance = 1e-4;  // SPEC §9
-
-enum class NumericsSize { Quick, Default };
-
-// One case: a scene in the hologram frame, the settings, and the samples traced ray by ray.
-struct NumericsCase {
-  std::string name;      // e.g. "distance-1m"
-  std::string stresses;  // one line: what the case stresses
-  double distance = 0;   // nominal distance of the object's nearest surface, metres
-  runtime::SceneGeometry geometry;
-  runtime::HologramSettings settings;
-  std::vector<std::array<int, 2>> traced;  // samples (i, j) compared ray by ray
-};
-
-// The suite's cases at the given size, in table order.
-std::vector<NumericsCase> numericsCases(NumericsSize size);
-// The names only (cheap: no geometry), in the same order.
-std::vector<std::string> numericsCaseNames();
+using cgh::kNumericsTolerance;
+using cgh::NumericsCase;
+using cgh::numericsCaseNames;
+using cgh::numericsCases;
+using cgh::NumericsSize;
 
 // What one path gave, compared with the reference.
 struct PathComparison {
@@ -80,7 +68,7 @@ struct PathComparison {
 struct NumericsFields {
   std::vector<std::complex<double>> reference;
   std::vector<std::complex<float>> vulkan, float32;
-  std::vector<std::vector<gpu::RayRecord>> referenceRays, vulkanRays, float32Rays;  // per traced
+  std::vector<std::vector<cgh::RayRecord>> referenceRays, vulkanRays, float32Rays;  // per traced
   uint64_t referenceCast = 0, referenceHit = 0, referenceNear = 0;
   uint64_t vulkanCast = 0, vulkanHit = 0, vulkanNear = 0;
   uint64_t float32Cast = 0, float32Hit = 0, float32Near = 0;
@@ -93,7 +81,7 @@ struct NumericsResult {
   double distance = 0, wavelength = 0, pitch = 0, thetaStep = 0;
   int width = 0, height = 0, fanN = 0, stride = 1;
   uint64_t raysPerSample = 0;  // of the strided fan, evanescent ones included
-  runtime::PhaseField phaseField = runtime::PhaseField::Lattice;
+  cgh::PhaseField phaseField = cgh::PhaseField::Lattice;
   uint64_t triangles = 0;
   double referenceNorm = 0;        // ‖H_ref‖₂
   double maxDistance = 0;          // largest reference hit distance t over the traced rays, metres
@@ -117,7 +105,7 @@ std::vector<NumericsResult> runNumericsSuite(gpu::VulkanContext& ctx, NumericsSi
                                              const std::string& only = "");
 
 // Ray-by-ray comparison of one traced sample, accumulated into `into` (worst phase, shares).
-void compareRays(const std::vector<gpu::RayRecord>& reference,
-                 const std::vector<gpu::RayRecord>& other, PathComparison& into);
+void compareRays(const std::vector<cgh::RayRecord>& reference,
+                 const std::vector<cgh::RayRecord>& other, PathComparison& into);
 
 }  // namespace holocast::cli

@@ -1,4 +1,4 @@
-#include "runtime/cli/commands.h"
+#include "holocast/runtime/cli/commands.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,24 +10,44 @@
 
 #include <chrono>
 
-#include "anim/animated_scene.h"
-#include "device/display.h"
-#include "device/slm_encoding.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/bvh.h"
-#include "runtime/gltf_import.h"
-#include "samples/scene_builder.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/error.h"
-#include "runtime/hologram_output.h"
-#include "runtime/progress.h"
-#include "runtime/text.h"
-#include "runtime/units.h"
-#include "runtime/statistics.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/device/display.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/scene_builder.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/text.h"
+#include "holocast/cgh/units.h"
+#include "holocast/cgh/statistics.h"
 
 namespace holocast::cli {
 
 const char* version() { return HOLOCAST_VERSION; }
+
+std::string shippedScene(const std::string& file) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> dirs;
+  if (const char* data = std::getenv("HOLOCAST_DATA_DIR")) dirs.push_back(fs::path(data) / "scenes");
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    dirs.push_back(exe.parent_path() / "share/holocast/scenes");
+    dirs.push_back(exe.parent_path().parent_path() / "share/holocast/scenes");
+  }
+  std::string looked;
+  for (const fs::path& d : dirs) {
+    if (fs::is_regular_file(d / file, ec)) return (d / file).string();
+    looked += (looked.empty() ? "" : ", ") + d.lexically_normal().string();
+  }
+  throw Error(ErrorKind::Input, "holocast's scene " + file + " is not installed (looked in " +
+                                    (looked.empty() ? std::string("no directory") : looked) +
+                                    "; set HOLOCAST_DATA_DIR or give a scene file)");
+}
 
 namespace {
 
@@ -104,10 +124,6 @@ void addSlmOptions(CLI::App* cmd, RenderOptions& o) {
                   "(frame n fills slot n mod slots)");
 }
 
-runtime::SourceModel defaultSource(int stride) {
-  return stride > 1 ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
-}
-
 int strideOf(const std::string& quality) {
   if (quality == "full") return 1;
   if (quality == "balanced") return 3;
@@ -119,20 +135,20 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   RenderRequest q;
   q.scenePath = scene;
   auto& s = q.settings;
-  std::optional<device::SlmProfile> profile;
-  if (!o.slm.empty()) profile = device::loadSlmProfile(o.slm);
-  if (!o.size.empty()) runtime::parseSize(o.size, "--size", s.width, s.height);
+  std::optional<cgh::SlmProfile> profile;
+  if (!o.slm.empty()) profile = cgh::loadSlmProfile(o.slm);
+  if (!o.size.empty()) cgh::parseSize(o.size, "--size", s.width, s.height);
   else if (profile) s.width = profile->width, s.height = profile->height;
-  else runtime::parseSize("1920x1080", "--size", s.width, s.height);
-  s.pitch = !o.pitch.empty() ? runtime::parseLength(o.pitch, "--pitch")
+  else cgh::parseSize("1920x1080", "--size", s.width, s.height);
+  s.pitch = !o.pitch.empty() ? cgh::parseLength(o.pitch, "--pitch")
                              : profile ? profile->pitchMetres : 8e-6;
-  s.wavelength = runtime::parseLength(o.wavelength, "--wavelength");
+  s.wavelength = cgh::parseLength(o.wavelength, "--wavelength");
   const bool encodes = profile || !o.lut.empty() || !o.correction.empty() || !o.blaze.empty() ||
                        !o.lens.empty() || !o.packing.empty();
   if (encodes) {
-    device::SlmEncoding e;
+    cgh::SlmEncoding e;
     if (profile) {
-      e = device::encodingForProfile(*profile, s.wavelength);
+      e = cgh::encodingForProfile(*profile, s.wavelength);
       if (profile->wavelengthMaxMetres > 0 &&
           (s.wavelength < profile->wavelengthMinMetres || s.wavelength > profile->wavelengthMaxMetres))
         std::fprintf(stderr, "holocast: warning: --wavelength %.0f nm is outside %s's %.0f-%.0f nm\n",
@@ -144,43 +160,43 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
     e.pitchMetres = s.pitch;
     e.wavelengthMetres = s.wavelength;
     if (!o.packing.empty()) {
-      device::Packing packing = device::parsePacking(o.packing, "--packing");
+      cgh::Packing packing = cgh::parsePacking(o.packing, "--packing");
       // "plm" takes its memory layout from the profile (validate() refuses it without one).
-      if (packing.kind == device::PackingKind::Plm && profile) packing.plm = profile->packing.plm;
-      if (packing.kind != e.packing.kind && e.packing.kind == device::PackingKind::Plm)
+      if (packing.kind == cgh::PackingKind::Plm && profile) packing.plm = profile->packing.plm;
+      if (packing.kind != e.packing.kind && e.packing.kind == cgh::PackingKind::Plm)
         e.lut = {};  // the PLM's state LUT belongs to its packing
       e.packing = packing;
     }
     // Without a profile the levels are all that the packing carries (256 for gray8, 1024 rgb10).
     if (!profile) e.phaseLevels = e.packing.capacity();
-    if (!o.blaze.empty()) e.blaze = device::parseBlaze(o.blaze, s.wavelength, s.pitch, "--blaze");
-    if (!o.lens.empty()) e.lensFocalMetres = device::parseLensFocal(o.lens, "--lens");
-    if (!o.lut.empty()) e.lut = device::loadPhaseLut(o.lut);
-    if (!o.correction.empty()) e.correction = device::loadCorrectionMap(o.correction, s.width, s.height, o.correction2pi);
+    if (!o.blaze.empty()) e.blaze = cgh::parseBlaze(o.blaze, s.wavelength, s.pitch, "--blaze");
+    if (!o.lens.empty()) e.lensFocalMetres = cgh::parseLensFocal(o.lens, "--lens");
+    if (!o.lut.empty()) e.lut = cgh::loadPhaseLut(o.lut);
+    if (!o.correction.empty()) e.correction = cgh::loadCorrectionMap(o.correction, s.width, s.height, o.correction2pi);
     e.validate();
     q.encoding = e;
   }
   if (o.planes != "repeat" && o.planes != "cycle")
     throwUsage(concat("--planes: '", o.planes, "' is not repeat or cycle"));
   q.cyclePlanes = o.planes == "cycle";
-  s.thetaStep = runtime::parseAngle(o.thetaStep, "--theta-step");
+  s.thetaStep = cgh::parseAngle(o.thetaStep, "--theta-step");
   if (o.stride == 0 || o.stride < -1) throwUsage("--stride: must be at least 1");
   s.stride = o.stride > 0 ? o.stride : strideOf(o.quality);
   q.quality = o.stride > 0 ? "stride " + std::to_string(o.stride) : o.quality;
-  runtime::parseIntPair(o.offset, "--offset", s.offsetA, s.offsetB);
-  s.phaseField = o.phaseField == "zero" ? runtime::PhaseField::Zero : runtime::PhaseField::Lattice;
-  s.phaseCell = o.phaseCell == "auto" ? 0.0 : runtime::parseLength(o.phaseCell, "--phase-cell");
+  cgh::parseIntPair(o.offset, "--offset", s.offsetA, s.offsetB);
+  s.phaseField = o.phaseField == "zero" ? cgh::PhaseField::Zero : cgh::PhaseField::Lattice;
+  s.phaseCell = o.phaseCell == "auto" ? 0.0 : cgh::parseLength(o.phaseCell, "--phase-cell");
   if (o.phaseCell != "auto" && !(s.phaseCell > 0)) throwUsage("--phase-cell: must be positive");
-  s.source = o.source == "hit"    ? runtime::SourceModel::Hit
-             : o.source == "cell" ? runtime::SourceModel::Cell
-                                  : defaultSource(s.stride);
+  s.source = o.source == "hit"    ? cgh::SourceModel::Hit
+             : o.source == "cell" ? cgh::SourceModel::Cell
+                                  : cgh::defaultSource(s.stride);
   s.seed = o.seed;
   s.ka = o.ka;
   s.kd = o.kd;
-  if (!o.tMin.empty()) s.tMin = runtime::parseLength(o.tMin, "--t-min");
+  if (!o.tMin.empty()) s.tMin = cgh::parseLength(o.tMin, "--t-min");
   q.placement.cameraName = o.camera;
   if (!o.fit.empty()) {
-    q.placement.fitDistance = runtime::parseLength(o.fit, "--fit");
+    q.placement.fitDistance = cgh::parseLength(o.fit, "--fit");
     if (!(q.placement.fitDistance > 0)) throwUsage("--fit: must be a positive distance");
   }
   q.backend = o.backend == "cpu"        ? Backend::Cpu
@@ -191,11 +207,11 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
   q.kernel = parseKernel(o.kernel);
   q.maxTileRows = o.maxTileRows;
   q.force = o.force;
-  q.timeSeconds = runtime::parseDuration(o.time, "--time");
+  q.timeSeconds = cgh::parseDuration(o.time, "--time");
   q.animation = anim::AnimationSelection::parse(o.animation);
   q.animationText = o.animation;
   q.animation.loop = o.loop;
-  runtime::makeFan(s);  // validates before any file is read
+  cgh::makeFan(s);  // validates before any file is read
   return q;
 }
 
@@ -278,7 +294,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
 
 int runRenderCommand(const RenderOptions& o) {
   RenderRequest q = makeRequest(o, o.scene);
-  q.progress = runtime::stderrIsTerminal();
+  q.progress = cgh::stderrIsTerminal();
   RenderResult r = runRender(q);
   printWarnings(o.scene, r);
   std::filesystem::path prefix(o.out);
@@ -288,14 +304,14 @@ int runRenderCommand(const RenderOptions& o) {
     if (ec) throw Error(ErrorKind::Input, "--out: cannot create directory '" +
                                               prefix.parent_path().string() + "': " + ec.message());
   }
-  runtime::writeHologramFiles(o.out, r.field, r.width, r.height, renderMetadata(q, r));
+  cgh::writeHologramFiles(o.out, r.field, r.width, r.height, renderMetadata(q, r));
   const auto& s = q.settings;
   std::printf("device: %s\n", r.deviceName.c_str());
   std::printf("hologram: %dx%d samples, pitch %s, wavelength %s, fan %dx%d (theta_max %s), "
               "stride %d (%s), offset %d,%d\n",
-              s.width, s.height, runtime::formatLength(s.pitch).c_str(),
-              runtime::formatLength(s.wavelength).c_str(), r.fan.n, r.fan.n,
-              runtime::formatAngle(r.fan.thetaMax).c_str(), s.stride, q.quality.c_str(),
+              s.width, s.height, cgh::formatLength(s.pitch).c_str(),
+              cgh::formatLength(s.wavelength).c_str(), r.fan.n, r.fan.n,
+              cgh::formatAngle(r.fan.thetaMax).c_str(), s.stride, q.quality.c_str(),
               s.offsetA, s.offsetB);
   std::printf("rays: %scast, %shit, in %.2f s (%srays/s; setup %.2f s)\n",
               humanCount(double(r.raysCast)).c_str(), humanCount(double(r.raysHit)).c_str(),
@@ -331,17 +347,17 @@ int runMonitorsInfo(const InfoOptions& o) {
 
 int runSlmsInfo(const InfoOptions& o) {
   nlohmann::json list = nlohmann::json::array();
-  for (const std::string& name : device::listSlmProfiles()) {
-    const device::SlmProfile p = device::loadSlmProfile(name);
+  for (const std::string& name : cgh::listSlmProfiles()) {
+    const cgh::SlmProfile p = cgh::loadSlmProfile(name);
     list.push_back({{"name", p.name}, {"vendor", p.vendor}, {"model", p.model},
                     {"resolution_px", {p.width, p.height}}, {"pitch_m", p.pitchMetres},
-                    {"phase_levels", p.phaseLevels}, {"packing", device::packingName(p.packing)},
+                    {"phase_levels", p.phaseLevels}, {"packing", cgh::packingName(p.packing)},
                     {"refresh_hz", p.refreshHz},
                     {"wavelength_m", {p.wavelengthMinMetres, p.wavelengthMaxMetres}}});
     if (!o.json)
       std::printf("%-22s %s %s: %dx%d, %.2f um, %d levels, %s, %.0f Hz, %.0f-%.0f nm\n", p.name.c_str(),
                   p.vendor.c_str(), p.model.c_str(), p.width, p.height, p.pitchMetres * 1e6,
-                  p.phaseLevels, device::packingName(p.packing).c_str(), p.refreshHz,
+                  p.phaseLevels, cgh::packingName(p.packing).c_str(), p.refreshHz,
                   p.wavelengthMinMetres * 1e9, p.wavelengthMaxMetres * 1e9);
   }
   if (o.json) std::cout << list.dump(2) << "\n";
@@ -397,22 +413,22 @@ int runInfoCommand(const InfoOptions& o) {
 
 namespace {
 
-double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
+double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
 
 int runAnimBench(const BenchOptions& o) {
-  const std::string path = o.scene.empty() ? std::string(HOLOCAST_ANIM_BENCH_SCENE) : o.scene;
-  runtime::Scene one = runtime::importGltf(path);
+  const std::string path = o.scene.empty() ? shippedScene("CesiumMan.glb") : o.scene;
+  cgh::Scene one = cgh::importGltf(path);
   size_t perCopy = 0;
-  for (const runtime::Node& node : one.nodes)
+  for (const cgh::Node& node : one.nodes)
     if (node.mesh >= 0)
-      for (const runtime::Primitive& p : one.meshes[size_t(node.mesh)].primitives)
+      for (const cgh::Primitive& p : one.meshes[size_t(node.mesh)].primitives)
         perCopy += p.indices.size() / 3;
   if (perCopy == 0) throwUsage("bench --anim: " + path + " has no triangles");
   const int copies = o.copies > 0 ? o.copies : int((100000 + perCopy - 1) / perCopy);
   anim::AnimatedSceneOptions options;
   options.selection = anim::AnimationSelection::parse("all");
   options.selection.loop = true;  // every timed frame is a new pose
-  anim::AnimatedScene scene(samples::replicateScene(one, copies, 2.0), options);
+  anim::AnimatedScene scene(cgh::replicateScene(one, copies, 2.0), options);
   const double dt = 1.0 / 30.0;
   const anim::FrameStats first = scene.advance(0.0);
   if (!scene.stages().animation)
@@ -420,7 +436,7 @@ int runAnimBench(const BenchOptions& o) {
   const int frameCount = o.frames > 0 ? o.frames : 120;
   std::vector<double> pose, update, refit, frame;
   double worstRatio = 1.0;
-  runtime::ProgressBar bar("bench --anim", runtime::stderrIsTerminal());
+  cgh::ProgressBar bar("bench --anim", cgh::stderrIsTerminal());
   for (int f = 1; f <= frameCount; ++f) {
     auto start = std::chrono::steady_clock::now();
     const anim::FrameStats& s = scene.advance(f * dt);
@@ -437,7 +453,7 @@ int runAnimBench(const BenchOptions& o) {
   std::vector<double> rebuild;
   for (int k = 0; k < 5; ++k) {
     auto start = std::chrono::steady_clock::now();
-    runtime::Bvh bvh = runtime::buildBvh(scene.geometry().position);
+    cgh::Bvh bvh = cgh::buildBvh(scene.geometry().position);
     rebuild.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   const double poseMs = 1e3 * median(pose), updateMs = 1e3 * median(update),
@@ -480,7 +496,7 @@ int runAnimBench(const BenchOptions& o) {
                 "worst %.3f, threshold %.2f)\n",
                 static_cast<unsigned long long>(totals.refits),
                 static_cast<unsigned long long>(totals.rebuilds - 1), worstRatio,
-                runtime::kBvhRebuildThreshold);
+                cgh::kBvhRebuildThreshold);
   }
   return 0;
 }

@@ -1,7 +1,7 @@
 // The holocast subcommands: options (as typed, with units) and what runs them.
 #pragma once
 
-#include "runtime/hologram_settings.h"
+#include "holocast/cgh/hologram_settings.h"
 
 #include <string>
 
@@ -11,8 +11,13 @@ namespace holocast::cli {
 
 const char* version();
 
-// The point-source model that --source auto picks for a stride (SPEC §5b, docs/phase-field.md).
-runtime::SourceModel defaultSource(int stride);
+// The point-source model that --source auto picks for a stride (spec §5b, docs/phase-field.md).
+
+// A scene that holocast ships (the README render's pyramids.gltf, the benches' Fox.glb and
+// CesiumMan.glb), by file name: from $HOLOCAST_DATA_DIR/scenes, else share/holocast/scenes beside
+// the executable (the build tree) or above it (../share/holocast/scenes, an install). Throws
+// Error(Input) naming where it looked when none has it.
+std::string shippedScene(const std::string& file);
 
 struct RenderOptions {
   std::string scene, out;
@@ -22,7 +27,7 @@ struct RenderOptions {
   int stride = -1;  // -1: from --quality
   std::string offset = "0,0";
   std::string phaseField = "lattice", phaseCell = "auto";
-  std::string source = "auto";  // SPEC §5b: hit | cell | auto (by stride: defaultSource)
+  std::string source = "auto";  // spec §5b: hit | cell | auto (by stride: defaultSource)
   unsigned seed = 1;
   std::string camera;
   double ka = 0.2, kd = 0.8;
@@ -35,7 +40,7 @@ struct RenderOptions {
   std::string time = "0s";
   std::string animation;
   bool loop = false;
-  // The SLM (issue 7): a profile, and the encoding options of stream/record (addSlmOptions).
+  // The SLM: a profile, and the encoding options of stream/record (addSlmOptions).
   std::string slm, lut, correction, blaze, lens, packing;
   std::string planes = "repeat";  // bitplane and plm frames: repeat | cycle
   double correction2pi = 0;  // correction image level that means 2π (0: its full range)

@@ -1,4 +1,4 @@
-// holocast: the command line. SPEC §10: exit 0 on success, 2 on a usage error, 1 otherwise,
+// holocast: the command line. spec §10: exit 0 on success, 2 on a usage error, 1 otherwise,
 // with one line `holocast: error: ...` on stderr.
 #include <cstdio>
 #include <filesystem>
@@ -7,14 +7,14 @@
 
 #include <CLI/CLI.hpp>
 
-#include "runtime/cli/check_numerics.h"
-#include "runtime/cli/commands.h"
-#include "runtime/cli/reconstruct_command.h"
-#include "runtime/cli/report_command.h"
-#include "runtime/cli/scene_command.h"
-#include "runtime/cli/stream_command.h"
-#include "runtime/cli/usb_command.h"
-#include "runtime/error.h"
+#include "holocast/runtime/cli/check_numerics.h"
+#include "holocast/runtime/cli/commands.h"
+#include "holocast/runtime/cli/reconstruct_command.h"
+#include "holocast/runtime/cli/report_command.h"
+#include "holocast/runtime/cli/scene_command.h"
+#include "holocast/runtime/cli/stream_command.h"
+#include "holocast/runtime/cli/usb_command.h"
+#include "holocast/cgh/error.h"
 
 int main(int argc, char** argv) {
   using namespace holocast;

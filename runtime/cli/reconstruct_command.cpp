@@ -1,4 +1,4 @@
-#include "runtime/cli/reconstruct_command.h"
+#include "holocast/runtime/cli/reconstruct_command.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -7,22 +7,22 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "gpu/propagation_pass.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/error.h"
-#include "runtime/hologram_input.h"
-#include "runtime/hologram_output.h"
-#include "runtime/image_quality.h"
-#include "runtime/progress.h"
-#include "runtime/reconstruction.h"
-#include "runtime/units.h"
+#include "holocast/gpu/propagation_pass.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/hologram_input.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/image_quality.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/reconstruction.h"
+#include "holocast/cgh/units.h"
 
 namespace holocast::cli {
 
 namespace {
 
-// The render request that made a hologram file, from its PREFIX.json (SPEC §8 and the
+// The render request that made a hologram file, from its PREFIX.json (spec §8 and the
 // placement fields renderMetadata writes), for --truth.
 RenderRequest requestFromMetadata(const std::string& hologramPath) {
   std::filesystem::path json = hologramPath;
@@ -38,7 +38,7 @@ RenderRequest requestFromMetadata(const std::string& hologramPath) {
   try {
     RenderRequest q;
     q.scenePath = j.at("scene").get<std::string>();
-    // The JSON keeps the scene path as the render was given it (SPEC §8).
+    // The JSON keeps the scene path as the render was given it (spec §8).
     if (!std::filesystem::exists(q.scenePath))
       throw Error(ErrorKind::Input, json.string() + ": --truth: its scene '" + q.scenePath +
                                         "' is not found from this folder; run reconstruct where the render ran");
@@ -52,8 +52,8 @@ RenderRequest requestFromMetadata(const std::string& hologramPath) {
     s.ka = j.value("ka", 0.2);
     s.kd = j.value("kd", 0.8);
     s.phaseCell = j.value("phase_cell_m", 0.0);
-    s.source = j.value("source", std::string("hit")) == "cell" ? runtime::SourceModel::Cell
-                                                               : runtime::SourceModel::Hit;
+    s.source = j.value("source", std::string("hit")) == "cell" ? cgh::SourceModel::Cell
+                                                               : cgh::SourceModel::Hit;
     q.placement.fitDistance = j.value("fit_m", 0.0);
     q.placement.cameraName = j.value("camera", std::string());
     q.timeSeconds = j.value("time_s", 0.0);
@@ -123,19 +123,19 @@ int runReconstructCommand(const ReconstructOptions& o) {
     throwUsage("--out: '" + o.out + "' must name a .png file");
   std::vector<double> depths;
   for (const std::string& d : o.depths) {
-    depths.push_back(runtime::parseLength(d, "--depth"));
+    depths.push_back(cgh::parseLength(d, "--depth"));
     if (!(depths.back() > 0)) throwUsage("--depth: must be a positive length");
   }
-  const double radius = runtime::parseLength(o.pupil, "--pupil");
+  const double radius = cgh::parseLength(o.pupil, "--pupil");
   if (radius < 0) throwUsage("--pupil: must not be negative");
   if (!o.eye.empty() && !o.eyes.empty()) throwUsage("--eye and --eyes: give one of them");
 
   // The holograms whose reconstructed intensities are averaged.
-  std::vector<runtime::ComplexField> holograms;
+  std::vector<cgh::ComplexField> holograms;
   const bool scene = o.inputs.size() == 1 && isScene(o.inputs[0]);
   if (scene) {
     RenderRequest q = makeRequest(o.render, o.inputs[0]);
-    q.progress = runtime::stderrIsTerminal();
+    q.progress = cgh::stderrIsTerminal();
     const int stride = q.settings.stride;
     if (o.averageOver == "subframes" && o.average > stride * stride)
       throwUsage("--average: stride " + std::to_string(stride) + " has " +
@@ -148,7 +148,7 @@ int runReconstructCommand(const ReconstructOptions& o) {
         q.settings.seed = o.render.seed + unsigned(k);
       }
       RenderResult r = runRender(q);
-      runtime::ComplexField f;
+      cgh::ComplexField f;
       f.width = r.width;
       f.height = r.height;
       f.pitch = q.settings.pitch;
@@ -161,27 +161,27 @@ int runReconstructCommand(const ReconstructOptions& o) {
       throwUsage("--average: only for a scene; to average holograms, give several files");
     for (const std::string& path : o.inputs) {
       if (isScene(path)) throwUsage("hologram: give one scene, or hologram files only");
-      holograms.push_back(runtime::loadHologram(path));
+      holograms.push_back(cgh::loadHologram(path));
       const auto& a = holograms.front();
       const auto& b = holograms.back();
       if (a.width != b.width || a.height != b.height || a.pitch != b.pitch || a.wavelength != b.wavelength)
         throwUsage("hologram: " + path + " differs in size, pitch or wavelength from " + o.inputs[0]);
     }
   }
-  const runtime::ComplexField& first = holograms.front();
+  const cgh::ComplexField& first = holograms.front();
 
-  std::vector<runtime::Pupil> pupils;
+  std::vector<cgh::Pupil> pupils;
   if (!o.eyes.empty()) {
-    pupils = runtime::eyePupils(o.eyes, first.width, first.height, first.pitch, radius);
+    pupils = cgh::eyePupils(o.eyes, first.width, first.height, first.pitch, radius);
   } else {
-    runtime::Pupil p;
+    cgh::Pupil p;
     p.radius = radius;
     p.label = "centre";
     if (!o.eye.empty()) {
       const size_t comma = o.eye.find(',');
       if (comma == std::string::npos) throwUsage("--eye: '" + o.eye + "' is not X,Y");
-      p.x = runtime::parseLength(o.eye.substr(0, comma), "--eye");
-      p.y = runtime::parseLength(o.eye.substr(comma + 1), "--eye");
+      p.x = cgh::parseLength(o.eye.substr(0, comma), "--eye");
+      p.y = cgh::parseLength(o.eye.substr(comma + 1), "--eye");
       p.label = "eye";
     }
     pupils.push_back(p);
@@ -189,7 +189,7 @@ int runReconstructCommand(const ReconstructOptions& o) {
 
   std::unique_ptr<gpu::VulkanContext> ctx;
   std::unique_ptr<gpu::PropagationPass> pass;
-  runtime::Propagator propagate;
+  cgh::Propagator propagate;
   std::string propagationDevice = "cpu (KISS FFT, float)";
   if (o.propagation == "vulkan") {
     ctx = std::make_unique<gpu::VulkanContext>(o.render.device, validationRequested());
@@ -199,26 +199,26 @@ int runReconstructCommand(const ReconstructOptions& o) {
   }
   if (o.propagation == "vulkan" && ctx->info().float64) {
     pass = std::make_unique<gpu::PropagationPass>(*ctx, first.width, first.height);
-    propagate = [&](const runtime::ComplexField& f, double z) { return pass->propagate(f, z); };
+    propagate = [&](const cgh::ComplexField& f, double z) { return pass->propagate(f, z); };
     propagationDevice = ctx->info().name + " (VkFFT, double)";
   } else {
-    propagate = [](const runtime::ComplexField& f, double z) { return runtime::propagate(f, z); };
+    propagate = [](const cgh::ComplexField& f, double z) { return cgh::propagate(f, z); };
   }
 
   struct Image {
     double depth;
-    const runtime::Pupil* pupil;
+    const cgh::Pupil* pupil;
     std::vector<double> intensity;
   };
   std::vector<Image> images;
-  runtime::ProgressBar bar("reconstruct", runtime::stderrIsTerminal());
+  cgh::ProgressBar bar("reconstruct", cgh::stderrIsTerminal());
   const size_t total = depths.size() * pupils.size() * holograms.size();
   size_t done = 0;
   for (double depth : depths)
-    for (const runtime::Pupil& pupil : pupils) {
+    for (const cgh::Pupil& pupil : pupils) {
       Image image{depth, &pupil, std::vector<double>(size_t(first.width) * size_t(first.height), 0.0)};
-      for (const runtime::ComplexField& h : holograms) {
-        const std::vector<double> one = runtime::reconstructIntensity(h, depth, pupil, propagate);
+      for (const cgh::ComplexField& h : holograms) {
+        const std::vector<double> one = cgh::reconstructIntensity(h, depth, pupil, propagate);
         for (size_t k = 0; k < one.size(); ++k) image.intensity[k] += one[k] / double(holograms.size());
         bar.update(double(++done) / double(total));
       }
@@ -232,32 +232,32 @@ int runReconstructCommand(const ReconstructOptions& o) {
 
   // --truth: the scene as the hologram saw it, and each image rated against its true image.
   std::vector<std::vector<double>> truths;
-  std::vector<runtime::ImageQuality> qualities;
+  std::vector<cgh::ImageQuality> qualities;
   if (o.truth) {
     RenderRequest q = scene ? makeRequest(o.render, o.inputs[0]) : requestFromMetadata(o.inputs[0]);
     if (q.settings.width != first.width || q.settings.height != first.height)
       throw Error(ErrorKind::Input, o.inputs[0] + ": its JSON's size differs from the field's");
-    const runtime::SceneGeometry geometry = loadRenderGeometry(q);
-    const runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+    const cgh::SceneGeometry geometry = loadRenderGeometry(q);
+    const cgh::Bvh bvh = cgh::buildBvh(geometry.position);
     for (const Image& image : images) {
-      truths.push_back(runtime::trueImage(geometry, bvh, q.settings, image.depth, *image.pupil));
-      const double blur = runtime::qualityBlur(q.settings, image.depth, image.pupil->radius);
-      qualities.push_back(runtime::compareImages(image.intensity, truths.back(), first.width,
+      truths.push_back(cgh::trueImage(geometry, bvh, q.settings, image.depth, *image.pupil));
+      const double blur = cgh::qualityBlur(q.settings, image.depth, image.pupil->radius);
+      qualities.push_back(cgh::compareImages(image.intensity, truths.back(), first.width,
                                                  first.height, first.pitch, blur));
     }
   }
 
   std::vector<std::vector<double>> all;
   for (const Image& image : images) all.push_back(image.intensity);
-  const double white = runtime::whiteLevel(all, o.percentile);
+  const double white = cgh::whiteLevel(all, o.percentile);
   const std::string stem = o.out.substr(0, o.out.size() - 4);
-  std::vector<runtime::GrayImage> tiles;
+  std::vector<cgh::GrayImage> tiles;
   std::vector<std::string> labels;
   nlohmann::json list = nlohmann::json::array();
   for (const Image& image : images) {
-    runtime::GrayImage tile{first.width, first.height, runtime::toneMap(image.intensity, white)};
+    cgh::GrayImage tile{first.width, first.height, cgh::toneMap(image.intensity, white)};
     const std::string path = stem + "-" + millimetres(image.depth) + "-" + image.pupil->label + ".png";
-    runtime::writeGrayPng(path, tile.pixels, tile.width, tile.height);
+    cgh::writeGrayPng(path, tile.pixels, tile.width, tile.height);
     tiles.push_back(std::move(tile));
     labels.push_back(millimetres(image.depth) + " " + image.pupil->label);
     double mean = 0;
@@ -269,9 +269,9 @@ int runReconstructCommand(const ReconstructOptions& o) {
     if (o.truth) {
       const size_t k = list.size();
       const std::vector<double>& truth = truths[k];
-      const double truthWhite = runtime::whiteLevel(std::span(&truth, 1), 100.0);
+      const double truthWhite = cgh::whiteLevel(std::span(&truth, 1), 100.0);
       const std::string truthPath = stem + "-" + millimetres(image.depth) + "-" + image.pupil->label + "-truth.png";
-      runtime::writeGrayPng(truthPath, runtime::toneMap(truth, truthWhite > 0 ? truthWhite : 1.0),
+      cgh::writeGrayPng(truthPath, cgh::toneMap(truth, truthWhite > 0 ? truthWhite : 1.0),
                             first.width, first.height);
       entry["truth_file"] = truthPath;
       entry["quality"] = {{"correlation", qualities[k].correlation},
@@ -281,8 +281,8 @@ int runReconstructCommand(const ReconstructOptions& o) {
     list.push_back(entry);
   }
   const int columns = int(pupils.size() > 1 ? pupils.size() : std::min<size_t>(depths.size(), 4));
-  const runtime::GrayImage sheet = runtime::contactSheet(tiles, labels, columns);
-  runtime::writeGrayPng(o.out, sheet.pixels, sheet.width, sheet.height);
+  const cgh::GrayImage sheet = cgh::contactSheet(tiles, labels, columns);
+  cgh::writeGrayPng(o.out, sheet.pixels, sheet.width, sheet.height);
   nlohmann::json j = {{"inputs", o.inputs},
                       {"holograms_averaged", holograms.size()},
                       {"width", first.width},
@@ -295,7 +295,7 @@ int runReconstructCommand(const ReconstructOptions& o) {
                                     {"white", white}}},
                       {"contact_sheet", o.out},
                       {"images", list}};
-  runtime::writeFileAtomically(stem + ".json", j.dump(2) + "\n");
+  cgh::writeFileAtomically(stem + ".json", j.dump(2) + "\n");
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {

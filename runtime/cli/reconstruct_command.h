@@ -1,6 +1,6 @@
 // `holocast reconstruct HOLOGRAM... --depth D[,D...] [--eye X,Y | --eyes NxM|paper] [--pupil R]
 //  [--average K] --out IMG.png`: what a camera focused at each depth sees through each pupil
-// (runtime/reconstruction.h), one PNG per image, a labelled contact sheet IMG.png and IMG.json.
+// (cgh/reconstruction.h), one PNG per image, a labelled contact sheet IMG.png and IMG.json.
 // HOLOGRAM: PREFIX.npy or a kinoform PREFIX.png (each with its PREFIX.json), several of them to
 // average their intensities (speckle); or one scene (.gltf/.glb), rendered --average K times
 // with seeds seed, seed+1, ... using the render options.
@@ -11,7 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "runtime/cli/commands.h"
+#include "holocast/runtime/cli/commands.h"
 
 namespace holocast::cli {
 
@@ -28,7 +28,7 @@ struct ReconstructOptions {
   std::string propagation = "vulkan";  // vulkan | cpu
   RenderOptions render;             // for a scene input
   bool json = false;
-  // --truth: each image's quality against the scene's true image (runtime/image_quality.h);
+  // --truth: each image's quality against the scene's true image (cgh/image_quality.h);
   // the scene is the input, or the one named in the hologram's PREFIX.json.
   bool truth = false;
 };

@@ -1,4 +1,5 @@
-#include "runtime/cli/render_job.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/runtime/cli/render_job.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,19 +8,19 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "anim/animated_scene.h"
-#include "anim/pose.h"
-#include "gpu/hologram_pass.h"
-#include "gpu/plain_pass.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/bvh.h"
-#include "runtime/error.h"
-#include "runtime/fan_window.h"
-#include "runtime/geometry_filter.h"
-#include "runtime/gltf_import.h"
-#include "runtime/hologram_cpu.h"
-#include "runtime/hologram_fast_cpu.h"
-#include "runtime/progress.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/anim/pose.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/gpu/plain_pass.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/cgh/bvh.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/fan_window.h"
+#include "holocast/cgh/geometry_filter.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/hologram_cpu.h"
+#include "holocast/cgh/hologram_fast_cpu.h"
+#include "holocast/cgh/progress.h"
 
 namespace holocast::cli {
 
@@ -113,7 +114,7 @@ std::string humanSeconds(double s) {
   return buf;
 }
 
-void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb& bounds,
+void checkEstimate(const RenderRequest& q, RenderResult& r, const cgh::Aabb& bounds,
                    const std::string& deviceName, const std::string& deviceType,
                    Kernel kernel = Kernel::PerRay) {
   // The CPU paths and the plain kernel count the whole strided fan as cast; the exact Vulkan
@@ -123,12 +124,12 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
   uint64_t rays = 0;
   if (cpu || plain || bounds.empty()) {
     const auto& s = q.settings;
-    rays = uint64_t(s.width) * s.height * runtime::stridedRaysPerSample(s, r.fan);
+    rays = uint64_t(s.width) * s.height * cgh::stridedRaysPerSample(s, r.fan);
     if (plain && q.sampleLimit > 0)
       rays = rays / (uint64_t(s.width) * s.height) * std::min<uint64_t>(q.sampleLimit, uint64_t(s.width) * s.height);
     if (!cpu && !plain && bounds.empty()) rays = 0;  // an empty scene casts nothing
   } else {
-    rays = runtime::estimateRaysCast(bounds, q.settings, r.fan);
+    rays = cgh::estimateRaysCast(bounds, q.settings, r.fan);
   }
   double rate = expectedRaysPerSecond(deviceType, r.backend);
   // The plain kernel tests every triangle per ray: ~16 float tests per exact ray's time.
@@ -147,27 +148,27 @@ void checkEstimate(const RenderRequest& q, RenderResult& r, const runtime::Aabb&
 
 }  // namespace
 
-runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
+cgh::SceneGeometry loadRenderGeometry(const RenderRequest& request,
                                           std::vector<std::string>* warnings,
                                           size_t* trianglesBehindPlane) {
-  const runtime::Fan fan = runtime::makeFan(request.settings);
-  runtime::Scene scene = request.scene ? *request.scene : runtime::importGltf(request.scenePath);
-  runtime::PlacementOptions placement = request.placement;
+  const cgh::Fan fan = cgh::makeFan(request.settings);
+  cgh::Scene scene = request.scene ? *request.scene : cgh::importGltf(request.scenePath);
+  anim::PlacementOptions placement = request.placement;
   placement.fitHalfAngle = fan.thetaMax;
   // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
   // at other times show the motion instead of being re-centred.
-  runtime::Aabb fitReference;
+  cgh::Aabb fitReference;
   if (placement.fitDistance > 0 && !anim::selectAnimations(scene, request.animation).empty()) {
     fitReference = anim::fitReferenceBounds(scene, request.animation, placement);
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, request.timeSeconds, request.animation);
   if (warnings) *warnings = scene.warnings;
-  runtime::SceneGeometry geometry = runtime::buildSceneGeometry(scene, placement);
-  const size_t behind = runtime::removeTrianglesBehindPlane(geometry);
+  cgh::SceneGeometry geometry = anim::buildSceneGeometry(scene, placement);
+  const size_t behind = cgh::removeTrianglesBehindPlane(geometry);
   if (trianglesBehindPlane) *trianglesBehindPlane = behind;
   // The phase t/λ is formed in double: beyond ~100 km its last digits are worth 1e-4 rad at
-  // 405 nm, the budget of SPEC §9 (docs/precision.md).
+  // 405 nm, the budget of spec §9 (docs/precision.md).
   constexpr double kMaxReach = 1e5;
   if (!geometry.bounds.empty()) {
     const double reach = std::max({glm::length(geometry.bounds.min), glm::length(geometry.bounds.max)});
@@ -181,7 +182,7 @@ runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
 
 namespace {
 
-// A CPU path's double field, rounded to the file's complex64 (SPEC §8), and its ray counts.
+// A CPU path's double field, rounded to the file's complex64 (spec §8), and its ray counts.
 template <class CpuField>
 void takeCpuField(const CpuField& h, RenderResult& result) {
   result.field.resize(h.field.size());
@@ -198,11 +199,11 @@ RenderResult runRender(const RenderRequest& request) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   RenderResult result;
-  runtime::SceneGeometry geometry =
+  cgh::SceneGeometry geometry =
       loadRenderGeometry(request, &result.warnings, &result.trianglesBehindPlane);
-  runtime::HologramSettings settings = request.settings;
-  if (settings.cellDistance == 0) settings.cellDistance = runtime::cellReferenceDistance(geometry.bounds);
-  result.fan = runtime::makeFan(settings);
+  cgh::HologramSettings settings = request.settings;
+  if (settings.cellDistance == 0) settings.cellDistance = cgh::cellReferenceDistance(geometry.bounds);
+  result.fan = cgh::makeFan(settings);
   result.cellDistance = settings.cellDistance;
   if (request.geometryOnly) {
     result.triangles = geometry.triangleCount();
@@ -210,13 +211,13 @@ RenderResult runRender(const RenderRequest& request) {
     result.height = settings.height;
     return result;
   }
-  runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+  cgh::Bvh bvh = cgh::buildBvh(geometry.position);
   result.triangles = geometry.triangleCount();
   result.width = request.settings.width;
   result.height = request.settings.height;
   result.samplesComputed = size_t(settings.width) * size_t(settings.height);
 
-  runtime::ProgressBar bar("render", request.progress);
+  cgh::ProgressBar bar("render", request.progress);
   auto progress = [&](double f) { bar.update(f); };
   // A Vulkan kernel named on the command line means the Vulkan backend.
   result.backend = resolveBackend(request.backend == Backend::Auto && request.kernel != Kernel::Auto
@@ -224,15 +225,15 @@ RenderResult runRender(const RenderRequest& request) {
                                       : request.backend,
                                   request.device);
   if (result.backend == Backend::FastCpu) {
-    runtime::FastCpuOptions options;
+    cgh::FastCpuOptions options;
     const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 64u);
     result.deviceName = "cpu-fast (" + std::to_string(threads) + " threads)";
     checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
     options.threads = threads;
-    runtime::FastCpuHologram h =
-        runtime::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
+    cgh::FastCpuHologram h =
+        cgh::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     takeCpuField(h, result);
     result.exactFallbacks = h.exactFallbacks;
@@ -245,8 +246,8 @@ RenderResult runRender(const RenderRequest& request) {
     checkEstimate(request, result, geometry.bounds, result.deviceName, "cpu");
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
-    runtime::CpuHologram h =
-        runtime::computeHologramCpu(geometry, bvh, settings, result.fan, progress);
+    cgh::CpuHologram h =
+        cgh::computeHologramCpu(geometry, bvh, settings, result.fan, progress);
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     takeCpuField(h, result);
   } else {
@@ -257,8 +258,8 @@ RenderResult runRender(const RenderRequest& request) {
                   request.kernel == Kernel::Plain ? Kernel::Plain : Kernel::PerRay);
     if (request.kernel == Kernel::Plain) {
       result.kernel = kernelName(Kernel::Plain);
-      // The seed method knows the paper's model only (SPEC §5b hit).
-      if (settings.source != runtime::SourceModel::Hit)
+      // The seed method knows the paper's model only (spec §5b hit).
+      if (settings.source != cgh::SourceModel::Hit)
         throwUsage("--kernel plain: computes the paper's --source hit only (give --source hit)");
       gpu::PlainPass pass(ctx, geometry);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -329,7 +330,7 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["rays_near"] = r.raysNear;
   j["rays_estimated"] = r.raysEstimated;
   j["triangles_behind_plane"] = r.trianglesBehindPlane;
-  j["rays_full_fan"] = uint64_t(s.width) * s.height * runtime::stridedRaysPerSample(s, r.fan);
+  j["rays_full_fan"] = uint64_t(s.width) * s.height * cgh::stridedRaysPerSample(s, r.fan);
   j["seconds"] = r.seconds;
   j["setup_seconds"] = r.setupSeconds;
   j["device"] = r.deviceName;
@@ -351,10 +352,10 @@ nlohmann::json renderMetadata(const RenderRequest& q, const RenderResult& r) {
   j["triangles"] = r.triangles;
   j["time_s"] = q.timeSeconds;
   j["seed"] = s.seed;
-  j["phase_field"] = s.phaseField == runtime::PhaseField::Zero ? "zero" : "lattice";
+  j["phase_field"] = s.phaseField == cgh::PhaseField::Zero ? "zero" : "lattice";
   j["phase_cell_m"] = r.fan.phaseCell;
-  j["source"] = s.source == runtime::SourceModel::Cell ? "cell" : "hit";
-  if (s.source == runtime::SourceModel::Cell) j["cell_distance_m"] = r.cellDistance;
+  j["source"] = s.source == cgh::SourceModel::Cell ? "cell" : "hit";
+  if (s.source == cgh::SourceModel::Cell) j["cell_distance_m"] = r.cellDistance;
   j["ka"] = s.ka;
   j["kd"] = s.kd;
   j["culled"] = r.culled;

@@ -11,12 +11,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "anim/animation_selection.h"
-#include "device/slm_encoding.h"
-#include "runtime/hologram_settings.h"
-#include "runtime/scene_geometry.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/anim/animation_selection.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/cgh/hologram_settings.h"
+#include "holocast/cgh/scene_geometry.h"
 
-#include "gpu/hologram_kernel.h"
+#include "holocast/gpu/hologram_kernel.h"
 
 namespace holocast::gpu {
 class VulkanContext;
@@ -25,7 +26,7 @@ class VulkanContext;
 namespace holocast::cli {
 
 // Vulkan: the hologram pass on a Vulkan device. Cpu: the double-precision reference.
-// FastCpu: the direction-coherent CPU path (runtime/hologram_fast_cpu.h), for machines without
+// FastCpu: the direction-coherent CPU path (cgh/hologram_fast_cpu.h), for machines without
 // a GPU. Auto (the CLI's default): resolveBackend picks Vulkan when a non-CPU Vulkan device
 // exists (or --device names one), else FastCpu.
 enum class Backend { Vulkan, Cpu, FastCpu, Auto };
@@ -57,9 +58,9 @@ struct RenderRequest {
   std::string scenePath;
   // When set, the scene to render instead of importing scenePath (which then only names it):
   // the bench's replicated scenes (holocast bench --scaling).
-  std::shared_ptr<const runtime::Scene> scene;
-  runtime::HologramSettings settings;
-  runtime::PlacementOptions placement;  // fitHalfAngle is filled from the fan
+  std::shared_ptr<const cgh::Scene> scene;
+  cgh::HologramSettings settings;
+  anim::PlacementOptions placement;  // fitHalfAngle is filled from the fan
   Backend backend = Backend::Vulkan;
   Kernel kernel = Kernel::Auto;
   // The exact kernels' arithmetic: Auto follows the device (double if it may use it); FloatFloat
@@ -81,8 +82,8 @@ struct RenderRequest {
   double timeSeconds = 0.0;  // --time: the scene is posed at this time (glTF animation)
   anim::AnimationSelection animation;
   double refuseAboveSeconds = 3600;
-  // The SLM encoding (--slm and the encoding options); empty: SPEC §7's kinoform.
-  std::optional<device::SlmEncoding> encoding;
+  // The SLM encoding (--slm and the encoding options); empty: spec §7's kinoform.
+  std::optional<cgh::SlmEncoding> encoding;
   // --planes cycle: frame n fills bitplane slot n mod slots (engine::StreamSettings::cyclePlanes).
   bool cyclePlanes = false;
 };
@@ -107,8 +108,8 @@ struct RenderResult {
   bool floatFloat = false;       // the Vulkan kernel ran its float-float variant (no fp64)
   size_t samplesComputed = 0;    // width x height, or the sampleLimit
   Backend backend = Backend::Vulkan;  // the one that ran (Auto resolved)
-  runtime::Fan fan;
-  double cellDistance = 0;   // the distance --phase-cell auto sized the cells at (SPEC §5b)
+  cgh::Fan fan;
+  double cellDistance = 0;   // the distance --phase-cell auto sized the cells at (spec §5b)
   size_t triangles = 0;
   int tiles = 0;
   bool culled = false;
@@ -123,11 +124,11 @@ RenderResult runRender(const RenderRequest& request);
 
 // The scene of a request as runRender sees it: imported, fitted, posed at its time, in the
 // hologram frame, without the triangles behind the plane. Throws what runRender throws for it.
-runtime::SceneGeometry loadRenderGeometry(const RenderRequest& request,
+cgh::SceneGeometry loadRenderGeometry(const RenderRequest& request,
                                           std::vector<std::string>* warnings = nullptr,
                                           size_t* trianglesBehindPlane = nullptr);
 
-// SPEC §8 metadata for PREFIX.json (field_hash is added by writeHologramFiles).
+// spec §8 metadata for PREFIX.json (field_hash is added by writeHologramFiles).
 nlohmann::json renderMetadata(const RenderRequest& request, const RenderResult& result);
 
 bool validationRequested();

@@ -1,4 +1,5 @@
-#include "runtime/cli/report_command.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/runtime/cli/report_command.h"
 
 #include <algorithm>
 #include <cctype>
@@ -14,22 +15,22 @@
 #include <sstream>
 #include <string_view>
 
-#include "anim/animated_scene.h"
-#include "anim/pose.h"
-#include "gpu/propagation_pass.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/error.h"
-#include "runtime/fan_window.h"
-#include "runtime/geometry_filter.h"
-#include "runtime/gltf_import.h"
-#include "runtime/hologram_output.h"
-#include "runtime/image_quality.h"
-#include "runtime/plot.h"
-#include "runtime/progress.h"
-#include "runtime/reconstruction.h"
-#include "runtime/units.h"
-#include "runtime/statistics.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/anim/pose.h"
+#include "holocast/gpu/propagation_pass.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/fan_window.h"
+#include "holocast/cgh/geometry_filter.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/image_quality.h"
+#include "holocast/cgh/plot.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/reconstruction.h"
+#include "holocast/cgh/units.h"
+#include "holocast/cgh/statistics.h"
 
 namespace holocast::cli {
 
@@ -50,7 +51,7 @@ struct Object {
   uint32_t id = 0;  // SceneGeometry::phaseId
   std::string name;
   size_t triangles = 0;
-  runtime::Aabb bounds;
+  cgh::Aabb bounds;
   double depth = 0;
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // image pixels [x0, x1) × [y0, y1)
 };
@@ -58,7 +59,7 @@ struct Object {
 struct Density {
   int stride = 1;
   double thetaStep = 0;
-  runtime::SourceModel source = runtime::SourceModel::Hit;  // SPEC §5b
+  cgh::SourceModel source = cgh::SourceModel::Hit;  // spec §5b
   double phaseCell = 0;    // the cell it was rendered with (metres)
   int fanN = 0;
   int raysPerAxis = 0;
@@ -74,7 +75,7 @@ struct Density {
   double fieldError = kNaN;
   double numericalError = kNaN;  // NaN: not measured (--backend cpu)
   double cpuSeconds = kNaN;
-  // Image quality against the true image (runtime/image_quality.h), per object and the mean.
+  // Image quality against the true image (cgh/image_quality.h), per object and the mean.
   std::vector<double> quality, qualityError;
   double qualityMean = kNaN, qualityErrorMean = kNaN;
 };
@@ -91,11 +92,11 @@ struct ProgressivePoint {
   double qualityMean = kNaN;
 };
 
-const char* sourceName(runtime::SourceModel m) {
-  return m == runtime::SourceModel::Cell ? "cell" : "hit";
+const char* sourceName(cgh::SourceModel m) {
+  return m == cgh::SourceModel::Cell ? "cell" : "hit";
 }
 
-using runtime::median;
+using cgh::median;
 
 double meanOf(const std::vector<double>& v) {
   double sum = 0;
@@ -108,27 +109,27 @@ double meanOf(const std::vector<double>& v) {
   return n ? sum / double(n) : kNaN;
 }
 
-int raysPerAxis(int n, int stride) { return runtime::stridedRaysPerAxis(n, 0, stride); }
+int raysPerAxis(int n, int stride) { return cgh::stridedRaysPerAxis(n, 0, stride); }
 
 // The scene as runRender places it (same import, pose, fit and plane filter), cut into objects.
-std::vector<Object> sceneObjects(const RenderRequest& q, const runtime::Fan& fan,
-                                 runtime::Aabb& sceneBounds, std::vector<std::string>& notes) {
-  runtime::Scene scene = runtime::importGltf(q.scenePath);
-  runtime::PlacementOptions placement = q.placement;
+std::vector<Object> sceneObjects(const RenderRequest& q, const cgh::Fan& fan,
+                                 cgh::Aabb& sceneBounds, std::vector<std::string>& notes) {
+  cgh::Scene scene = cgh::importGltf(q.scenePath);
+  anim::PlacementOptions placement = q.placement;
   placement.fitHalfAngle = fan.thetaMax;
-  runtime::Aabb fitReference;
+  cgh::Aabb fitReference;
   if (placement.fitDistance > 0 && !anim::selectAnimations(scene, q.animation).empty()) {
     fitReference = anim::fitReferenceBounds(scene, q.animation, placement);
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, q.timeSeconds, q.animation);
-  runtime::SceneGeometry g = runtime::buildSceneGeometry(scene, placement);
+  cgh::SceneGeometry g = anim::buildSceneGeometry(scene, placement);
   std::map<uint32_t, std::string> names;
-  for (const runtime::GeometryInstance& inst : g.instances)
+  for (const cgh::GeometryInstance& inst : g.instances)
     if (inst.triangleCount > 0 && inst.firstTriangle < g.phaseId.size() &&
         inst.node < scene.nodes.size())
       names.emplace(g.phaseId[inst.firstTriangle], scene.nodes[inst.node].name);
-  runtime::removeTrianglesBehindPlane(g);
+  cgh::removeTrianglesBehindPlane(g);
   sceneBounds = g.bounds;
 
   std::map<uint32_t, Object> byId;
@@ -220,7 +221,7 @@ class SweepProgress {
     if (estimated_[!cpu] > 0) return actual_[!cpu] / estimated_[!cpu];
     return 1.0;
   }
-  runtime::ProgressBar bar_;
+  cgh::ProgressBar bar_;
   std::vector<Job> jobs_;
   size_t next_ = 0;
   double actual_[2] = {0, 0}, estimated_[2] = {0, 0};
@@ -234,8 +235,8 @@ RenderResult timedRender(const RenderRequest& q, SweepProgress& progress) {
   return r;
 }
 
-runtime::ComplexField toField(const Field32& f, const runtime::HologramSettings& s) {
-  runtime::ComplexField c;
+cgh::ComplexField toField(const Field32& f, const cgh::HologramSettings& s) {
+  cgh::ComplexField c;
   c.width = s.width;
   c.height = s.height;
   c.pitch = s.pitch;
@@ -244,8 +245,8 @@ runtime::ComplexField toField(const Field32& f, const runtime::HologramSettings&
   return c;
 }
 
-runtime::ComplexField toField(const Field64& f, double scale, const runtime::HologramSettings& s) {
-  runtime::ComplexField c;
+cgh::ComplexField toField(const Field64& f, double scale, const cgh::HologramSettings& s) {
+  cgh::ComplexField c;
   c.width = s.width;
   c.height = s.height;
   c.pitch = s.pitch;
@@ -258,22 +259,22 @@ runtime::ComplexField toField(const Field64& f, double scale, const runtime::Hol
 // Per object: the intensity inside its image, averaged over the holograms (speckle).
 using ObjectImages = std::vector<std::vector<double>>;
 
-ObjectImages averagedImages(const std::vector<runtime::ComplexField>& holograms,
+ObjectImages averagedImages(const std::vector<cgh::ComplexField>& holograms,
                             const std::vector<Object>& objects,
-                            const runtime::Propagator& propagate) {
+                            const cgh::Propagator& propagate) {
   ObjectImages images(objects.size());
   for (size_t o = 0; o < objects.size(); ++o)
     images[o].assign(size_t(objects[o].x1 - objects[o].x0) * size_t(objects[o].y1 - objects[o].y0),
                      0.0);
-  const runtime::Pupil whole{};  // radius 0: the whole aperture
-  for (const runtime::ComplexField& h : holograms) {
+  const cgh::Pupil whole{};  // radius 0: the whole aperture
+  for (const cgh::ComplexField& h : holograms) {
     // Objects at the same depth share one propagation.
     std::map<double, std::vector<double>> byDepth;
     for (size_t o = 0; o < objects.size(); ++o) {
       const Object& ob = objects[o];
       auto it = byDepth.find(ob.depth);
       if (it == byDepth.end())
-        it = byDepth.emplace(ob.depth, runtime::reconstructIntensity(h, ob.depth, whole, propagate))
+        it = byDepth.emplace(ob.depth, cgh::reconstructIntensity(h, ob.depth, whole, propagate))
                  .first;
       const std::vector<double>& full = it->second;
       size_t n = 0;
@@ -321,17 +322,17 @@ std::vector<double> imageErrors(const ObjectImages& a, const ObjectImages& r, bo
   return e;
 }
 
-// The image quality of each object (runtime/image_quality.h): the K holograms reconstructed
+// The image quality of each object (cgh/image_quality.h): the K holograms reconstructed
 // through the quality pupil at the object's depth, their intensities averaged (speckle), against
 // the true image, inside the object's image grown by the comparison's blur.
 struct Truth {
-  runtime::Pupil pupil;
+  cgh::Pupil pupil;
   std::vector<std::vector<double>> images;  // per object, whole plane
 };
 
-void rateImages(const std::vector<runtime::ComplexField>& holograms,
+void rateImages(const std::vector<cgh::ComplexField>& holograms,
                 const std::vector<Object>& objects, const Truth& truth,
-                const runtime::HologramSettings& s, const runtime::Propagator& propagate,
+                const cgh::HologramSettings& s, const cgh::Propagator& propagate,
                 std::vector<double>& correlation, std::vector<double>& error) {
   correlation.assign(objects.size(), kNaN);
   error.assign(objects.size(), kNaN);
@@ -341,16 +342,16 @@ void rateImages(const std::vector<runtime::ComplexField>& holograms,
     auto it = byDepth.find(ob.depth);
     if (it == byDepth.end()) {
       std::vector<double> mean(size_t(s.width) * size_t(s.height), 0.0);
-      for (const runtime::ComplexField& h : holograms) {
-        const std::vector<double> one = runtime::reconstructIntensity(h, ob.depth, truth.pupil, propagate);
+      for (const cgh::ComplexField& h : holograms) {
+        const std::vector<double> one = cgh::reconstructIntensity(h, ob.depth, truth.pupil, propagate);
         for (size_t k = 0; k < one.size(); ++k) mean[k] += one[k] / double(holograms.size());
       }
       it = byDepth.emplace(ob.depth, std::move(mean)).first;
     }
-    const double blur = runtime::qualityBlur(s, ob.depth, truth.pupil.radius);
+    const double blur = cgh::qualityBlur(s, ob.depth, truth.pupil.radius);
     const int grow = int(std::ceil(blur / s.pitch));
-    const runtime::PixelRegion region{ob.x0 - grow, ob.y0 - grow, ob.x1 + grow, ob.y1 + grow};
-    const runtime::ImageQuality q = runtime::compareImages(it->second, truth.images[o], s.width,
+    const cgh::PixelRegion region{ob.x0 - grow, ob.y0 - grow, ob.x1 + grow, ob.y1 + grow};
+    const cgh::ImageQuality q = cgh::compareImages(it->second, truth.images[o], s.width,
                                                            s.height, s.pitch, blur, region);
     correlation[o] = q.correlation;
     error[o] = q.error;
@@ -501,9 +502,9 @@ int runReportCommand(const ReportOptions& o) {
   if (o.strides.empty()) throwUsage("--strides: give at least one stride");
   if (o.sources.empty()) throwUsage("--sources: give at least one of hit, cell");
   if (o.render.source != "auto") throwUsage("--source: report sweeps its own models; give --sources");
-  std::vector<runtime::SourceModel> models;
+  std::vector<cgh::SourceModel> models;
   for (const std::string& m : o.sources) {
-    const runtime::SourceModel model = m == "cell" ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
+    const cgh::SourceModel model = m == "cell" ? cgh::SourceModel::Cell : cgh::SourceModel::Hit;
     if (std::find(models.begin(), models.end(), model) == models.end()) models.push_back(model);
   }
   for (int s : o.strides)
@@ -511,45 +512,45 @@ int runReportCommand(const ReportOptions& o) {
 
   RenderRequest base = makeRequest(o.render, o.scene);
   base.progress = false;
-  // The report compares the Vulkan pass with the reference: auto means Vulkan here.
-  if (base.backend == Backend::Auto) base.backend = Backend::Vulkan;
-  if (base.backend == Backend::FastCpu)
-    throwUsage("--backend: report runs on vulkan or cpu (fast-cpu is not supported by report yet)");
-  base.settings.source = runtime::SourceModel::Hit;  // the reference's and the progressive curve's
-  const runtime::HologramSettings& bs = base.settings;
+  // The report times the backend a render would take (auto: Vulkan on a GPU, else fast-cpu)
+  // and compares its field with the double reference's.
+  base.backend = resolveBackend(base.backend, base.device);
+  base.settings.source = cgh::SourceModel::Hit;  // the reference's and the progressive curve's
+  const cgh::HologramSettings& bs = base.settings;
   const bool cpuBackend = base.backend == Backend::Cpu;
+  const bool vulkanBackend = base.backend == Backend::Vulkan;
   const bool numerical = !cpuBackend && !o.noNumerical;
 
   // The densities, validated before anything is rendered.
   std::vector<Density> densities;
-  auto addOne = [&](int stride, double thetaStep, runtime::SourceModel source) {
+  auto addOne = [&](int stride, double thetaStep, cgh::SourceModel source) {
     for (const Density& d : densities)
       if (d.stride == stride && d.source == source &&
           std::fabs(d.thetaStep - thetaStep) <= 1e-12 * thetaStep)
         return;
-    runtime::HologramSettings s = bs;
+    cgh::HologramSettings s = bs;
     s.stride = stride;
     s.thetaStep = thetaStep;
     Density d;
     d.stride = stride;
     d.thetaStep = thetaStep;
     d.source = source;
-    d.fanN = runtime::makeFan(s).n;
+    d.fanN = cgh::makeFan(s).n;
     d.raysPerAxis = raysPerAxis(d.fanN, stride);
     densities.push_back(d);
   };
   auto addDensity = [&](int stride, double thetaStep) {
     // The reference and stride 1 at --theta-step are the hit model's, whatever --sources says.
-    if (stride == 1 || std::find(models.begin(), models.end(), runtime::SourceModel::Hit) != models.end())
-      addOne(stride, thetaStep, runtime::SourceModel::Hit);
-    if (std::find(models.begin(), models.end(), runtime::SourceModel::Cell) != models.end())
-      addOne(stride, thetaStep, runtime::SourceModel::Cell);
+    if (stride == 1 || std::find(models.begin(), models.end(), cgh::SourceModel::Hit) != models.end())
+      addOne(stride, thetaStep, cgh::SourceModel::Hit);
+    if (std::find(models.begin(), models.end(), cgh::SourceModel::Cell) != models.end())
+      addOne(stride, thetaStep, cgh::SourceModel::Cell);
   };
   for (int s : o.strides) addDensity(s, bs.thetaStep);
   addDensity(1, bs.thetaStep);
   double finest = bs.thetaStep;
   for (const std::string& text : o.thetaSteps) {
-    const double step = runtime::parseAngle(text, "--theta-steps");
+    const double step = cgh::parseAngle(text, "--theta-steps");
     if (!(step > 0)) throwUsage("--theta-steps: '" + text + "' must be a positive angle");
     addDensity(1, step);
     finest = std::min(finest, step);
@@ -562,7 +563,7 @@ int runReportCommand(const ReportOptions& o) {
   size_t refIndex = 0, fullIndex = 0;
   for (size_t k = 0; k < densities.size(); ++k) {
     Density& d = densities[k];
-    if (d.source != runtime::SourceModel::Hit) continue;
+    if (d.source != cgh::SourceModel::Hit) continue;
     if (d.stride == 1 && std::fabs(d.thetaStep - finest) <= 1e-12 * finest) {
       d.reference = true;
       refIndex = k;
@@ -578,7 +579,7 @@ int runReportCommand(const ReportOptions& o) {
     for (int s : o.strides)
       if (s <= 5) progressiveStride = std::max(progressiveStride, s);
   }
-  const runtime::Fan baseFan = runtime::makeFan(bs);
+  const cgh::Fan baseFan = cgh::makeFan(bs);
 
   std::filesystem::path prefix(o.out);
   if (prefix.has_parent_path()) {
@@ -590,7 +591,7 @@ int runReportCommand(const ReportOptions& o) {
   }
 
   std::vector<std::string> notes;
-  runtime::Aabb sceneBounds;
+  cgh::Aabb sceneBounds;
   const std::vector<Object> objects = sceneObjects(base, baseFan, sceneBounds, notes);
   if (objects.empty())
     throwInput(o.scene + ": no object in front of the hologram window to reconstruct" +
@@ -599,42 +600,42 @@ int runReportCommand(const ReportOptions& o) {
   // The true images the quality measure compares with: the scene as runRender places it, seen
   // from the quality pupil, at each object's depth.
   Truth truth;
-  truth.pupil = runtime::qualityPupil(bs);
+  truth.pupil = cgh::qualityPupil(bs);
   {
-    const runtime::SceneGeometry geometry = loadRenderGeometry(base);
-    const runtime::Bvh bvh = runtime::buildBvh(geometry.position);
+    const cgh::SceneGeometry geometry = loadRenderGeometry(base);
+    const cgh::Bvh bvh = cgh::buildBvh(geometry.position);
     for (const Object& ob : objects)
-      truth.images.push_back(runtime::trueImage(geometry, bvh, bs, ob.depth, truth.pupil));
+      truth.images.push_back(cgh::trueImage(geometry, bvh, bs, ob.depth, truth.pupil));
   }
 
   // The device for the reconstructions (and the estimate's rate).
   std::unique_ptr<gpu::VulkanContext> ctx;
   std::unique_ptr<gpu::PropagationPass> pass;
-  runtime::Propagator propagate;
+  cgh::Propagator propagate;
   std::string propagationDevice = "cpu (KISS FFT, float)";
   std::string deviceType = "cpu";
-  if (!cpuBackend) {
+  if (vulkanBackend) {
     ctx = std::make_unique<gpu::VulkanContext>(base.device, validationRequested());
     deviceType = ctx->info().type;
   }
   if (ctx && ctx->info().float64) {
     pass = std::make_unique<gpu::PropagationPass>(*ctx, bs.width, bs.height);
-    propagate = [&](const runtime::ComplexField& f, double z) { return pass->propagate(f, z); };
+    propagate = [&](const cgh::ComplexField& f, double z) { return pass->propagate(f, z); };
     propagationDevice = ctx->info().name + " (VkFFT, double)";
   } else {
     // The CPU's KISS FFT: for --backend cpu, and on a device without double (VkFFT is double).
     if (ctx) propagationDevice = "cpu (KISS FFT, float; " + ctx->info().name + " without shaderFloat64)";
-    propagate = [](const runtime::ComplexField& f, double z) { return runtime::propagate(f, z); };
+    propagate = [](const cgh::ComplexField& f, double z) { return cgh::propagate(f, z); };
   }
 
   // The plan: every render in the order it runs, with an estimate of its seconds.
   const size_t K = size_t(o.average), R = size_t(o.repeat);
   std::map<std::pair<int, double>, double> rayCache;
   auto estimate = [&](bool cpu, int stride, double thetaStep) {
-    runtime::HologramSettings s = bs;
+    cgh::HologramSettings s = bs;
     s.stride = stride;
     s.thetaStep = thetaStep;
-    const runtime::Fan fan = runtime::makeFan(s);
+    const cgh::Fan fan = cgh::makeFan(s);
     double rays;
     if (cpu) {
       rays = double(s.width) * s.height * std::pow(double(raysPerAxis(fan.n, stride)), 2);
@@ -645,13 +646,13 @@ int runReportCommand(const ReportOptions& o) {
         it = rayCache
                  .emplace(key, sceneBounds.empty()
                                    ? 0.0
-                                   : double(runtime::estimateRaysCast(sceneBounds, s, fan)))
+                                   : double(cgh::estimateRaysCast(sceneBounds, s, fan)))
                  .first;
       rays = it->second;
     }
-    return 0.3 + rays / expectedRaysPerSecond(deviceType, cpu ? Backend::Cpu : Backend::Vulkan);
+    return 0.3 + rays / expectedRaysPerSecond(deviceType, cpu ? Backend::Cpu : base.backend);
   };
-  SweepProgress progress(runtime::stderrIsTerminal());
+  SweepProgress progress(cgh::stderrIsTerminal());
   std::vector<size_t> order{refIndex};
   if (fullIndex != refIndex) order.push_back(fullIndex);
   for (size_t k = 0; k < densities.size(); ++k)
@@ -662,28 +663,27 @@ int runReportCommand(const ReportOptions& o) {
     if (numerical) progress.plan(true, estimate(true, densities[k].stride, densities[k].thetaStep));
   }
   const int S = progressiveStride;
-  const runtime::SourceModel progressiveModel =
-      o.progressiveSource == "cell" ? runtime::SourceModel::Cell : runtime::SourceModel::Hit;
+  const cgh::SourceModel progressiveModel =
+      o.progressiveSource == "cell" ? cgh::SourceModel::Cell : cgh::SourceModel::Hit;
   for (int n = 0; n < S * S * int(K); ++n)
     progress.plan(cpuBackend, estimate(cpuBackend, S, bs.thetaStep));
   const double plannedSeconds = progress.plannedSeconds();
   {
-    const std::string device =
-        cpuBackend ? std::string("cpu-reference (double)") : ctx->info().name;
-    const std::string line = "about " + runtime::formatDuration(plannedSeconds) + " for " +
+    const std::string device = ctx ? ctx->info().name : std::string(backendName(base.backend));
+    const std::string line = "about " + cgh::formatDuration(plannedSeconds) + " for " +
                              std::to_string(progress.plannedRenders()) + " renders on " + device;
     if (plannedSeconds > base.refuseAboveSeconds && !base.force)
       throwUsage("this report would take " + line +
                  "; choose fewer or coarser --strides, a coarser --theta-step, a smaller --size or "
                  "--average, or add --force");
-    if (runtime::stderrIsTerminal() && plannedSeconds > 10)
+    if (cgh::stderrIsTerminal() && plannedSeconds > 10)
       std::fprintf(stderr, "holocast: report: estimated %s\n", line.c_str());
   }
   progress.start();
 
   std::string deviceName;
   auto request = [&](Backend backend, int stride, double thetaStep, int a, int b, size_t seed,
-                     runtime::SourceModel source = runtime::SourceModel::Hit) {
+                     cgh::SourceModel source = cgh::SourceModel::Hit) {
     RenderRequest q = base;
     q.settings.source = source;
     q.backend = backend;
@@ -721,13 +721,13 @@ int runReportCommand(const ReportOptions& o) {
     return fields;
   };
   auto imagesOf = [&](const std::vector<Field32>& fields) {
-    std::vector<runtime::ComplexField> holograms;
+    std::vector<cgh::ComplexField> holograms;
     for (const Field32& f : fields) holograms.push_back(toField(f, bs));
     return averagedImages(holograms, objects, propagate);
   };
-  auto rate = [&](const std::vector<runtime::ComplexField>& holograms, int stride, double thetaStep,
+  auto rate = [&](const std::vector<cgh::ComplexField>& holograms, int stride, double thetaStep,
                   std::vector<double>& quality, std::vector<double>& error) {
-    runtime::HologramSettings s = bs;
+    cgh::HologramSettings s = bs;
     s.stride = stride;
     s.thetaStep = thetaStep;
     rateImages(holograms, objects, truth, s, propagate, quality, error);
@@ -752,8 +752,8 @@ int runReportCommand(const ReportOptions& o) {
     d.reconMean = meanOf(d.recon);
     d.shape = imageErrors(images, refImages, true);
     d.shapeMean = meanOf(d.shape);
-    if (d.source == runtime::SourceModel::Hit) d.fieldError = fieldErrorAgainst(fields, refFields);
-    std::vector<runtime::ComplexField> holograms;
+    if (d.source == cgh::SourceModel::Hit) d.fieldError = fieldErrorAgainst(fields, refFields);
+    std::vector<cgh::ComplexField> holograms;
     for (const Field32& f : fields) holograms.push_back(toField(f, bs));
     rate(holograms, d.stride, d.thetaStep, d.quality, d.qualityError);
     d.qualityMean = meanOf(d.quality);
@@ -798,9 +798,9 @@ int runReportCommand(const ReportOptions& o) {
       elapsed += pt.seconds;
       pt.elapsed = elapsed;
       const double inv = 1.0 / double(i + 1);
-      // The hit model converges to stride 1 (SPEC §6); the cell model to its own full-fan field
+      // The hit model converges to stride 1 (spec §6); the cell model to its own full-fan field
       // with the cells of stride S (docs/spec.md §6), which is not the hit field: no field error.
-      if (progressiveModel == runtime::SourceModel::Hit)
+      if (progressiveModel == cgh::SourceModel::Hit)
       pt.fieldError = pooledFieldError(K, [&](size_t k, double& diff, double& norm) {
         for (size_t n = 0; n < sums[k].size() && n < full[k].size(); ++n) {
           const std::complex<double> y(full[k][n]);
@@ -809,7 +809,7 @@ int runReportCommand(const ReportOptions& o) {
         }
       });
       if (std::find(reconAt.begin(), reconAt.end(), i + 1) != reconAt.end()) {
-        std::vector<runtime::ComplexField> holograms;
+        std::vector<cgh::ComplexField> holograms;
         for (size_t k = 0; k < K; ++k) holograms.push_back(toField(sums[k], inv, bs));
         const ObjectImages images = averagedImages(holograms, objects, propagate);
         pt.recon = imageErrors(images, refImages);
@@ -830,7 +830,7 @@ int runReportCommand(const ReportOptions& o) {
     pass.reset();
     throwOnValidationMessages(*ctx);
   }
-  if (deviceName.empty()) deviceName = cpuBackend ? "cpu-reference (double)" : ctx->info().name;
+  if (deviceName.empty()) deviceName = ctx ? ctx->info().name : std::string(backendName(base.backend));
 
   // What to pick: the fastest density and model whose image reaches each correlation with the
   // true image (the main axis), then the fastest under each reconstruction-error budget.
@@ -905,7 +905,7 @@ int runReportCommand(const ReportOptions& o) {
   {
     int count = 0, matching = 0;
     for (const Density& d : densities)
-      if (d.stride > 1 && d.source == runtime::SourceModel::Hit && std::isfinite(d.fieldError)) {
+      if (d.stride > 1 && d.source == cgh::SourceModel::Hit && std::isfinite(d.fieldError)) {
         const double ratio = d.fieldError / std::sqrt(double(d.stride) * d.stride - 1.0);
         noiseRatios.push_back(
             {{"stride", d.stride}, {"theta_step_rad", d.thetaStep}, {"ratio", ratio}});
@@ -998,7 +998,7 @@ int runReportCommand(const ReportOptions& o) {
   nlohmann::json j = {
       {"scene", o.scene},
       {"device", deviceName},
-      {"backend", cpuBackend ? "cpu" : "vulkan"},
+      {"backend", backendName(base.backend)},
       {"reconstruction", propagationDevice},
       {"width", bs.width},
       {"height", bs.height},
@@ -1006,7 +1006,7 @@ int runReportCommand(const ReportOptions& o) {
       {"wavelength_m", bs.wavelength},
       {"theta_max_rad", baseFan.thetaMax},
       {"theta_step_rad", bs.thetaStep},
-      {"phase_field", bs.phaseField == runtime::PhaseField::Zero ? "zero" : "lattice"},
+      {"phase_field", bs.phaseField == cgh::PhaseField::Zero ? "zero" : "lattice"},
       {"seeds", jseeds},
       {"average", K},
       {"repeat", R},
@@ -1030,7 +1030,7 @@ int runReportCommand(const ReportOptions& o) {
          "blind to overall brightness)"},
         {"field_error", "||H - H_ref|| / ||H_ref||, pooled over the seeds"},
         {"numerical_error",
-         "||H_vulkan - H_cpu|| / ||H_cpu|| at the same density, first seed; null with --backend "
+         "||H_backend - H_cpu|| / ||H_cpu|| (vulkan or fast-cpu against the double reference) at the same density, first seed; null with --backend "
          "cpu or --no-numerical"}}},
       {"objects", jobjects},
       {"notes", notes},
@@ -1073,7 +1073,7 @@ int runReportCommand(const ReportOptions& o) {
   }
 
   // PNG: error against time per frame.
-  runtime::LogLogChart chart;
+  cgh::LogLogChart chart;
   chart.title = "holocast report: " + std::filesystem::path(o.scene).filename().string() + ", " +
                 std::to_string(bs.width) + "x" + std::to_string(bs.height) + ", " + deviceName;
   chart.xLabel = "time per frame (s); progressive: elapsed time (s)";
@@ -1085,14 +1085,14 @@ int runReportCommand(const ReportOptions& o) {
     std::stable_sort(byTime.begin(), byTime.end(), [](const Density* a, const Density* b) {
       return a->medianSeconds < b->medianSeconds;
     });
-    runtime::PlotSeries recon{"reconstruction", {}, {}, {200, 40, 40}, runtime::Marker::Circle};
-    runtime::PlotSeries shape{
-        "reconstruction, shape", {}, {}, {240, 110, 150}, runtime::Marker::Circle};
-    runtime::PlotSeries field{"field", {}, {}, {30, 90, 200}, runtime::Marker::Square};
-    runtime::PlotSeries numericalSeries{
-        "numerical (vs CPU)", {}, {}, {30, 150, 60}, runtime::Marker::Triangle};
+    cgh::PlotSeries recon{"reconstruction", {}, {}, {200, 40, 40}, cgh::Marker::Circle};
+    cgh::PlotSeries shape{
+        "reconstruction, shape", {}, {}, {240, 110, 150}, cgh::Marker::Circle};
+    cgh::PlotSeries field{"field", {}, {}, {30, 90, 200}, cgh::Marker::Square};
+    cgh::PlotSeries numericalSeries{
+        "numerical (vs CPU)", {}, {}, {30, 150, 60}, cgh::Marker::Triangle};
     for (const Density* d : byTime) {
-      if (d->source != runtime::SourceModel::Hit) continue;  // the errors: the hit model's
+      if (d->source != cgh::SourceModel::Hit) continue;  // the errors: the hit model's
       recon.x.push_back(d->medianSeconds);
       recon.y.push_back(d->reconMean);
       shape.x.push_back(d->medianSeconds);
@@ -1103,12 +1103,12 @@ int runReportCommand(const ReportOptions& o) {
       numericalSeries.y.push_back(d->numericalError);
     }
     // The main axis: 1 − image correlation, one polyline per model.
-    for (runtime::SourceModel model : models) {
-      runtime::PlotSeries q{std::string("image: 1 - correlation, --source ") + sourceName(model),
+    for (cgh::SourceModel model : models) {
+      cgh::PlotSeries q{std::string("image: 1 - correlation, --source ") + sourceName(model),
                             {}, {},
-                            model == runtime::SourceModel::Cell ? runtime::Rgb{0, 0, 0}
-                                                                : runtime::Rgb{120, 120, 120},
-                            runtime::Marker::Diamond};
+                            model == cgh::SourceModel::Cell ? cgh::Rgb{0, 0, 0}
+                                                                : cgh::Rgb{120, 120, 120},
+                            cgh::Marker::Diamond};
       for (const Density* d : byTime)
         if (d->source == model) {
           q.x.push_back(d->medianSeconds);
@@ -1121,18 +1121,18 @@ int runReportCommand(const ReportOptions& o) {
     chart.series.push_back(field);
     if (numerical) chart.series.push_back(numericalSeries);
     if (S > 0) {
-      runtime::PlotSeries pf{
+      cgh::PlotSeries pf{
           "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": field",
           {},
           {},
           {150, 60, 180},
-          runtime::Marker::Diamond};
-      runtime::PlotSeries pr{
+          cgh::Marker::Diamond};
+      cgh::PlotSeries pr{
           "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": reconstruction",
           {},
           {},
           {230, 140, 20},
-          runtime::Marker::Cross};
+          cgh::Marker::Cross};
       pf.dash = 4;
       pr.dash = 4;
       for (const ProgressivePoint& p : curve) {
@@ -1154,20 +1154,20 @@ int runReportCommand(const ReportOptions& o) {
                             std::to_string(bs.height) + " at " + angleText(bs.thetaStep) +
                             " (HEO 1080P: 1920x1080; paper: 0.01 deg)");
   }
-  const runtime::Canvas canvas = runtime::renderLogLogChart(chart);
-  const std::vector<uint8_t> png = runtime::rgbPng(canvas);
+  const cgh::Canvas canvas = cgh::renderLogLogChart(chart);
+  const std::vector<uint8_t> png = cgh::rgbPng(canvas);
 
   // The three files: all encoded first; a failure removes what was written.
   {
     const std::string csvText = csv.str();
     std::vector<std::string> written;
     try {
-      runtime::writeFileAtomically(csvPath, csvText);
+      cgh::writeFileAtomically(csvPath, csvText);
       written.push_back(csvPath);
-      runtime::writeFileAtomically(
+      cgh::writeFileAtomically(
           pngPath, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       written.push_back(pngPath);
-      runtime::writeFileAtomically(jsonPath, jsonText);
+      cgh::writeFileAtomically(jsonPath, jsonText);
     } catch (...) {
       for (const std::string& path : written) {
         std::error_code ec;
@@ -1184,11 +1184,11 @@ int runReportCommand(const ReportOptions& o) {
 
   // The table.
   std::printf("holocast report: %s on %s (%s); reconstruction on %s\n", o.scene.c_str(),
-              deviceName.c_str(), cpuBackend ? "cpu" : "vulkan", propagationDevice.c_str());
+              deviceName.c_str(), backendName(base.backend), propagationDevice.c_str());
   std::printf(
       "hologram: %dx%d samples, pitch %s, wavelength %s, theta_max %s, base theta step %s\n",
-      bs.width, bs.height, runtime::formatLength(bs.pitch).c_str(),
-      runtime::formatLength(bs.wavelength).c_str(), angleText(baseFan.thetaMax).c_str(),
+      bs.width, bs.height, cgh::formatLength(bs.pitch).c_str(),
+      cgh::formatLength(bs.wavelength).c_str(), angleText(baseFan.thetaMax).c_str(),
       angleText(bs.thetaStep).c_str());
   if (reduced) std::printf("note: %s\n", reducedNote.c_str());
   std::printf(
@@ -1198,13 +1198,13 @@ int runReportCommand(const ReportOptions& o) {
       K * R);
   for (const Object& ob : objects)
     std::printf("object %s: depth %s, %zu triangles, image pixels x %d..%d, y %d..%d\n",
-                ob.name.c_str(), runtime::formatLength(ob.depth).c_str(), ob.triangles, ob.x0,
+                ob.name.c_str(), cgh::formatLength(ob.depth).c_str(), ob.triangles, ob.x0,
                 ob.x1 - 1, ob.y0, ob.y1 - 1);
   for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
   const bool perObject = objects.size() > 1 && objects.size() <= 4;
   std::printf("image quality: through a pupil of radius %s at the centre, against the true image "
               "(correlation 1 = as sharp as the density allows)\n",
-              runtime::formatLength(truth.pupil.radius).c_str());
+              cgh::formatLength(truth.pupil.radius).c_str());
   std::string header =
       " stride  source  theta step  rays/axis  rays cast     s/frame  image corr   image err   recon err   shape err";
   if (perObject)

@@ -1,4 +1,6 @@
-#include "runtime/cli/scene_command.h"
+#include "holocast/anim/bake_pose.h"
+#include "holocast/anim/scene_posing.h"
+#include "holocast/runtime/cli/scene_command.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,15 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "anim/animation_selection.h"
-#include "anim/animated_scene.h"
-#include "anim/pose.h"
-#include "runtime/deform.h"
-#include "runtime/scene_geometry.h"
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/units.h"
-#include "samples/scene_builder.h"
+#include "holocast/anim/animation_selection.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/anim/pose.h"
+#include "holocast/anim/deform.h"
+#include "holocast/cgh/scene_geometry.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/units.h"
+#include "holocast/cgh/scene_builder.h"
 
 namespace holocast::cli {
 
@@ -24,27 +26,27 @@ namespace {
 
 using json = nlohmann::json;
 
-const char* pathName(runtime::AnimationPath path) {
+const char* pathName(cgh::AnimationPath path) {
   switch (path) {
-    case runtime::AnimationPath::Translation:
+    case cgh::AnimationPath::Translation:
       return "translation";
-    case runtime::AnimationPath::Rotation:
+    case cgh::AnimationPath::Rotation:
       return "rotation";
-    case runtime::AnimationPath::Scale:
+    case cgh::AnimationPath::Scale:
       return "scale";
-    case runtime::AnimationPath::Weights:
+    case cgh::AnimationPath::Weights:
       return "weights";
   }
   return "?";
 }
 
-const char* interpolationName(runtime::Interpolation interpolation) {
+const char* interpolationName(cgh::Interpolation interpolation) {
   switch (interpolation) {
-    case runtime::Interpolation::Step:
+    case cgh::Interpolation::Step:
       return "STEP";
-    case runtime::Interpolation::Linear:
+    case cgh::Interpolation::Linear:
       return "LINEAR";
-    case runtime::Interpolation::CubicSpline:
+    case cgh::Interpolation::CubicSpline:
       return "CUBICSPLINE";
   }
   return "?";
@@ -61,22 +63,22 @@ json matrixJson(const glm::dmat4& m) {
 json vecJson(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
 
 // The world-space bounds of a mesh instance as posed (skinned and morphed).
-bool instanceBounds(const runtime::Scene& scene, const runtime::Node& node, glm::dvec3* lo,
+bool instanceBounds(const cgh::Scene& scene, const cgh::Node& node, glm::dvec3* lo,
                     glm::dvec3* hi) {
-  const runtime::Mesh& mesh = scene.meshes[size_t(node.mesh)];
+  const cgh::Mesh& mesh = scene.meshes[size_t(node.mesh)];
   std::vector<glm::dmat4> joints;
   if (node.skin >= 0) {
     joints.resize(scene.skins[size_t(node.skin)].joints.size());
-    runtime::skinJointMatrices(scene, scene.skins[size_t(node.skin)], joints);
+    anim::skinJointMatrices(scene, scene.skins[size_t(node.skin)], joints);
   }
   const glm::dmat4 toWorld = node.skin >= 0 ? glm::dmat4(1.0) : node.world;
   const double inf = std::numeric_limits<double>::infinity();
   *lo = glm::dvec3(inf);
   *hi = glm::dvec3(-inf);
   bool any = false;
-  for (const runtime::Primitive& p : mesh.primitives) {
+  for (const cgh::Primitive& p : mesh.primitives) {
     std::vector<glm::vec3> positions(p.positions.size());
-    runtime::deformPrimitive(p, node.weights, joints, positions, {});
+    anim::deformPrimitive(p, node.weights, joints, positions, {});
     for (uint32_t index : p.indices) {  // the vertices that triangles use
       const glm::dvec3 w = glm::dvec3(toWorld * glm::dvec4(glm::dvec3(positions[index]), 1.0));
       *lo = glm::min(*lo, w);
@@ -87,10 +89,10 @@ bool instanceBounds(const runtime::Scene& scene, const runtime::Node& node, glm:
   return any;
 }
 
-json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>& playing,
+json sceneJson(const cgh::Scene& scene, double time, const std::vector<int>& playing,
                bool loop, const anim::SceneStages& s) {
   json nodes = json::array();
-  for (const runtime::Node& node : scene.nodes) {
+  for (const cgh::Node& node : scene.nodes) {
     json n = {{"index", node.gltfIndex}, {"name", node.name}, {"world", matrixJson(node.world)}};
     n["parent"] = node.parent >= 0 ? json(scene.nodes[size_t(node.parent)].gltfIndex) : json();
     if (node.mesh >= 0) n["mesh"] = node.mesh;
@@ -102,10 +104,10 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
 
   json animations = json::array();
   for (size_t a = 0; a < scene.animations.size(); ++a) {
-    const runtime::Animation& animation = scene.animations[a];
+    const cgh::Animation& animation = scene.animations[a];
     json channels = json::array();
-    for (const runtime::AnimationChannel& c : animation.channels) {
-      const runtime::AnimationSampler& s = animation.samplers[size_t(c.sampler)];
+    for (const cgh::AnimationChannel& c : animation.channels) {
+      const cgh::AnimationSampler& s = animation.samplers[size_t(c.sampler)];
       channels.push_back({{"node", c.gltfNode},
                           {"in_scene", c.node >= 0},
                           {"path", pathName(c.path)},
@@ -124,11 +126,11 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
 
   json meshes = json::array();
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
-    const runtime::Mesh& mesh = scene.meshes[m];
+    const cgh::Mesh& mesh = scene.meshes[m];
     size_t triangles = 0;
-    for (const runtime::Primitive& p : mesh.primitives) triangles += p.indices.size() / 3;
+    for (const cgh::Primitive& p : mesh.primitives) triangles += p.indices.size() / 3;
     json instances = json::array();
-    for (const runtime::Node& node : scene.nodes) {
+    for (const cgh::Node& node : scene.nodes) {
       if (node.mesh != int(m)) continue;
       glm::dvec3 lo, hi;
       json instance = {{"node", node.gltfIndex}};
@@ -147,16 +149,16 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
 
   json lights = json::array();
   for (size_t l = 0; l < scene.lights.size(); ++l) {
-    const runtime::Light& light = scene.lights[l];
+    const cgh::Light& light = scene.lights[l];
     json placed = json::array();
-    for (const runtime::Node& node : scene.nodes) {
+    for (const cgh::Node& node : scene.nodes) {
       if (node.light != int(l)) continue;
       placed.push_back({{"node", node.gltfIndex},
                         {"position", vecJson(glm::dvec3(node.world[3]))},
                         {"direction", vecJson(glm::normalize(-glm::dvec3(node.world[2])))}});
     }
     lights.push_back({{"name", light.name},
-                      {"type", light.type == runtime::LightType::Point ? "point" : "directional"},
+                      {"type", light.type == cgh::LightType::Point ? "point" : "directional"},
                       {"color", vecJson(light.color)},
                       {"intensity", light.intensity},
                       {"range_m", light.range},
@@ -166,7 +168,7 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
   json cameras = json::array();
   for (size_t c = 0; c < scene.cameras.size(); ++c) {
     json placed = json::array();
-    for (const runtime::Node& node : scene.nodes)
+    for (const cgh::Node& node : scene.nodes)
       if (node.camera == int(c)) placed.push_back(node.gltfIndex);
     cameras.push_back({{"name", scene.cameras[c].name},
                        {"type", scene.cameras[c].perspective ? "perspective" : "orthographic"},
@@ -174,7 +176,7 @@ json sceneJson(const runtime::Scene& scene, double time, const std::vector<int>&
   }
 
   json skins = json::array();
-  for (const runtime::Skin& skin : scene.skins) {
+  for (const cgh::Skin& skin : scene.skins) {
     json joints = json::array();
     for (int j : skin.joints) joints.push_back(scene.nodes[size_t(j)].gltfIndex);
     skins.push_back({{"name", skin.name}, {"joints", std::move(joints)}});
@@ -246,20 +248,20 @@ CLI::App* addSceneCommand(CLI::App& app, SceneOptions& o) {
 }
 
 int runSceneCommand(const SceneOptions& o) {
-  const double time = runtime::parseDuration(o.time, "--time");
+  const double time = cgh::parseDuration(o.time, "--time");
   anim::AnimationSelection selection = anim::AnimationSelection::parse(o.animation);
   selection.loop = o.loop;
-  runtime::Scene scene = runtime::importGltf(o.scene);
+  cgh::Scene scene = cgh::importGltf(o.scene);
   const std::vector<int> playing = anim::selectAnimations(scene, selection);
   anim::poseScene(scene, time, selection);
   // The stages the engine would run for this scene; the frame camera as a render would pick it.
-  runtime::PlacementOptions placement;
+  anim::PlacementOptions placement;
   placement.cameraName = o.camera;
-  const int frameCamera = runtime::buildSceneGeometry(scene, placement).frameCamera;
+  const int frameCamera = anim::buildSceneGeometry(scene, placement).frameCamera;
   const json j = sceneJson(scene, time, playing, o.loop, anim::sceneStages(scene, playing, frameCamera));
   if (!o.bake.empty()) {
-    samples::GltfBuilder builder;
-    samples::bakePose(scene, builder);
+    cgh::GltfBuilder builder;
+    anim::bakePose(scene, builder);
     builder.write(o.bake);
   }
   if (o.json) {

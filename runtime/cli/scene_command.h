@@ -10,7 +10,7 @@ namespace holocast::cli {
 
 struct SceneOptions {
   std::string scene;
-  std::string time = "0s";  // a duration (runtime::parseDuration)
+  std::string time = "0s";  // a duration (cgh::parseDuration)
   std::string animation;    // "" (animation 0), "all", an index or a name
   bool loop = false;
   bool json = false;

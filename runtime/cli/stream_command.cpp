@@ -1,4 +1,4 @@
-#include "runtime/cli/stream_command.h"
+#include "holocast/runtime/cli/stream_command.h"
 
 #include <algorithm>
 #include <atomic>
@@ -14,20 +14,20 @@
 
 #include <stb_image.h>
 
-#include "anim/animated_scene.h"
-#include "runtime/engine/frame_loop.h"
-#include "device/dlpc900_sink.h"
-#include "device/sink.h"
-#include "gpu/encode_pass.h"
-#include "gpu/hologram_pass.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/cli/render_job.h"
-#include "runtime/error.h"
-#include "runtime/gltf_import.h"
-#include "runtime/hologram_output.h"
-#include "runtime/progress.h"
-#include "runtime/units.h"
-#include "runtime/statistics.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/runtime/engine/frame_loop.h"
+#include "holocast/device/dlpc900_sink.h"
+#include "holocast/device/sink.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/cli/render_job.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/gltf_import.h"
+#include "holocast/cgh/hologram_output.h"
+#include "holocast/cgh/progress.h"
+#include "holocast/cgh/units.h"
+#include "holocast/cgh/statistics.h"
 
 namespace holocast::cli {
 
@@ -39,7 +39,7 @@ using json = nlohmann::json;
 std::atomic<bool> gInterrupted{false};
 extern "C" void onInterrupt(int) { gInterrupted = true; }
 
-double median(const std::vector<double>& v) { return runtime::median(v, 0.0); }
+double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
 
 using FrameLog = engine::FrameInfo;
 
@@ -76,12 +76,12 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   if (q.kernel == Kernel::Plain) throwUsage("--kernel plain: a bench baseline; streaming runs the exact kernels");
   engine::StreamSettings st;
   st.hologram = q.settings;
-  const runtime::Fan fan = runtime::makeFan(st.hologram);
+  const cgh::Fan fan = cgh::makeFan(st.hologram);
   anim::AnimatedSceneOptions sceneOptions;
   sceneOptions.selection = q.animation;
   sceneOptions.placement = q.placement;
   sceneOptions.placement.fitHalfAngle = fan.thetaMax;
-  anim::AnimatedScene scene(runtime::importGltf(scenePath), sceneOptions);
+  anim::AnimatedScene scene(cgh::importGltf(scenePath), sceneOptions);
   st.t0 = q.timeSeconds;
   st.fps = lo.fps;
   st.frames = lo.frames > 0 ? uint64_t(lo.frames) : 0;
@@ -246,7 +246,7 @@ int runStreamCommand(const StreamOptions& o) {
   // The encoding decides how a USB controller cuts frames into patterns.
   const RenderRequest request = makeRequest(o.render, o.scene);
   const int patternBits = request.encoding ? request.encoding->packing.patternBits() : 8;
-  const double exposure = o.patternExposure.empty() ? 0.0 : runtime::parseDuration(o.patternExposure, "--pattern-exposure");
+  const double exposure = o.patternExposure.empty() ? 0.0 : cgh::parseDuration(o.patternExposure, "--pattern-exposure");
   if (!o.patternExposure.empty() && !(exposure > 0 && exposure < 16.0))
     throwUsage("--pattern-exposure: must be between 0 and 16 s");
   std::vector<std::unique_ptr<device::FrameSink>> owned;
@@ -260,9 +260,9 @@ int runStreamCommand(const StreamOptions& o) {
     owned.push_back(device::makeSink(spec, sinkOptions));
     sinks.push_back(owned.back().get());
   }
-  const double duration = o.duration.empty() ? 0.0 : runtime::parseDuration(o.duration, "--duration");
-  const double hold = runtime::parseDuration(o.hold, "--hold");
-  if (o.frames <= 0 && duration <= 0 && !runtime::stderrIsTerminal())
+  const double duration = o.duration.empty() ? 0.0 : cgh::parseDuration(o.duration, "--duration");
+  const double hold = cgh::parseDuration(o.hold, "--hold");
+  if (o.frames <= 0 && duration <= 0 && !cgh::stderrIsTerminal())
     throwUsage("--frames or --duration: give one (a stream without them runs until Ctrl-C on a terminal)");
   std::unique_ptr<device::Dlpc900VideoPatternControl> control;
   if (!o.control.empty()) {
@@ -281,7 +281,7 @@ int runStreamCommand(const StreamOptions& o) {
   lo.targetFps = o.targetFps;
   lo.maxStride = o.maxStride;
   lo.hold = hold;
-  lo.status = runtime::stderrIsTerminal();
+  lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(o.render, o.scene, lo, sinks);
   printSummary(r);
   // A sink that went away (window closed, monitor unplugged) ends the stream with an error status.
@@ -298,7 +298,7 @@ int runRecordCommand(const RecordOptions& o) {
   LoopOptions lo;
   lo.frames = o.frames;
   lo.fps = o.fps;
-  lo.status = runtime::stderrIsTerminal();
+  lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(o.render, o.scene, lo, {&files});
   json frames = json::array();
   for (const FrameLog& f : r.frames)
@@ -315,7 +315,7 @@ int runRecordCommand(const RecordOptions& o) {
                   {"device", r.device},
                   {"options", optionsJson(recorded)},
                   {"frame_log", frames}};
-  runtime::writeFileAtomically((std::filesystem::path(o.out) / "record.json").string(), j.dump(2) + "\n");
+  cgh::writeFileAtomically((std::filesystem::path(o.out) / "record.json").string(), j.dump(2) + "\n");
   printSummary(r);
   std::printf("recorded %zu frames to %s (record.json, manifest.json, frame-*.png)\n", r.frames.size(), o.out.c_str());
   return 0;
@@ -363,12 +363,12 @@ int runReplayCommand(const ReplayOptions& o) {
     stbi_image_free(recorded);
     std::snprintf(name, sizeof name, "diff-%06d.png", firstMismatch);
     diffFile = (dir / name).string();
-    runtime::writeGrayPng(diffFile, diff, w, h);
+    cgh::writeGrayPng(diffFile, diff, w, h);
   };
   LoopOptions lo;
   lo.frames = int(expected.size());
   lo.fps = j.at("fps").get<double>();
-  lo.status = runtime::stderrIsTerminal();
+  lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(options, j.at("scene").get<std::string>(), lo, {}, compare);
   if (firstMismatch >= 0) {
     std::printf("replay: frame %d differs from the recording (first of %zu)%s%s\n", firstMismatch,
@@ -381,7 +381,7 @@ int runReplayCommand(const ReplayOptions& o) {
 }
 
 int runStreamBench(const BenchOptions& o) {
-  const std::string scene = o.scene.empty() ? std::string(HOLOCAST_BENCH_SCENE) : o.scene;
+  const std::string scene = o.scene.empty() ? shippedScene("pyramids.gltf") : o.scene;
   device::NullSink sink;
   const int frames = o.frames > 0 ? o.frames : 10;
   // What this bench times is the loop around the pass; untouched ray-fan options would make each
@@ -400,7 +400,7 @@ int runStreamBench(const BenchOptions& o) {
   LoopOptions lo;
   lo.frames = frames;
   lo.fps = 30.0;
-  lo.status = runtime::stderrIsTerminal();
+  lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(render, scene, lo, {&sink});
   // The first frame carries the pipelines' creation: the medians skip it, and frames shown
   // again without computing (a converged still scene) are left out.

@@ -1,4 +1,4 @@
-// The commands of the streaming engine (issue 6), over engine::runFrameLoop
+// The commands of the streaming engine, over engine::runFrameLoop
 // (runtime/engine/frame_loop.h, which says how a frame is made and what overlaps):
 //   holocast stream SCENE --sink SPEC [--sink SPEC...] [--frames N | --duration S] [--fps F]
 //            [--target-fps F] [--hold S] [--control usb:dlpc900] [SLM encoding options]
@@ -18,7 +18,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "runtime/cli/commands.h"
+#include "holocast/runtime/cli/commands.h"
 
 namespace holocast::cli {
 

@@ -1,5 +1,5 @@
 // `holocast usb list` and `holocast usb send dlpc900 ...` (runtime/cli/usb_command.h).
-#include "runtime/cli/usb_command.h"
+#include "holocast/runtime/cli/usb_command.h"
 
 #include <stb_image.h>
 
@@ -12,12 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "device/dlpc900.h"
-#include "device/erle.h"
-#include "device/usb.h"
-#include "runtime/error.h"
-#include "runtime/text.h"
-#include "runtime/units.h"
+#include "holocast/device/dlpc900.h"
+#include "holocast/device/erle.h"
+#include "holocast/device/usb.h"
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/text.h"
+#include "holocast/cgh/units.h"
 
 namespace holocast::cli {
 
@@ -66,7 +66,7 @@ unsigned parseHex(const std::string& command, const std::string& text, unsigned 
 
 uint32_t parseMicroseconds(const std::string& command, const std::string& key,
                            const std::string& text) {
-  const double seconds = runtime::parseDuration(text, key);
+  const double seconds = cgh::parseDuration(text, key);
   const double us = std::round(seconds * 1e6);
   if (!(us >= 0 && us <= 0xFFFFFF))
     usage(command, concat(key, "='", text, "' must be 0 .. 16777215us (24 bits of microseconds)"));
@@ -361,7 +361,7 @@ int runSend(const UsbOptions& options) {
     }
     return 0;
   }
-  const double timeoutSeconds = runtime::parseDuration(options.timeout, "--timeout");
+  const double timeoutSeconds = cgh::parseDuration(options.timeout, "--timeout");
   if (!(timeoutSeconds > 0 && timeoutSeconds <= 3600))
     throw Error(ErrorKind::Usage, concat("--timeout: '", options.timeout, "' must be in (0, 1h]"));
   const int timeoutMs = std::max(1, static_cast<int>(std::lround(timeoutSeconds * 1000)));

@@ -1,4 +1,4 @@
-#include "runtime/engine/frame_loop.h"
+#include "holocast/runtime/engine/frame_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,10 +9,10 @@
 #include <optional>
 #include <thread>
 
-#include "gpu/encode_pass.h"
-#include "gpu/hologram_pass.h"
-#include "gpu/slm_encode_pass.h"
-#include "runtime/error.h"
+#include "holocast/gpu/encode_pass.h"
+#include "holocast/gpu/hologram_pass.h"
+#include "holocast/gpu/slm_encode_pass.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::engine {
 namespace {
@@ -38,8 +38,8 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
                            const StreamSettings& st, const std::vector<device::FrameSink*>& sinks,
                            const FrameCallback& onFrame, const ControlCallback& control,
                            const StatusCallback& status, const std::atomic<bool>* stop) {
-  runtime::HologramSettings settings = st.hologram;
-  runtime::Fan fan = runtime::makeFan(settings);
+  cgh::HologramSettings settings = st.hologram;
+  cgh::Fan fan = cgh::makeFan(settings);
   std::optional<StrideController> controller;
   if (st.targetFps > 0) {
     // It starts sparse (about 8 x 8 rays a sample, or the stride given if sparser), so that the
@@ -48,7 +48,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     controller.emplace(st.targetFps, fan.n, sparse, st.maxStride);
     if (controller->stride() != settings.stride) {
       settings.stride = controller->stride();
-      fan = runtime::makeFan(settings);
+      fan = cgh::makeFan(settings);
     }
   }
   const double period = st.targetFps > 0 ? 1.0 / st.targetFps : 0.0;
@@ -70,15 +70,15 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     posed.seconds = since(t);
   }
   // --phase-cell auto with --source cell: the cells are sized once, at frame 0's distance, so
-  // that a moving object keeps its diffuser (SPEC §5, §5b).
+  // that a moving object keeps its diffuser (spec §5, §5b).
   if (settings.cellDistance == 0) {
-    settings.cellDistance = runtime::cellReferenceDistance(scene.geometry().bounds);
-    fan = runtime::makeFan(settings);
+    settings.cellDistance = cgh::cellReferenceDistance(scene.geometry().bounds);
+    fan = cgh::makeFan(settings);
   }
   gpu::HologramPass pass(ctx, scene.geometry(), scene.bvh(), st.kernel);
   // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
   const bool slm = st.encoding && !(st.encoding->plainKinoform() &&
-                                    st.encoding->packing.kind == device::PackingKind::Gray8);
+                                    st.encoding->packing.kind == cgh::PackingKind::Gray8);
   if (st.encoding && (st.encoding->width != settings.width || st.encoding->height != settings.height))
     throw Error(ErrorKind::Usage, "the SLM encoding is " + std::to_string(st.encoding->width) + "x" +
                                       std::to_string(st.encoding->height) + ", the hologram " +
@@ -185,7 +185,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
         shownBefore = std::async(std::launch::async, [&present, frame] { return present(frame); });
       }
 
-      // The device: the next stride offset joins the running mean (SPEC §6), then the encoding.
+      // The device: the next stride offset joins the running mean (spec §6), then the encoding.
       const int s = settings.stride;
       info.stride = s;
       info.computed = accumulated < s * s || !shown;
@@ -202,7 +202,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
           t = Clock::now();
           shown = std::make_shared<const std::vector<uint8_t>>(
               slm ? slmEncoder->encode(field.mean(), st.cyclePlanes ? int(n % uint64_t(slots))
-                                                                    : device::kAllSlots)
+                                                                    : cgh::kAllSlots)
                   : encoder->encode(field.mean()));
           info.times.encode = since(t);
         }
@@ -266,7 +266,7 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
                                                info.times.encode + info.times.upload);
         if (chosen != s) {
           settings.stride = chosen;
-          fan = runtime::makeFan(settings);
+          fan = cgh::makeFan(settings);
           accumulated = 0;
           ++summary.strideChanges;
         }

@@ -1,4 +1,4 @@
-// The streaming engine's frame loop (issue 6): clock -> pose -> refit -> upload -> hologram pass
+// The streaming engine's frame loop: clock -> pose -> refit -> upload -> hologram pass
 // -> encode -> sinks, frame after frame, on one Vulkan device.
 //
 // Two frames in flight: while the device computes frame n (its hologram and kinoform, the field
@@ -9,7 +9,7 @@
 //
 // Clock: fixed step (fps > 0: frame k is at t0 + k/fps, what record and replay use) or the wall
 // clock (fps = 0: a frame is posed at the time since the start when its posing begins).
-// Quality (SPEC §6): each frame is computed at the current stride; while the scene is still the
+// Quality (spec §6): each frame is computed at the current stride; while the scene is still the
 // loop steps through the s² offsets (row-major) and shows the running mean, which after s² frames
 // is the full-quality field; it starts over the moment anything moves or the stride changes.
 // With targetFps > 0 the stride is chosen by a StrideController from the measured device time,
@@ -33,18 +33,18 @@
 #include <string>
 #include <vector>
 
-#include "anim/animated_scene.h"
-#include "device/sink.h"
-#include "device/slm_encoding.h"
-#include "gpu/hologram_kernel.h"
-#include "gpu/vulkan_context.h"
-#include "runtime/engine/stride_controller.h"
-#include "runtime/hologram_settings.h"
+#include "holocast/anim/animated_scene.h"
+#include "holocast/device/sink.h"
+#include "holocast/cgh/slm_encoding.h"
+#include "holocast/gpu/hologram_kernel.h"
+#include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/engine/stride_controller.h"
+#include "holocast/cgh/hologram_settings.h"
 
 namespace holocast::engine {
 
 struct StreamSettings {
-  runtime::HologramSettings hologram;  // its stride is the starting stride (offsets are the loop's)
+  cgh::HologramSettings hologram;  // its stride is the starting stride (offsets are the loop's)
   gpu::HologramKernel kernel = gpu::HologramKernel::PerRay;  // the hologram pass's kernel
   double t0 = 0;                       // scene time of frame 0, seconds
   double fps = 0;                      // fixed-step clock; 0: the wall clock
@@ -53,11 +53,11 @@ struct StreamSettings {
   double targetFps = 0;                // > 0: adapt the stride to hold this rate
   int maxStride = 0;                   // largest stride the controller may choose (0: fan n)
   double hold = 0;                     // keep the last frame on the sinks this long (seconds)
-  // The SLM's encoding (device/slm_encoding.h: LUT, correction, blaze, lens, packing), applied on
-  // the device by gpu::SlmEncoder; its size must be the hologram's. Empty: SPEC §7's kinoform
+  // The SLM's encoding (cgh/slm_encoding.h: LUT, correction, blaze, lens, packing), applied on
+  // the device by gpu::SlmEncoder; its size must be the hologram's. Empty: spec §7's kinoform
   // (gpu::KinoformEncoder). A plm packing's frames (and the sinks) are the PLM's memory-cell
   // image, encoding.frameWidth() × frameHeight().
-  std::optional<device::SlmEncoding> encoding;
+  std::optional<cgh::SlmEncoding> encoding;
   // Bitplane and plm packings (24/B slots a frame, shown in turn by a DLPC900 in video-pattern
   // mode): false, each hologram fills every slot, so the device shows the latest one all the
   // frame time and no plane is blank or stale; true, frame n fills slot n mod slots of a frame

@@ -1,9 +1,9 @@
-#include "runtime/engine/stride_controller.h"
+#include "holocast/runtime/engine/stride_controller.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "runtime/error.h"
+#include "holocast/cgh/error.h"
 
 namespace holocast::engine {
 

@@ -1,5 +1,5 @@
 // --target-fps: picks the densest stride that holds a frame rate on this device, from measured
-// times, adapting as it goes (issue 6 point 2).
+// times, adapting as it goes.
 //
 // Model: the hologram pass costs about c · R(s), R(s) = ceil((n - 0)/s)² rays per sample (the
 // strided fan), plus a fixed part f per frame (encode, upload, sinks: what overlaps less). Both

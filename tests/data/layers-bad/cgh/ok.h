@@ -1,0 +1,3 @@
+// Allowed: the ground includes itself.
+#pragma once
+#include "holocast/cgh/units.h"
