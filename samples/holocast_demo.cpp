@@ -46,6 +46,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -421,7 +422,7 @@ int run(const DemoOptions& o) {
   const bool terminal = runtime::stderrIsTerminal();
   std::vector<uint8_t> image;
   int imageWidth = 0, imageHeight = 0;
-  std::string lastHash;
+  std::optional<uint64_t> lastHash;
   bool lastReconstruction = false;
   auto lastReconstructionTime = Clock::now() - std::chrono::seconds(1);
   auto onFrame = [&](const engine::FrameInfo& info, std::span<const uint8_t> levels) {
@@ -451,7 +452,7 @@ int run(const DemoOptions& o) {
       std::lock_guard<std::mutex> lock(control.mutex);
       offset = control.applied;
     }
-    const double fps = s.seconds > 0 ? double(s.frames.size()) / s.seconds : 0.0;
+    const double fps = s.seconds > 0 ? double(s.frames) / s.seconds : 0.0;
     char title[256];
     std::snprintf(title, sizeof title,
                   "holocast-demo | %.1f fps | stride %d (%d/%d) | %s x %s y %s z %s mm | %s", fps,
@@ -486,10 +487,10 @@ int run(const DemoOptions& o) {
     moves = control.moves;
   }
   std::printf(
-      "holocast-demo: %zu frames in %.2f s (%.2f fps) on %s; '%s' moved %llu times, offset x %s "
+      "holocast-demo: %llu frames in %.2f s (%.2f fps) on %s; '%s' moved %llu times, offset x %s "
       "y %s z %s mm\n",
-      summary.frames.size(), summary.seconds,
-      summary.seconds > 0 ? double(summary.frames.size()) / summary.seconds : 0.0,
+      static_cast<unsigned long long>(summary.frames), summary.seconds,
+      summary.seconds > 0 ? double(summary.frames) / summary.seconds : 0.0,
       summary.device.c_str(), nodeName.c_str(), static_cast<unsigned long long>(moves),
       millimetres(offset.x).c_str(), millimetres(offset.y).c_str(), millimetres(offset.z).c_str());
   if (!summary.stopReason.empty() && !summary.interrupted) {

@@ -1,9 +1,13 @@
 // The streaming engine's frame loop (runtime/engine): progressive accumulation of a still scene,
 // reset when an object moves (AnimatedScene::setNodeOffset from the control callback), a sink
-// that goes away mid-stream, determinism with the two frames in flight, and the --target-fps
-// stride controller. Validation layer on.
+// that goes away mid-stream, determinism with the two frames in flight, the long-lived loop (its
+// persistent workers, a second run, errors on a worker, the bounded history) and the
+// --target-fps stride controller. Validation layer on.
 #include <cmath>
 #include <set>
+#include <span>
+#include <stdexcept>
+#include <thread>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -13,6 +17,7 @@
 #include "gpu/hologram_pass.h"
 #include "runtime/engine/frame_loop.h"
 #include "runtime/engine/stride_controller.h"
+#include "runtime/engine/worker.h"
 #include "runtime/error.h"
 #include "runtime/hologram_output.h"
 #include "tests/test_support.h"
@@ -76,16 +81,17 @@ TEST(FrameLoop, StillSceneConvergesThenAMovedObjectStartsOver) {
       return true;
     };
     const engine::StreamSummary r = engine::runFrameLoop(scene, *ctx, st, {&sink}, {}, control);
-    ASSERT_EQ(r.frames.size(), 10u);
+    ASSERT_EQ(r.frames, 10u);
+    ASSERT_EQ(r.history.size(), 10u);
     EXPECT_TRUE(r.stopReason.empty()) << r.stopReason;
     EXPECT_EQ(sink.opens, 1);
     EXPECT_EQ(sink.closes, 1);
     ASSERT_EQ(sink.frames.size(), 10u);  // every frame reached the sink, the last one too
     const int expected[10] = {1, 2, 3, 4, 4, 4, 1, 2, 3, 4};
     for (int k = 0; k < 10; ++k) {
-      EXPECT_EQ(r.frames[k].accumulated, expected[k]) << "frame " << k;
-      EXPECT_EQ(r.frames[k].computed, k < 4 || k >= 6) << "frame " << k;
-      EXPECT_EQ(r.frames[k].offsetA * s + r.frames[k].offsetB, expected[k] - 1) << "frame " << k;
+      EXPECT_EQ(r.history[k].accumulated, expected[k]) << "frame " << k;
+      EXPECT_EQ(r.history[k].computed, k < 4 || k >= 6) << "frame " << k;
+      EXPECT_EQ(r.history[k].offsetA * s + r.history[k].offsetB, expected[k] - 1) << "frame " << k;
     }
     // Converged frames are shown again unchanged; the moved scene differs from the still one.
     EXPECT_EQ(sink.frames[3], sink.frames[5]);
@@ -159,8 +165,8 @@ TEST(FrameLoop, ASinkThatGoesAwayEndsTheStreamWithASummary) {
     const engine::StreamSummary r =
         engine::runFrameLoop(scene, *ctx, smallStream(4, 100), {&files, &gone});
     EXPECT_EQ(r.stopReason, "test sink: window closed");
-    EXPECT_LT(r.frames.size(), 100u);
-    EXPECT_GE(r.frames.size(), 4u);
+    EXPECT_LT(r.frames, 100u);
+    EXPECT_GE(r.frames, 4u);
     EXPECT_EQ(gone.closes, 1);  // closed all the same
     EXPECT_EQ(files.closes, 1);
     EXPECT_EQ(gone.frames.size(), 3u);
@@ -182,9 +188,9 @@ TEST(FrameLoop, StopFlagAndControlEndTheStream) {
     st.fps = 0;  // wall clock, no frame limit: only the stop ends it
     const engine::StreamSummary r = engine::runFrameLoop(scene, *ctx, st, {&sink}, {}, control, {}, &stop);
     EXPECT_TRUE(r.interrupted);
-    EXPECT_EQ(r.frames.size(), 2u);
+    EXPECT_EQ(r.frames, 2u);
     // Wall clock: scene times increase.
-    EXPECT_GT(r.frames[1].time, r.frames[0].time);
+    EXPECT_GT(r.history[1].time, r.history[0].time);
   }
   EXPECT_NO_VALIDATION(*ctx);
 }
@@ -210,6 +216,161 @@ TEST(FrameLoop, SameInputsGiveTheSameFramesWithFramesInFlight) {
     EXPECT_GT(distinct.size(), 4u);  // the box moves: frames differ
   }
   EXPECT_NO_VALIDATION(*ctx);
+}
+
+// Every frame's hash, and the threads that posed and presented them.
+class ThreadSink : public device::FrameSink {
+ public:
+  void open(int, int) override { ++opens; }
+  void present(const device::Frame& f) override {
+    threads.insert(std::this_thread::get_id());
+    hashes.push_back(device::hashHex(f.pixels));
+    if (failAt >= 0 && f.index >= uint64_t(failAt)) throw Error(ErrorKind::Device, "test sink: broken");
+  }
+  void close() override { ++closes; }
+  std::string describe() const override { return "threads"; }
+  std::set<std::thread::id> threads;
+  std::vector<std::string> hashes;
+  int opens = 0, closes = 0, failAt = -1;
+};
+
+TEST(FrameLoop, RunsAgainOnTheSameThreadsWithTheSameFrames) {
+  auto ctx = makeValidatedContext();
+  {
+    const engine::StreamSettings st = smallStream(2, 12);
+    anim::AnimatedScene scene(twoObjects(), {});
+    const int ball = scene.findNode("ball");
+    ASSERT_GE(ball, 0);
+    std::set<std::thread::id> posers;
+    auto control = [&](anim::AnimatedScene& sc, uint64_t frame, double) {
+      if (frame > 0) posers.insert(std::this_thread::get_id());
+      const double x = frame >= 6 ? 2e-4 : 0.0;  // the ball steps at frame 6
+      sc.setNodeOffset(size_t(ball), glm::translate(glm::dmat4(1.0), glm::dvec3(x, 0, 0)));
+      return true;
+    };
+    std::vector<std::string> shown;  // every frame's hash as onFrame gives it, as text
+    auto onFrame = [&](const engine::FrameInfo& f, std::span<const uint8_t> levels) {
+      EXPECT_EQ(engine::hashHex(f.hash), device::hashHex(levels)) << "frame " << f.index;
+      shown.push_back(engine::hashHex(f.hash));
+    };
+    ThreadSink sink;
+    engine::FrameLoop loop(scene, *ctx, st, {&sink});
+    const engine::StreamSummary first = loop.run(onFrame, control);
+    const std::vector<std::string> a = shown;
+    shown.clear();
+    const engine::StreamSummary second = loop.run(onFrame, control);
+    EXPECT_EQ(first.frames, 12u);
+    EXPECT_EQ(second.frames, 12u);
+    ASSERT_EQ(a.size(), 12u);
+    EXPECT_EQ(shown, a);  // the second run starts over: the same frames
+    EXPECT_NE(a[5], a[11]);  // the step shows
+    // What the sinks got is what onFrame saw, both runs.
+    std::vector<std::string> both = a;
+    both.insert(both.end(), a.begin(), a.end());
+    EXPECT_EQ(sink.hashes, both);
+    EXPECT_EQ(sink.opens, 2);
+    EXPECT_EQ(sink.closes, 2);
+    // One posing thread and one presenting thread for all 24 frames, neither the caller's. (The
+    // sinks' last frame of a run is presented on the calling thread, after the workers' part.)
+    EXPECT_EQ(posers.size(), 1u);
+    EXPECT_EQ(posers.count(std::this_thread::get_id()), 0u);
+    sink.threads.erase(std::this_thread::get_id());
+    EXPECT_EQ(sink.threads.size(), 1u);
+    EXPECT_EQ(posers.count(*sink.threads.begin()), 0u);
+
+    // A loop made afresh on a scene made afresh gives the same frames too.
+    anim::AnimatedScene again(twoObjects(), {});
+    ThreadSink other;
+    shown.clear();
+    engine::runFrameLoop(again, *ctx, st, {&other}, onFrame, control);
+    EXPECT_EQ(shown, a);
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+TEST(FrameLoop, AnErrorOnAWorkerThreadReachesTheCallerAndTheSinksAreClosed) {
+  auto ctx = makeValidatedContext();
+  {
+    anim::AnimatedScene scene(twoObjects(), {});
+    ThreadSink sink;
+    auto control = [](anim::AnimatedScene&, uint64_t frame, double) {
+      if (frame == 3) throw std::runtime_error("control: frame 3");
+      return true;
+    };
+    try {
+      engine::runFrameLoop(scene, *ctx, smallStream(2, 10), {&sink}, {}, control);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "control: frame 3");
+    }
+    EXPECT_EQ(sink.closes, 1);
+    // A sink's error other than SinkGone is an error of the stream, not a stop.
+    ThreadSink broken;
+    broken.failAt = 2;
+    anim::AnimatedScene other(twoObjects(), {});
+    try {
+      engine::runFrameLoop(other, *ctx, smallStream(2, 10), {&broken});
+      ADD_FAILURE() << "no exception";
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), "test sink: broken");
+    }
+    EXPECT_EQ(broken.closes, 1);
+    EXPECT_EQ(broken.hashes.size(), 3u);  // frames 0 and 1 shown, frame 2's present threw
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+TEST(FrameHistory, KeepsTheLastFramesOldestFirst) {
+  engine::FrameHistory h(3);
+  EXPECT_TRUE(h.empty());
+  for (uint64_t k = 0; k < 5; ++k) {
+    engine::FrameInfo f;
+    f.index = k;
+    h.push(f);
+    EXPECT_EQ(h.size(), std::min<uint64_t>(k + 1, 3));
+    EXPECT_EQ(h.back().index, k);
+  }
+  EXPECT_EQ(h.front().index, 2u);
+  std::vector<uint64_t> order;
+  for (const engine::FrameInfo& f : h) order.push_back(f.index);
+  EXPECT_EQ(order, (std::vector<uint64_t>{2, 3, 4}));
+  h.back().times.sinks = 1.5;  // a frame's sinks time arrives a frame later
+  EXPECT_EQ(h[2].times.sinks, 1.5);
+  h.clear();
+  EXPECT_TRUE(h.empty());
+  engine::FrameHistory none(0);  // keeps nothing
+  none.push(engine::FrameInfo{});
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(engine::hashHex(0x0123456789abcdefull), "0123456789abcdef");
+  EXPECT_EQ(engine::hashHex(42), "000000000000002a");
+}
+
+TEST(FrameLoopWorker, RunsItsJobOnOneThreadAndRethrowsItsError) {
+  std::set<std::thread::id> threads;
+  int runs = 0;
+  bool fail = false;
+  engine::Worker w([&] {
+    threads.insert(std::this_thread::get_id());
+    ++runs;
+    if (fail) throw std::runtime_error("job failed");
+  });
+  w.wait();  // nothing started: returns
+  for (int k = 0; k < 1000; ++k) {
+    w.start();
+    EXPECT_TRUE(w.started());
+    w.wait();
+    EXPECT_FALSE(w.started());
+  }
+  EXPECT_EQ(runs, 1000);
+  EXPECT_EQ(threads.size(), 1u);
+  EXPECT_EQ(threads.count(std::this_thread::get_id()), 0u);
+  fail = true;
+  w.start();
+  EXPECT_THROW(w.wait(), std::runtime_error);
+  fail = false;
+  w.start();
+  EXPECT_NO_THROW(w.wait());  // the error went with its run
+  w.start();  // the destructor waits for a started job
 }
 
 TEST(StrideController, PicksTheDensestStrideThatHoldsTheRate) {

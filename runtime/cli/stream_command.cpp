@@ -56,7 +56,7 @@ struct LoopOptions {
 };
 
 void printStatus(const engine::FrameInfo& f, const engine::StreamSummary& s) {
-  const double fps = s.seconds > 0 ? double(s.frames.size()) / s.seconds : 0.0;
+  const double fps = s.seconds > 0 ? double(s.frames) / s.seconds : 0.0;
   std::fprintf(stderr,
                "\rframe %llu  t %.3f s  %.2f fps  pose %.1f ms  hologram %.1f ms  encode %.1f ms  "
                "sinks %.1f ms  stride %d (%d/%d)  late %llu  dropped %llu   ",
@@ -112,30 +112,37 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   return result;
 }
 
+// A stage's times over the frames the history kept (a long stream's last ones).
 std::vector<double> stage(const engine::StreamSummary& s, double engine::StageTimes::*member,
                           bool computedOnly = false) {
   std::vector<double> v;
-  for (const engine::FrameInfo& f : s.frames)
+  for (const engine::FrameInfo& f : s.history)
     if (!computedOnly || f.computed) v.push_back(f.times.*member);
   return v;
 }
 
+// "" when the history holds every frame of the stream, else which frames a median is over.
+std::string medianScope(const engine::StreamSummary& s) {
+  if (s.history.size() >= s.frames) return "";
+  return " of the last " + std::to_string(s.history.size());
+}
+
 void printSummary(const LoopResult& r) {
   const engine::StreamSummary& s = r;
-  std::printf("%zu frames in %.2f s (%.2f fps) on %s%s%s\n", s.frames.size(), s.seconds,
-              s.seconds > 0 ? double(s.frames.size()) / s.seconds : 0.0, s.device.c_str(),
+  std::printf("%llu frames in %.2f s (%.2f fps) on %s%s%s\n", static_cast<unsigned long long>(s.frames),
+              s.seconds, s.seconds > 0 ? double(s.frames) / s.seconds : 0.0, s.device.c_str(),
               s.stopReason.empty() ? "" : "; ", s.stopReason.c_str());
-  std::printf("  per frame (median): animate %.2f ms, upload %.2f ms, hologram %.1f ms, encode %.2f ms, "
+  std::printf("  per frame (median%s): animate %.2f ms, upload %.2f ms, hologram %.1f ms, encode %.2f ms, "
               "sinks %.2f ms; late %llu, dropped %llu, stride changes %d\n",
-              1e3 * median(stage(s, &engine::StageTimes::animate)),
+              medianScope(s).c_str(), 1e3 * median(stage(s, &engine::StageTimes::animate)),
               1e3 * median(stage(s, &engine::StageTimes::upload)),
               1e3 * median(stage(s, &engine::StageTimes::hologram, true)),
               1e3 * median(stage(s, &engine::StageTimes::encode, true)),
               1e3 * median(stage(s, &engine::StageTimes::sinks)),
               static_cast<unsigned long long>(s.late), static_cast<unsigned long long>(s.dropped),
               s.strideChanges);
-  if (!s.frames.empty()) {
-    const engine::FrameInfo& last = s.frames.back();
+  if (s.frames > 0) {
+    const engine::FrameInfo& last = s.last;
     std::printf("  last frame: stride %d, %d of %d offsets in its mean%s\n", last.stride, last.accumulated,
                 last.stride * last.stride,
                 last.accumulated >= last.stride * last.stride ? " (converged: full quality)" : "");
@@ -299,11 +306,14 @@ int runRecordCommand(const RecordOptions& o) {
   lo.frames = o.frames;
   lo.fps = o.fps;
   lo.status = runtime::stderrIsTerminal();
-  const LoopResult r = runLoop(o.render, o.scene, lo, {&files});
+  // Every frame's log, as it is shown (the summary keeps only the last ones).
   json frames = json::array();
-  for (const FrameLog& f : r.frames)
+  auto log = [&](const FrameLog& f, std::span<const uint8_t>) {
     frames.push_back({{"index", f.index}, {"time_s", f.time}, {"stride", f.stride},
-                      {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated}, {"xxh3", f.hash}});
+                      {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated},
+                      {"xxh3", engine::hashHex(f.hash)}});
+  };
+  const LoopResult r = runLoop(o.render, o.scene, lo, {&files}, log);
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
   recorded.kernel = r.kernel;  // and with the same kernel (auto resolved)
@@ -317,7 +327,8 @@ int runRecordCommand(const RecordOptions& o) {
                   {"frame_log", frames}};
   runtime::writeFileAtomically((std::filesystem::path(o.out) / "record.json").string(), j.dump(2) + "\n");
   printSummary(r);
-  std::printf("recorded %zu frames to %s (record.json, manifest.json, frame-*.png)\n", r.frames.size(), o.out.c_str());
+  std::printf("recorded %llu frames to %s (record.json, manifest.json, frame-*.png)\n",
+              static_cast<unsigned long long>(r.frames), o.out.c_str());
   return 0;
 }
 
@@ -343,7 +354,8 @@ int runReplayCommand(const ReplayOptions& o) {
   int firstMismatch = -1;
   std::string diffFile;
   auto compare = [&](const FrameLog& log, std::span<const uint8_t> gray) {
-    if (firstMismatch >= 0 || log.index >= expected.size() || log.hash == expected[log.index]) return;
+    if (firstMismatch >= 0 || log.index >= expected.size() || engine::hashHex(log.hash) == expected[log.index])
+      return;
     firstMismatch = int(log.index);
     if (o.check) return;
     // The difference against the recorded frame, |a - b| (levels wrap: the phase is cyclic).
@@ -375,7 +387,8 @@ int runReplayCommand(const ReplayOptions& o) {
                 expected.size(), diffFile.empty() ? "" : "; difference: ", diffFile.c_str());
     return 1;
   }
-  std::printf("replay: all %zu frames match the recording on %s (%.2f s)\n", r.frames.size(),
+  std::printf("replay: all %llu frames match the recording on %s (%.2f s)\n",
+              static_cast<unsigned long long>(r.frames),
               r.device.c_str(), r.seconds);
   return 0;
 }
@@ -403,11 +416,12 @@ int runStreamBench(const BenchOptions& o) {
   lo.status = runtime::stderrIsTerminal();
   const LoopResult r = runLoop(render, scene, lo, {&sink});
   // The first frame carries the pipelines' creation: the medians skip it, and frames shown
-  // again without computing (a converged still scene) are left out.
+  // again without computing (a converged still scene) are left out. They are over the frames
+  // the summary kept (StreamSettings::history: every frame of a run of up to 256).
   std::vector<const engine::FrameInfo*> computed;
-  for (size_t k = 1; k < r.frames.size(); ++k)
-    if (r.frames[k].computed) computed.push_back(&r.frames[k]);
-  if (computed.empty() && !r.frames.empty()) computed.push_back(&r.frames.front());
+  for (const engine::FrameInfo& f : r.history)
+    if (f.index > 0 && f.computed) computed.push_back(&f);
+  if (computed.empty() && r.frames > 0) computed.push_back(&r.first);
   auto med = [&](auto get) {
     std::vector<double> v;
     for (const engine::FrameInfo* f : computed) v.push_back(get(*f));
@@ -426,7 +440,7 @@ int runStreamBench(const BenchOptions& o) {
                   {"device", r.device},
                   {"width", r.width},
                   {"height", r.height},
-                  {"frames", r.frames.size()},
+                  {"frames", r.frames},
                   {"frames_measured", computed.size()},
                   {"animate_ms", 1e3 * animate},
                   {"upload_ms", 1e3 * upload},
@@ -439,8 +453,9 @@ int runStreamBench(const BenchOptions& o) {
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("bench --stream: %s, %dx%d, %zu frames on %s (medians, first frame left out)\n",
-                scene.c_str(), r.width, r.height, r.frames.size(), r.device.c_str());
+    std::printf("bench --stream: %s, %dx%d, %llu frames on %s (medians%s, first frame left out)\n",
+                scene.c_str(), r.width, r.height, static_cast<unsigned long long>(r.frames),
+                r.device.c_str(), medianScope(r).c_str());
     std::printf("  animate %.2f ms (overlapped), upload %.2f ms, hologram pass %.1f ms (accumulated on the "
                 "device), encode %.2f ms, sinks %.2f ms (overlapped), frame %.1f ms\n",
                 1e3 * animate, 1e3 * upload, 1e3 * hologram, 1e3 * encode, 1e3 * present, 1e3 * frameTime);

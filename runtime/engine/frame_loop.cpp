@@ -3,22 +3,26 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
-#include <future>
 #include <memory>
 #include <optional>
 #include <thread>
 
+// Inlined (no link dependency): the same XXH3-64 as device::hashHex's library call.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
 #include "gpu/encode_pass.h"
 #include "gpu/hologram_pass.h"
 #include "gpu/slm_encode_pass.h"
+#include "runtime/engine/worker.h"
 #include "runtime/error.h"
 
 namespace holocast::engine {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using Levels = std::shared_ptr<const std::vector<uint8_t>>;
 
 double since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -32,12 +36,141 @@ struct Posed {
   anim::FrameChange change;
 };
 
+constexpr double StageTimes::*kStages[] = {&StageTimes::animate, &StageTimes::upload,
+                                           &StageTimes::hologram, &StageTimes::encode,
+                                           &StageTimes::sinks, &StageTimes::frame};
+
+// A frame joins the aggregates and the history (its sinks' time comes later: addSinksTime).
+void addFrame(StreamSummary& s, const FrameInfo& f) {
+  if (s.frames == 0) s.first = f;
+  ++s.frames;
+  if (f.computed) ++s.computed;
+  for (double StageTimes::*stage : kStages) {
+    s.sum.*stage += f.times.*stage;
+    s.max.*stage = std::max(s.max.*stage, f.times.*stage);
+  }
+  s.last = f;
+  s.history.push(f);
+}
+
+// Frame `index`'s sinks took `seconds` (known a frame later: they overlap the next frame).
+void addSinksTime(StreamSummary& s, uint64_t index, double seconds) {
+  s.sum.sinks += seconds;
+  s.max.sinks = std::max(s.max.sinks, seconds);
+  if (!s.history.empty() && s.history.back().index == index) s.history.back().times.sinks = seconds;
+  if (s.first.index == index) s.first.times.sinks = seconds;
+  if (s.last.index == index) s.last.times.sinks = seconds;
+}
+
+// The settings, once the SLM encoding is known to be the hologram's size.
+const StreamSettings& checked(const StreamSettings& st) {
+  if (st.encoding && (st.encoding->width != st.hologram.width || st.encoding->height != st.hologram.height))
+    throw Error(ErrorKind::Usage, "the SLM encoding is " + std::to_string(st.encoding->width) + "x" +
+                                      std::to_string(st.encoding->height) + ", the hologram " +
+                                      std::to_string(st.hologram.width) + "x" +
+                                      std::to_string(st.hologram.height));
+  return st;
+}
+
 }  // namespace
 
-StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
-                           const StreamSettings& st, const std::vector<device::FrameSink*>& sinks,
-                           const FrameCallback& onFrame, const ControlCallback& control,
-                           const StatusCallback& status, const std::atomic<bool>* stop) {
+std::string hashHex(uint64_t hash) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  return hex;
+}
+
+void FrameHistory::push(const FrameInfo& frame) {
+  if (ring_.empty()) return;
+  if (size_ < ring_.size()) {
+    ring_[slot(size_)] = frame;
+    ++size_;
+  } else {
+    ring_[head_] = frame;
+    head_ = (head_ + 1) % ring_.size();
+  }
+}
+
+struct FrameLoop::Impl {
+  Impl(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& st,
+       std::vector<device::FrameSink*> sinks);
+  StreamSummary run(const FrameCallback& onFrame, const ControlCallback& control,
+                    const StatusCallback& status, const std::atomic<bool>* stop);
+  void poseNext();
+  double presentAll(const device::Frame& frame);
+
+  anim::AnimatedScene& scene;
+  gpu::VulkanContext& ctx;
+  const StreamSettings st;
+  const std::vector<device::FrameSink*> sinks;
+  // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
+  const bool slm;
+  const int channels, slots;
+  // The frame the sinks take: the hologram's size, or a PLM's memory-cell image.
+  const int frameWidth, frameHeight;
+  std::optional<gpu::KinoformEncoder> encoder;
+  std::optional<gpu::SlmEncoder> slmEncoder;
+  gpu::DeviceField field;
+  std::unique_ptr<gpu::HologramPass> pass;  // made by the first run, from its frame 0
+  // The levels of the frame shown last and of the one before it, which the presenting worker
+  // may still be reading while the next frame is encoded into the other.
+  std::vector<uint8_t> levels[2];
+
+  // The posing worker's job: frame poseIndex at poseTime (fixed-step clock) into `next`.
+  const ControlCallback* control = nullptr;
+  Clock::time_point start;
+  uint64_t poseIndex = 0;
+  double poseTime = 0;
+  Posed next;
+  // The presenting worker's: presentFrame to every sink, taking presentSeconds.
+  device::Frame presentFrame;
+  double presentSeconds = 0;
+
+  // Last: their threads use the members above, and are joined first.
+  Worker posing, presenting;
+};
+
+FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext& ctx_, const StreamSettings& st_,
+                      std::vector<device::FrameSink*> sinks_)
+    : scene(scene_),
+      ctx(ctx_),
+      st(checked(st_)),
+      sinks(std::move(sinks_)),
+      slm(st.encoding && !(st.encoding->plainKinoform() &&
+                           st.encoding->packing.kind == device::PackingKind::Gray8)),
+      channels(slm ? st.encoding->packing.channels() : 1),
+      slots(slm ? st.encoding->packing.slots() : 1),
+      frameWidth(slm ? st.encoding->frameWidth() : st.hologram.width),
+      frameHeight(slm ? st.encoding->frameHeight() : st.hologram.height),
+      field(ctx_, st.hologram.width, st.hologram.height),
+      posing([this] { poseNext(); }),
+      presenting([this] { presentSeconds = presentAll(presentFrame); }) {
+  if (slm) slmEncoder.emplace(ctx, *st.encoding);
+  else encoder.emplace(ctx, st.hologram.width, st.hologram.height);
+}
+
+void FrameLoop::Impl::poseNext() {
+  Posed p;
+  p.time = st.fps > 0 ? poseTime : st.t0 + since(start);
+  const auto t0 = Clock::now();
+  if (*control && !(*control)(scene, poseIndex, p.time)) {
+    p.more = false;
+  } else {
+    p.change = scene.advance(p.time).change;
+    p.seconds = since(t0);
+  }
+  next = p;
+}
+
+double FrameLoop::Impl::presentAll(const device::Frame& frame) {
+  const auto t = Clock::now();
+  for (device::FrameSink* sink : sinks) sink->present(frame);
+  return since(t);
+}
+
+StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCallback& controlCallback,
+                                   const StatusCallback& status, const std::atomic<bool>* stop) {
+  control = &controlCallback;
   runtime::HologramSettings settings = st.hologram;
   runtime::Fan fan = runtime::makeFan(settings);
   std::optional<StrideController> controller;
@@ -54,18 +187,19 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
   const double period = st.targetFps > 0 ? 1.0 / st.targetFps : 0.0;
 
   StreamSummary summary;
+  summary.history = FrameHistory(st.history);
   summary.device = ctx.info().name;
   summary.kernel = gpu::kernelName(st.kernel);
   summary.width = settings.width;
   summary.height = settings.height;
 
   // Frame 0 is posed here; every later frame on the posing thread, one frame ahead.
-  const auto start = Clock::now();
+  start = Clock::now();
   Posed posed;
   posed.time = st.t0;
   {
     const auto t = Clock::now();
-    if (control && !control(scene, 0, st.t0)) return summary;
+    if (controlCallback && !controlCallback(scene, 0, st.t0)) return summary;
     scene.advance(st.t0);
     posed.seconds = since(t);
   }
@@ -75,25 +209,13 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     settings.cellDistance = runtime::cellReferenceDistance(scene.geometry().bounds);
     fan = runtime::makeFan(settings);
   }
-  gpu::HologramPass pass(ctx, scene.geometry(), scene.bvh(), st.kernel);
-  // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
-  const bool slm = st.encoding && !(st.encoding->plainKinoform() &&
-                                    st.encoding->packing.kind == device::PackingKind::Gray8);
-  if (st.encoding && (st.encoding->width != settings.width || st.encoding->height != settings.height))
-    throw Error(ErrorKind::Usage, "the SLM encoding is " + std::to_string(st.encoding->width) + "x" +
-                                      std::to_string(st.encoding->height) + ", the hologram " +
-                                      std::to_string(settings.width) + "x" +
-                                      std::to_string(settings.height));
-  std::optional<gpu::KinoformEncoder> encoder;
-  std::optional<gpu::SlmEncoder> slmEncoder;
-  if (slm) slmEncoder.emplace(ctx, *st.encoding);
-  else encoder.emplace(ctx, settings.width, settings.height);
-  const int channels = slm ? st.encoding->packing.channels() : 1;
-  const int slots = slm ? st.encoding->packing.slots() : 1;
-  // The frame the sinks take: the hologram's size, or a PLM's memory-cell image.
-  const int frameWidth = slm ? st.encoding->frameWidth() : settings.width;
-  const int frameHeight = slm ? st.encoding->frameHeight() : settings.height;
-  gpu::DeviceField field(ctx, settings.width, settings.height);
+  // A later run uploads the scene whole: the pass holds whatever the last run's posing left,
+  // which its frame 0's change flags do not describe.
+  bool uploadAll = false;
+  if (!pass) pass = std::make_unique<gpu::HologramPass>(ctx, scene.geometry(), scene.bvh(), st.kernel);
+  else uploadAll = true;
+  runtime::GeometryChange whole;
+  whole.positions = whole.normals = whole.nodes = whole.lights = whole.topology = true;
 
   std::vector<device::FrameSink*> opened;
   // Every opened sink is closed (a files sink writes its manifest then), even when one of them
@@ -123,18 +245,13 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
     throw;
   }
 
-  // The frame shown last and the one waiting for the sinks.
-  Levels shown;
-  std::optional<device::Frame> pending;
-  Levels pendingLevels;
+  // The frame shown last (levels[shown], -1: none yet) and the one waiting for the sinks.
+  int shown = -1;
+  uint64_t shownHash = 0;
+  bool pending = false;
+  device::Frame pendingFrame;
   int accumulated = 0;
   auto lastStatus = Clock::now() - std::chrono::seconds(1);
-
-  auto present = [&](const device::Frame& frame) {
-    const auto t = Clock::now();
-    for (device::FrameSink* sink : sinks) sink->present(frame);
-    return since(t);
-  };
 
   try {
     for (uint64_t n = 0;; ++n) {
@@ -151,8 +268,8 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
 
       // Upload what the posing changed; anything that moved starts the mean over.
       auto t = Clock::now();
-      if (n > 0 && posed.change.any()) {
-        pass.update(scene.geometry(), scene.bvh(), posed.change);
+      if (n > 0 ? posed.change.any() : uploadAll) {
+        pass->update(scene.geometry(), scene.bvh(), n > 0 ? posed.change : whole);
         accumulated = 0;
       }
       info.times.upload = since(t);
@@ -165,30 +282,21 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
         if (st.duration > 0 && nextTime - st.t0 >= st.duration) more = false;
       }
       // Frame n+1 is posed while the device works on frame n; frame n-1 goes to the sinks.
-      std::future<Posed> next;
-      if (more)
-        next = std::async(std::launch::async, [&, n, nextTime] {
-          Posed p;
-          p.time = st.fps > 0 ? nextTime : st.t0 + since(start);
-          const auto t0 = Clock::now();
-          if (control && !control(scene, n + 1, p.time)) {
-            p.more = false;
-            return p;
-          }
-          p.change = scene.advance(p.time).change;
-          p.seconds = since(t0);
-          return p;
-        });
-      std::future<double> shownBefore;
+      if (more) {
+        poseIndex = n + 1;
+        poseTime = nextTime;
+        posing.start();
+      }
       if (pending) {
-        const device::Frame frame = *pending;
-        shownBefore = std::async(std::launch::async, [&present, frame] { return present(frame); });
+        presentFrame = pendingFrame;
+        presenting.start();
       }
 
-      // The device: the next stride offset joins the running mean (SPEC §6), then the encoding.
+      // The device: the next stride offset joins the running mean (SPEC §6), then the encoding
+      // into the buffer the sinks are not reading.
       const int s = settings.stride;
       info.stride = s;
-      info.computed = accumulated < s * s || !shown;
+      info.computed = accumulated < s * s || shown < 0;
       std::exception_ptr failure;
       try {
         if (info.computed) {
@@ -196,15 +304,17 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
           settings.offsetA = accumulated / s;
           settings.offsetB = accumulated % s;
           t = Clock::now();
-          pass.accumulate(settings, fan, field, accumulated == 0);
+          pass->accumulate(settings, fan, field, accumulated == 0);
           ++accumulated;
           info.times.hologram = since(t);
           t = Clock::now();
-          shown = std::make_shared<const std::vector<uint8_t>>(
-              slm ? slmEncoder->encode(field.mean(), st.cyclePlanes ? int(n % uint64_t(slots))
-                                                                    : device::kAllSlots)
-                  : encoder->encode(field.mean()));
+          const int into = shown == 0 ? 1 : 0;
+          levels[into] = slm ? slmEncoder->encode(field.mean(), st.cyclePlanes ? int(n % uint64_t(slots))
+                                                                               : device::kAllSlots)
+                             : encoder->encode(field.mean());
+          shown = into;
           info.times.encode = since(t);
+          shownHash = XXH3_64bits(levels[shown].data(), levels[shown].size());
         }
       } catch (...) {
         failure = std::current_exception();
@@ -213,27 +323,29 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
       info.offsetB = settings.offsetB;
       info.accumulated = accumulated;
 
-      // Join both threads before anything can leave the loop.
-      std::optional<Posed> nextPosed;
+      // Join both workers before anything can leave the loop.
+      bool posedNext = false;
       std::string gone;
-      if (shownBefore.valid()) {
+      if (presenting.started()) {
         try {
-          summary.frames[n - 1].times.sinks = shownBefore.get();
+          presenting.wait();
+          addSinksTime(summary, n - 1, presentSeconds);
         } catch (const device::SinkGone& e) {
           gone = e.what();
         } catch (...) {
           if (!failure) failure = std::current_exception();
         }
       }
-      if (next.valid()) {
+      if (posing.started()) {
         try {
-          nextPosed = next.get();
+          posing.wait();
+          posedNext = true;
         } catch (...) {
           if (!failure) failure = std::current_exception();
         }
       }
       if (failure) std::rethrow_exception(failure);
-      pending.reset();
+      pending = false;
       try {
         for (device::FrameSink* sink : sinks) sink->poll();
       } catch (const device::SinkGone& e) {
@@ -241,24 +353,23 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
       }
       if (!gone.empty()) {
         summary.stopReason = gone;
-        summary.frames.push_back(info);
+        addFrame(summary, info);
         break;
       }
 
-      info.hash = device::hashHex(*shown);
-      if (onFrame) onFrame(info, *shown);
-      device::Frame frame;
-      frame.index = n;
-      frame.time = info.time;
-      frame.width = frameWidth;
-      frame.height = frameHeight;
-      frame.channels = channels;
-      frame.pixels = *shown;
-      frame.stride = uint32_t(s);
-      frame.offsetA = uint32_t(info.offsetA);
-      frame.offsetB = uint32_t(info.offsetB);
-      pending = frame;
-      pendingLevels = shown;  // keeps the bytes alive while the sinks read them
+      info.hash = shownHash;
+      const std::span<const uint8_t> bytes(levels[shown]);
+      if (onFrame) onFrame(info, bytes);
+      pendingFrame.index = n;
+      pendingFrame.time = info.time;
+      pendingFrame.width = frameWidth;
+      pendingFrame.height = frameHeight;
+      pendingFrame.channels = channels;
+      pendingFrame.pixels = bytes;
+      pendingFrame.stride = uint32_t(s);
+      pendingFrame.offsetA = uint32_t(info.offsetA);
+      pendingFrame.offsetB = uint32_t(info.offsetB);
+      pending = true;
 
       // --target-fps: the next stride, from this frame's measured device time.
       if (controller && info.computed) {
@@ -276,19 +387,19 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
         info.late = true;
         ++summary.late;
       }
-      summary.frames.push_back(info);
+      addFrame(summary, info);
       if (status && since(lastStatus) >= 0.1) {
         summary.seconds = since(start);
         status(info, summary);
         lastStatus = Clock::now();
       }
-      if (!more || !nextPosed || !nextPosed->more) break;
-      posed = *nextPosed;
+      if (!more || !posedNext || !next.more) break;
+      posed = next;
     }
     // The last frame to the sinks, then --hold keeps it there.
     if (pending && summary.stopReason.empty()) {
       try {
-        summary.frames.back().times.sinks = present(*pending);
+        addSinksTime(summary, summary.last.index, presentAll(pendingFrame));
         const auto held = Clock::now();
         while (since(held) < st.hold && !(stop && stop->load())) {
           for (device::FrameSink* sink : sinks) sink->poll();
@@ -299,6 +410,13 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
       }
     }
   } catch (...) {
+    // The workers were joined in the loop; this is only for an error between a start and a wait.
+    for (Worker* w : {&presenting, &posing}) {
+      try {
+        w->wait();
+      } catch (...) {
+      }
+    }
     try {
       closeAll();
     } catch (...) {
@@ -307,9 +425,28 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
   }
   summary.seconds = since(start);
   for (device::FrameSink* sink : sinks) summary.dropped += sink->dropped();
-  if (status && !summary.frames.empty()) status(summary.frames.back(), summary);
+  if (status && summary.frames > 0) status(summary.last, summary);
   closeAll();
   return summary;
+}
+
+FrameLoop::FrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& settings,
+                     std::vector<device::FrameSink*> sinks)
+    : impl_(std::make_unique<Impl>(scene, ctx, settings, std::move(sinks))) {}
+
+FrameLoop::~FrameLoop() = default;
+
+StreamSummary FrameLoop::run(const FrameCallback& onFrame, const ControlCallback& control,
+                             const StatusCallback& status, const std::atomic<bool>* stop) {
+  return impl_->run(onFrame, control, status, stop);
+}
+
+StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
+                           const StreamSettings& st, const std::vector<device::FrameSink*>& sinks,
+                           const FrameCallback& onFrame, const ControlCallback& control,
+                           const StatusCallback& status, const std::atomic<bool>* stop) {
+  FrameLoop loop(scene, ctx, st, sinks);
+  return loop.run(onFrame, control, status, stop);
 }
 
 }  // namespace holocast::engine

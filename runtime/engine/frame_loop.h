@@ -20,14 +20,26 @@
 // when the control callback returns false, or when a sink reports it is gone (SinkGone: the
 // display window closed, the monitor unplugged). A sink error ends the loop with the summary
 // so far (StreamSummary::stopReason) rather than an exception; other errors are thrown.
-// Ownership: borrows the scene, the context and the sinks (opened and closed by run()).
-// Thread safety: run() uses internal threads but must be called from one thread; the control
-// callback runs on the posing thread, onFrame on the calling thread.
+// Ownership: FrameLoop borrows the scene, the context and the sinks (opened and closed by each
+// run()); it owns the device passes, the frame buffers and its two threads, made once and reused
+// by every frame and every run(), so a frame allocates nothing of the loop's own after the
+// first (the encoders' read-back aside: gpu::KinoformEncoder::encode returns a new vector).
+// Threads: two persistent workers (posing, presenting), started by the constructor and joined
+// by the destructor; a frame hands each its job and waits for it (a mutex and a condition
+// variable, no thread made per frame). An exception on either worker is rethrown by run() on
+// the calling thread, after both have finished their part of the frame.
+// Memory: nothing a stream keeps grows with its length: StreamSummary has running aggregates over
+// all frames and only the last StreamSettings::history FrameInfos (a ring); callers that need
+// every frame (record, replay) take them from onFrame.
+// Thread safety: run() must be called from one thread, one run at a time; the control callback
+// runs on the posing thread, onFrame and status on the calling thread.
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -64,6 +76,8 @@ struct StreamSettings {
   // that keeps the other slots' last holograms: 24/B successive holograms a video frame, for
   // motion faster than the video rate (a still scene that converged stops filling new slots).
   bool cyclePlanes = false;
+  // FrameInfos kept in StreamSummary::history (the last ones); the aggregates cover every frame.
+  size_t history = 256;
 };
 
 struct StageTimes {
@@ -82,12 +96,68 @@ struct FrameInfo {
   int accumulated = 1;   // sub-frames in the mean shown
   bool computed = true;  // false: converged, the previous levels were shown again
   bool late = false;     // took longer than the target period (targetFps, else fps)
-  std::string hash;      // device::hashHex of the levels
+  uint64_t hash = 0;     // XXH3-64 of the levels (hashHex: device::hashHex's text)
   StageTimes times;
 };
 
+// The 16 lowercase hex digits device::hashHex gives for the bytes that hashed to `hash`: what
+// record writes and replay compares.
+std::string hashHex(uint64_t hash);
+
+// The last frames of a stream, oldest first: a ring of fixed capacity, allocated once, so that a
+// stream left running keeps as much as it kept after `capacity` frames.
+class FrameHistory {
+ public:
+  explicit FrameHistory(size_t capacity = 0) : ring_(capacity) {}
+
+  size_t size() const { return size_; }
+  size_t capacity() const { return ring_.size(); }
+  bool empty() const { return size_ == 0; }
+  // k = 0 is the oldest frame kept, size() - 1 the newest.
+  const FrameInfo& operator[](size_t k) const { return ring_[slot(k)]; }
+  FrameInfo& operator[](size_t k) { return ring_[slot(k)]; }
+  const FrameInfo& front() const { return (*this)[0]; }
+  const FrameInfo& back() const { return (*this)[size_ - 1]; }
+  FrameInfo& back() { return (*this)[size_ - 1]; }
+  // Keeps `frame`, dropping the oldest when full (nothing with capacity 0).
+  void push(const FrameInfo& frame);
+  void clear() { head_ = size_ = 0; }
+
+  class const_iterator {
+   public:
+    const_iterator(const FrameHistory& h, size_t k) : h_(&h), k_(k) {}
+    const FrameInfo& operator*() const { return (*h_)[k_]; }
+    const FrameInfo* operator->() const { return &(*h_)[k_]; }
+    const_iterator& operator++() {
+      ++k_;
+      return *this;
+    }
+    bool operator==(const const_iterator& o) const { return k_ == o.k_; }
+
+   private:
+    const FrameHistory* h_;
+    size_t k_;
+  };
+  const_iterator begin() const { return {*this, 0}; }
+  const_iterator end() const { return {*this, size_}; }
+
+ private:
+  size_t slot(size_t k) const { return (head_ + k) % ring_.size(); }
+  std::vector<FrameInfo> ring_;
+  size_t head_ = 0;  // the oldest frame's slot
+  size_t size_ = 0;
+};
+
 struct StreamSummary {
-  std::vector<FrameInfo> frames;
+  // Aggregates over every frame of the stream.
+  uint64_t frames = 0;    // frames streamed (each went to onFrame but one a sink's end cut short)
+  uint64_t computed = 0;  // of them, frames whose hologram was computed (not converged)
+  StageTimes sum;         // each stage's seconds summed over the frames (hologram and encode
+                          // are 0 on frames not computed: their sums are the computed frames')
+  StageTimes max;         // each stage's longest
+  FrameInfo first, last;  // frame 0 and the latest frame (when frames > 0)
+  // The latest StreamSettings::history frames, oldest first.
+  FrameHistory history;
   std::string device;
   std::string kernel;  // gpu::kernelName of StreamSettings::kernel
   int width = 0, height = 0;
@@ -107,6 +177,30 @@ using ControlCallback = std::function<bool(anim::AnimatedScene&, uint64_t frame,
 // Called on the calling thread about every 0.1 s and after the last frame (a status line).
 using StatusCallback = std::function<void(const FrameInfo& last, const StreamSummary& sofar)>;
 
+class FrameLoop {
+ public:
+  // Checks the settings (an SLM encoding of another size than the hologram: Error(Usage)), makes
+  // the encoder and the device field and starts the two workers. The hologram pass is made by
+  // the first run(), from the scene as posed for its frame 0.
+  FrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& settings,
+            std::vector<device::FrameSink*> sinks);
+  ~FrameLoop();  // joins the workers
+  FrameLoop(const FrameLoop&) = delete;
+  FrameLoop& operator=(const FrameLoop&) = delete;
+
+  // Streams from frame 0 at StreamSettings::t0 until a stop (above), opening the sinks first
+  // and closing them at the end. Every run() starts over: the stride, the running mean and the
+  // controller as at the first; the scene is uploaded again whole, and only the SLM encoder's
+  // other slots (cyclePlanes) keep the previous run's holograms.
+  StreamSummary run(const FrameCallback& onFrame = {}, const ControlCallback& control = {},
+                    const StatusCallback& status = {}, const std::atomic<bool>* stop = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One FrameLoop, one run().
 StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
                            const StreamSettings& settings,
                            const std::vector<device::FrameSink*>& sinks,
