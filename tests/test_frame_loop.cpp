@@ -1,8 +1,8 @@
 // The streaming engine's frame loop (runtime/engine): progressive accumulation of a still scene,
 // reset when an object moves (AnimatedScene::setNodeOffset from the control callback), a sink
 // that goes away mid-stream, determinism with the two frames in flight, the long-lived loop (its
-// persistent workers, a second run, errors on a worker, the bounded history) and the
-// --target-fps stride controller. Validation layer on.
+// persistent workers, a second run, errors on a worker, a long stream's bounded history and flat
+// memory) and the --target-fps stride controller. Validation layer on.
 #include <cmath>
 #include <set>
 #include <span>
@@ -16,6 +16,7 @@
 #include "gpu/encode_pass.h"
 #include "gpu/hologram_pass.h"
 #include "runtime/engine/frame_loop.h"
+#include "runtime/engine/process_usage.h"
 #include "runtime/engine/stride_controller.h"
 #include "runtime/engine/worker.h"
 #include "runtime/error.h"
@@ -316,6 +317,64 @@ TEST(FrameLoop, AnErrorOnAWorkerThreadReachesTheCallerAndTheSinksAreClosed) {
     }
     EXPECT_EQ(broken.closes, 1);
     EXPECT_EQ(broken.hashes.size(), 3u);  // frames 0 and 1 shown, frame 2's present threw
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+// A long stream holds what it held after its first thousand frames: the summary keeps its
+// history's capacity and the aggregates, and the process's resident memory and open files do
+// not grow (nothing per frame: no allocation of the loop's own, no thread, no file).
+TEST(FrameLoop, ALongStreamKeepsABoundedHistoryAndFlatMemory) {
+  auto ctx = makeValidatedContext();
+  {
+    const uint64_t frames = 3000;
+    engine::StreamSettings st = smallStream(2, frames);
+    st.hologram.width = st.hologram.height = 16;
+    st.hologram.thetaStep = 0.5 * kDeg;
+    st.history = 64;
+    anim::AnimatedScene scene(twoObjects(), {});
+    const int ball = scene.findNode("ball");
+    ASSERT_GE(ball, 0);
+    // The ball steps every 6th frame: 4 frames computed (2² offsets), then 2 converged.
+    auto control = [&](anim::AnimatedScene& sc, uint64_t frame, double) {
+      if (frame % 6 == 0) {
+        const double x = frame % 12 ? 2e-4 : 0.0;
+        sc.setNodeOffset(size_t(ball), glm::translate(glm::dmat4(1.0), glm::dvec3(x, 0, 0)));
+      }
+      return true;
+    };
+    engine::ProcessUsage at1000, atEnd;
+    auto onFrame = [&](const engine::FrameInfo& f, std::span<const uint8_t>) {
+      if (f.index + 1 == 1000) at1000 = engine::processUsage();
+      if (f.index + 1 == frames) atEnd = engine::processUsage();
+    };
+    device::NullSink sink;
+    engine::FrameLoop loop(scene, *ctx, st, {&sink});
+    const engine::StreamSummary r = loop.run(onFrame, control);
+    EXPECT_TRUE(r.stopReason.empty()) << r.stopReason;
+    EXPECT_EQ(r.frames, frames);
+    EXPECT_EQ(sink.frames(), frames);
+    EXPECT_EQ(r.computed, frames / 6 * 4);
+    ASSERT_EQ(r.history.size(), 64u);
+    EXPECT_EQ(r.history.capacity(), 64u);
+    EXPECT_EQ(r.history.front().index, frames - 64);
+    EXPECT_EQ(r.history.back().index, frames - 1);
+    uint64_t next = frames - 64;
+    for (const engine::FrameInfo& f : r.history) EXPECT_EQ(f.index, next++);
+    EXPECT_EQ(r.first.index, 0u);
+    EXPECT_EQ(r.last.index, frames - 1);
+    EXPECT_GT(r.sum.hologram, 0.0);
+    EXPECT_GE(r.sum.frame, r.max.frame);
+    EXPECT_GT(r.sum.sinks, 0.0);  // every frame's sinks time counted, the last one too
+    EXPECT_GT(r.last.times.sinks, 0.0);
+    ASSERT_GT(at1000.residentBytes, 0u);
+    const double growth = double(atEnd.residentBytes) - double(at1000.residentBytes);
+    std::printf("resident at frame 1000: %.3f MB, at %llu: %.3f MB (%+.3f MB); open files %d, %d\n",
+                1e-6 * double(at1000.residentBytes), static_cast<unsigned long long>(frames),
+                1e-6 * double(atEnd.residentBytes), 1e-6 * growth, at1000.openFiles, atEnd.openFiles);
+    EXPECT_LE(growth, 1e6);
+    EXPECT_GT(at1000.openFiles, 0);
+    EXPECT_EQ(atEnd.openFiles, at1000.openFiles);
   }
   EXPECT_NO_VALIDATION(*ctx);
 }
