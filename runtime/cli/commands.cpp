@@ -256,7 +256,13 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--copies", o.copies,
                   "--anim: copies of the scene (default: enough for 100k triangles)")
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--frames", o.frames, "--anim, --stream: frames to time (default 120 for --anim, 10 for --stream)")
+  cmd->add_flag("--soak", o.soak,
+                "Stream many small frames instead (each computed, a node moving, to the null sink) "
+                "and print resident memory and open files at frame 1000 and at the last: flat, or "
+                "exit status 1");
+  cmd->add_option("--frames", o.frames,
+                  "--anim, --stream, --soak: frames to time (default 120 for --anim, 10 for --stream, "
+                  "20000 for --soak)")
       ->check(CLI::Range(2, 1000000));
   cmd->add_option("--kernels", o.kernels,
                   "Kernels to time on the same scene, comma-separated (default: all available: " +
@@ -488,10 +494,12 @@ int runAnimBench(const BenchOptions& o) {
 }  // namespace
 
 int runStreamBench(const BenchOptions& o);  // stream_command.cpp
+int runSoakBench(const BenchOptions& o);    // stream_command.cpp
 
 int runBenchCommand(const BenchOptions& o) {
   if (o.anim) return runAnimBench(o);
   if (o.stream) return runStreamBench(o);
+  if (o.soak) return runSoakBench(o);
   if (o.scaling) return runScalingBench(o);
   return runKernelsBench(o);
 }

@@ -55,9 +55,11 @@ struct BenchOptions {
   // --anim: the animation runtime's pose + update + refit per frame against a full rebuild.
   bool anim = false;
   int copies = 0;         // 0: enough copies of the scene for 100k triangles
-  int frames = 0;         // 0: the mode's default (--anim 120, --stream 10)
+  int frames = 0;         // 0: the mode's default (--anim 120, --stream 10, --soak 20000)
   // --stream: the frame loop's stages and its overhead beyond the hologram pass.
   bool stream = false;
+  // --soak: resident memory and open files over a long stream (frame 1000 against the last).
+  bool soak = false;
   // --kernels LIST: the kernels timed side by side (names of benchKernels(), bench_kernels.cpp);
   // empty: every one available (or the one --kernel / --backend names).
   std::string kernels;

@@ -12,10 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <stb_image.h>
 
 #include "anim/animated_scene.h"
 #include "runtime/engine/frame_loop.h"
+#include "runtime/engine/process_usage.h"
 #include "device/dlpc900_sink.h"
 #include "device/sink.h"
 #include "gpu/encode_pass.h"
@@ -69,7 +71,8 @@ void printStatus(const engine::FrameInfo& f, const engine::StreamSummary& s) {
 // The frame loop of a scene file with the hologram options, through engine::runFrameLoop.
 LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, const LoopOptions& lo,
                    const std::vector<device::FrameSink*>& sinks,
-                   const engine::FrameCallback& onFrame = {}) {
+                   const engine::FrameCallback& onFrame = {},
+                   const engine::ControlCallback& control = {}) {
   RenderRequest q = makeRequest(options, scenePath);
   if (q.backend == Backend::Auto) q.backend = Backend::Vulkan;  // only Vulkan streams
   if (q.backend != Backend::Vulkan) throwUsage("--backend: streaming runs on a Vulkan device");
@@ -98,7 +101,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
   try {
-    result = engine::runFrameLoop(scene, ctx, st, sinks, onFrame, {},
+    result = engine::runFrameLoop(scene, ctx, st, sinks, onFrame, control,
                                           lo.status ? engine::StatusCallback(printStatus) : engine::StatusCallback(),
                                           &gInterrupted);
   } catch (...) {
@@ -463,6 +466,100 @@ int runStreamBench(const BenchOptions& o) {
                 1e3 * overhead);
   }
   return 0;
+}
+
+// bench --soak: a long stream of small frames into the null sink, each one computed (the first
+// node with a mesh steps back and forth every frame, so every frame uploads, accumulates,
+// encodes and hashes), and what the process holds at frame 1 000 and at the last: resident
+// memory and open files, flat for a loop that keeps nothing per frame (exit status 1 when
+// either grew: memory by more than 1 MB, files by any).
+int runSoakBench(const BenchOptions& o) {
+  const std::string scene = o.scene.empty() ? std::string(HOLOCAST_BENCH_SCENE) : o.scene;
+  const int frames = o.frames > 0 ? o.frames : 20000;
+  // The frame of the first reading: 1 000 (by then every buffer and pipeline is made).
+  const int early = std::min(1000, frames / 2);
+  // A small hologram and the short pass of bench --stream: the loop's own cost dominates.
+  RenderOptions render = o.render;
+  const bool defaults = render.thetaStep == RenderOptions{}.thetaStep && render.stride < 0 &&
+                        render.quality == RenderOptions{}.quality && render.fit.empty();
+  if (defaults) {
+    render.thetaStep = "1deg";
+    render.stride = 2;
+    render.fit = "20mm";
+  }
+  if (render.size.empty() && render.slm.empty()) render.size = "16x16";
+  int node = -1;
+  auto control = [&](anim::AnimatedScene& s, uint64_t frame, double) {
+    if (node < 0) {
+      for (size_t k = 0; k < s.scene().nodes.size() && node < 0; ++k)
+        if (s.scene().nodes[k].mesh >= 0) node = int(k);
+      if (node < 0) throwUsage(scene + ": no node with a mesh to move");
+    }
+    const double dx = frame % 2 ? 1e-4 : 0.0;  // scene units
+    s.setNodeOffset(size_t(node), glm::translate(glm::dmat4(1.0), glm::dvec3(dx, 0, 0)));
+    return true;
+  };
+  engine::ProcessUsage atEarly, atLast;
+  Clock::time_point tEarly, tLast;
+  auto probe = [&](const engine::FrameInfo& f, std::span<const uint8_t>) {
+    if (f.index + 1 == uint64_t(early)) {
+      atEarly = engine::processUsage();
+      tEarly = Clock::now();
+    } else if (f.index + 1 == uint64_t(frames)) {
+      atLast = engine::processUsage();
+      tLast = Clock::now();
+    }
+  };
+  device::NullSink sink;
+  LoopOptions lo;
+  lo.frames = frames;
+  lo.fps = 1000.0;
+  lo.status = runtime::stderrIsTerminal();
+  const LoopResult r = runLoop(render, scene, lo, {&sink}, probe, control);
+  if (r.frames != uint64_t(frames))
+    throw Error(ErrorKind::Device, "bench --soak: the stream ended after " + std::to_string(r.frames) +
+                                       " frames" + (r.stopReason.empty() ? "" : ": " + r.stopReason));
+  const double seconds = std::chrono::duration<double>(tLast - tEarly).count();
+  const double rate = seconds > 0 ? double(frames - early) / seconds : 0.0;
+  const double growth = double(atLast.residentBytes) - double(atEarly.residentBytes);
+  const bool flat = growth <= 1e6 && atLast.openFiles == atEarly.openFiles;
+  const json j = {{"scene", scene},
+                  {"device", r.device},
+                  {"width", r.width},
+                  {"height", r.height},
+                  {"frames", r.frames},
+                  {"frames_computed", r.computed},
+                  {"first_reading_frame", early},
+                  {"resident_bytes_first", atEarly.residentBytes},
+                  {"resident_bytes_last", atLast.residentBytes},
+                  {"resident_growth_bytes", growth},
+                  {"open_files_first", atEarly.openFiles},
+                  {"open_files_last", atLast.openFiles},
+                  {"frames_per_s", rate},
+                  {"frame_ms_mean", r.frames > 0 ? 1e3 * r.sum.frame / double(r.frames) : 0.0},
+                  {"frame_ms_max", 1e3 * r.max.frame},
+                  {"history_kept", r.history.size()},
+                  {"flat", flat}};
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("bench --soak: %s, %dx%d, %d frames on %s, %llu computed (a node moves every frame), "
+                "null sink\n",
+                scene.c_str(), r.width, r.height, frames, r.device.c_str(),
+                static_cast<unsigned long long>(r.computed));
+    std::printf("  frame %d: resident %.2f MB, %d open files\n", early, 1e-6 * double(atEarly.residentBytes),
+                atEarly.openFiles);
+    std::printf("  frame %d: resident %.2f MB (%+.3f MB), %d open files (%+d)\n", frames,
+                1e-6 * double(atLast.residentBytes), 1e-6 * growth, atLast.openFiles,
+                atLast.openFiles - atEarly.openFiles);
+    std::printf("  %.0f frames/s from frame %d to %d; frame %.3f ms mean, %.2f ms longest (all frames); "
+                "the summary kept the last %zu\n",
+                rate, early, frames, r.frames > 0 ? 1e3 * r.sum.frame / double(r.frames) : 0.0,
+                1e3 * r.max.frame, r.history.size());
+    std::printf("  %s\n", flat ? "flat: within 1 MB of resident memory, the same open files"
+                                : "NOT flat: resident memory grew by more than 1 MB, or open files changed");
+  }
+  return flat ? 0 : 1;
 }
 
 }  // namespace holocast::cli

@@ -5,6 +5,7 @@
 //   holocast record SCENE --frames N --fps F --out DIR
 //   holocast replay DIR [--check] [--device NAME]
 //   holocast bench --stream (runStreamBench): the loop's stages and its overhead
+//   holocast bench --soak (runSoakBench): resident memory and open files over a long stream
 // Sinks: device/sink.h (files, null), device/display.h (display[:MONITOR]),
 // device/dlpc900_sink.h (usb:dlpc900[:SERIAL]). The SLM encoding (--slm, --lut, --correction,
 // --blaze, --lens, --packing) is built by makeRequest and applied on the device.
