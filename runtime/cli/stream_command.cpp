@@ -12,10 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <stb_image.h>
 
 #include "holocast/anim/animated_scene.h"
 #include "holocast/runtime/engine/frame_loop.h"
+#include "holocast/runtime/engine/process_usage.h"
 #include "holocast/device/dlpc900_sink.h"
 #include "holocast/device/sink.h"
 #include "holocast/gpu/encode_pass.h"
@@ -56,7 +58,7 @@ struct LoopOptions {
 };
 
 void printStatus(const engine::FrameInfo& f, const engine::StreamSummary& s) {
-  const double fps = s.seconds > 0 ? double(s.frames.size()) / s.seconds : 0.0;
+  const double fps = s.seconds > 0 ? double(s.frames) / s.seconds : 0.0;
   std::fprintf(stderr,
                "\rframe %llu  t %.3f s  %.2f fps  pose %.1f ms  hologram %.1f ms  encode %.1f ms  "
                "sinks %.1f ms  stride %d (%d/%d)  late %llu  dropped %llu   ",
@@ -69,7 +71,8 @@ void printStatus(const engine::FrameInfo& f, const engine::StreamSummary& s) {
 // The frame loop of a scene file with the hologram options, through engine::runFrameLoop.
 LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, const LoopOptions& lo,
                    const std::vector<device::FrameSink*>& sinks,
-                   const engine::FrameCallback& onFrame = {}) {
+                   const engine::FrameCallback& onFrame = {},
+                   const engine::ControlCallback& control = {}) {
   RenderRequest q = makeRequest(options, scenePath);
   if (q.backend == Backend::Auto) q.backend = Backend::Vulkan;  // only Vulkan streams
   if (q.backend != Backend::Vulkan) throwUsage("--backend: streaming runs on a Vulkan device");
@@ -98,7 +101,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
   try {
-    result = engine::runFrameLoop(scene, ctx, st, sinks, onFrame, {},
+    result = engine::runFrameLoop(scene, ctx, st, sinks, onFrame, control,
                                           lo.status ? engine::StatusCallback(printStatus) : engine::StatusCallback(),
                                           &gInterrupted);
   } catch (...) {
@@ -112,30 +115,37 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   return result;
 }
 
+// A stage's times over the frames the history kept (a long stream's last ones).
 std::vector<double> stage(const engine::StreamSummary& s, double engine::StageTimes::*member,
                           bool computedOnly = false) {
   std::vector<double> v;
-  for (const engine::FrameInfo& f : s.frames)
+  for (const engine::FrameInfo& f : s.history)
     if (!computedOnly || f.computed) v.push_back(f.times.*member);
   return v;
 }
 
+// "" when the history holds every frame of the stream, else which frames a median is over.
+std::string medianScope(const engine::StreamSummary& s) {
+  if (s.history.size() >= s.frames) return "";
+  return " of the last " + std::to_string(s.history.size());
+}
+
 void printSummary(const LoopResult& r) {
   const engine::StreamSummary& s = r;
-  std::printf("%zu frames in %.2f s (%.2f fps) on %s%s%s\n", s.frames.size(), s.seconds,
-              s.seconds > 0 ? double(s.frames.size()) / s.seconds : 0.0, s.device.c_str(),
+  std::printf("%llu frames in %.2f s (%.2f fps) on %s%s%s\n", static_cast<unsigned long long>(s.frames),
+              s.seconds, s.seconds > 0 ? double(s.frames) / s.seconds : 0.0, s.device.c_str(),
               s.stopReason.empty() ? "" : "; ", s.stopReason.c_str());
-  std::printf("  per frame (median): animate %.2f ms, upload %.2f ms, hologram %.1f ms, encode %.2f ms, "
+  std::printf("  per frame (median%s): animate %.2f ms, upload %.2f ms, hologram %.1f ms, encode %.2f ms, "
               "sinks %.2f ms; late %llu, dropped %llu, stride changes %d\n",
-              1e3 * median(stage(s, &engine::StageTimes::animate)),
+              medianScope(s).c_str(), 1e3 * median(stage(s, &engine::StageTimes::animate)),
               1e3 * median(stage(s, &engine::StageTimes::upload)),
               1e3 * median(stage(s, &engine::StageTimes::hologram, true)),
               1e3 * median(stage(s, &engine::StageTimes::encode, true)),
               1e3 * median(stage(s, &engine::StageTimes::sinks)),
               static_cast<unsigned long long>(s.late), static_cast<unsigned long long>(s.dropped),
               s.strideChanges);
-  if (!s.frames.empty()) {
-    const engine::FrameInfo& last = s.frames.back();
+  if (s.frames > 0) {
+    const engine::FrameInfo& last = s.last;
     std::printf("  last frame: stride %d, %d of %d offsets in its mean%s\n", last.stride, last.accumulated,
                 last.stride * last.stride,
                 last.accumulated >= last.stride * last.stride ? " (converged: full quality)" : "");
@@ -299,11 +309,14 @@ int runRecordCommand(const RecordOptions& o) {
   lo.frames = o.frames;
   lo.fps = o.fps;
   lo.status = cgh::stderrIsTerminal();
-  const LoopResult r = runLoop(o.render, o.scene, lo, {&files});
+  // Every frame's log, as it is shown (the summary keeps only the last ones).
   json frames = json::array();
-  for (const FrameLog& f : r.frames)
+  auto log = [&](const FrameLog& f, std::span<const uint8_t>) {
     frames.push_back({{"index", f.index}, {"time_s", f.time}, {"stride", f.stride},
-                      {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated}, {"xxh3", f.hash}});
+                      {"offset", {f.offsetA, f.offsetB}}, {"accumulated", f.accumulated},
+                      {"xxh3", engine::hashHex(f.hash)}});
+  };
+  const LoopResult r = runLoop(o.render, o.scene, lo, {&files}, log);
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
   recorded.kernel = r.kernel;  // and with the same kernel (auto resolved)
@@ -317,7 +330,8 @@ int runRecordCommand(const RecordOptions& o) {
                   {"frame_log", frames}};
   cgh::writeFileAtomically((std::filesystem::path(o.out) / "record.json").string(), j.dump(2) + "\n");
   printSummary(r);
-  std::printf("recorded %zu frames to %s (record.json, manifest.json, frame-*.png)\n", r.frames.size(), o.out.c_str());
+  std::printf("recorded %llu frames to %s (record.json, manifest.json, frame-*.png)\n",
+              static_cast<unsigned long long>(r.frames), o.out.c_str());
   return 0;
 }
 
@@ -343,7 +357,8 @@ int runReplayCommand(const ReplayOptions& o) {
   int firstMismatch = -1;
   std::string diffFile;
   auto compare = [&](const FrameLog& log, std::span<const uint8_t> gray) {
-    if (firstMismatch >= 0 || log.index >= expected.size() || log.hash == expected[log.index]) return;
+    if (firstMismatch >= 0 || log.index >= expected.size() || engine::hashHex(log.hash) == expected[log.index])
+      return;
     firstMismatch = int(log.index);
     if (o.check) return;
     // The difference against the recorded frame, |a - b| (levels wrap: the phase is cyclic).
@@ -375,7 +390,8 @@ int runReplayCommand(const ReplayOptions& o) {
                 expected.size(), diffFile.empty() ? "" : "; difference: ", diffFile.c_str());
     return 1;
   }
-  std::printf("replay: all %zu frames match the recording on %s (%.2f s)\n", r.frames.size(),
+  std::printf("replay: all %llu frames match the recording on %s (%.2f s)\n",
+              static_cast<unsigned long long>(r.frames),
               r.device.c_str(), r.seconds);
   return 0;
 }
@@ -403,11 +419,12 @@ int runStreamBench(const BenchOptions& o) {
   lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(render, scene, lo, {&sink});
   // The first frame carries the pipelines' creation: the medians skip it, and frames shown
-  // again without computing (a converged still scene) are left out.
+  // again without computing (a converged still scene) are left out. They are over the frames
+  // the summary kept (StreamSettings::history: every frame of a run of up to 256).
   std::vector<const engine::FrameInfo*> computed;
-  for (size_t k = 1; k < r.frames.size(); ++k)
-    if (r.frames[k].computed) computed.push_back(&r.frames[k]);
-  if (computed.empty() && !r.frames.empty()) computed.push_back(&r.frames.front());
+  for (const engine::FrameInfo& f : r.history)
+    if (f.index > 0 && f.computed) computed.push_back(&f);
+  if (computed.empty() && r.frames > 0) computed.push_back(&r.first);
   auto med = [&](auto get) {
     std::vector<double> v;
     for (const engine::FrameInfo* f : computed) v.push_back(get(*f));
@@ -426,7 +443,7 @@ int runStreamBench(const BenchOptions& o) {
                   {"device", r.device},
                   {"width", r.width},
                   {"height", r.height},
-                  {"frames", r.frames.size()},
+                  {"frames", r.frames},
                   {"frames_measured", computed.size()},
                   {"animate_ms", 1e3 * animate},
                   {"upload_ms", 1e3 * upload},
@@ -439,8 +456,9 @@ int runStreamBench(const BenchOptions& o) {
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("bench --stream: %s, %dx%d, %zu frames on %s (medians, first frame left out)\n",
-                scene.c_str(), r.width, r.height, r.frames.size(), r.device.c_str());
+    std::printf("bench --stream: %s, %dx%d, %llu frames on %s (medians%s, first frame left out)\n",
+                scene.c_str(), r.width, r.height, static_cast<unsigned long long>(r.frames),
+                r.device.c_str(), medianScope(r).c_str());
     std::printf("  animate %.2f ms (overlapped), upload %.2f ms, hologram pass %.1f ms (accumulated on the "
                 "device), encode %.2f ms, sinks %.2f ms (overlapped), frame %.1f ms\n",
                 1e3 * animate, 1e3 * upload, 1e3 * hologram, 1e3 * encode, 1e3 * present, 1e3 * frameTime);
@@ -448,6 +466,100 @@ int runStreamBench(const BenchOptions& o) {
                 1e3 * overhead);
   }
   return 0;
+}
+
+// bench --soak: a long stream of small frames into the null sink, each one computed (the first
+// node with a mesh steps back and forth every frame, so every frame uploads, accumulates,
+// encodes and hashes), and what the process holds at frame 1 000 and at the last: resident
+// memory and open files, flat for a loop that keeps nothing per frame (exit status 1 when
+// either grew: memory by more than 1 MB, files by any).
+int runSoakBench(const BenchOptions& o) {
+  const std::string scene = o.scene.empty() ? shippedScene("pyramids.gltf") : o.scene;
+  const int frames = o.frames > 0 ? o.frames : 20000;
+  // The frame of the first reading: 1 000 (by then every buffer and pipeline is made).
+  const int early = std::min(1000, frames / 2);
+  // A small hologram and the short pass of bench --stream: the loop's own cost dominates.
+  RenderOptions render = o.render;
+  const bool defaults = render.thetaStep == RenderOptions{}.thetaStep && render.stride < 0 &&
+                        render.quality == RenderOptions{}.quality && render.fit.empty();
+  if (defaults) {
+    render.thetaStep = "1deg";
+    render.stride = 2;
+    render.fit = "20mm";
+  }
+  if (render.size.empty() && render.slm.empty()) render.size = "16x16";
+  int node = -1;
+  auto control = [&](anim::AnimatedScene& s, uint64_t frame, double) {
+    if (node < 0) {
+      for (size_t k = 0; k < s.scene().nodes.size() && node < 0; ++k)
+        if (s.scene().nodes[k].mesh >= 0) node = int(k);
+      if (node < 0) throwUsage(scene + ": no node with a mesh to move");
+    }
+    const double dx = frame % 2 ? 1e-4 : 0.0;  // scene units
+    s.setNodeOffset(size_t(node), glm::translate(glm::dmat4(1.0), glm::dvec3(dx, 0, 0)));
+    return true;
+  };
+  engine::ProcessUsage atEarly, atLast;
+  Clock::time_point tEarly, tLast;
+  auto probe = [&](const engine::FrameInfo& f, std::span<const uint8_t>) {
+    if (f.index + 1 == uint64_t(early)) {
+      atEarly = engine::processUsage();
+      tEarly = Clock::now();
+    } else if (f.index + 1 == uint64_t(frames)) {
+      atLast = engine::processUsage();
+      tLast = Clock::now();
+    }
+  };
+  device::NullSink sink;
+  LoopOptions lo;
+  lo.frames = frames;
+  lo.fps = 1000.0;
+  lo.status = cgh::stderrIsTerminal();
+  const LoopResult r = runLoop(render, scene, lo, {&sink}, probe, control);
+  if (r.frames != uint64_t(frames))
+    throw Error(ErrorKind::Device, "bench --soak: the stream ended after " + std::to_string(r.frames) +
+                                       " frames" + (r.stopReason.empty() ? "" : ": " + r.stopReason));
+  const double seconds = std::chrono::duration<double>(tLast - tEarly).count();
+  const double rate = seconds > 0 ? double(frames - early) / seconds : 0.0;
+  const double growth = double(atLast.residentBytes) - double(atEarly.residentBytes);
+  const bool flat = growth <= 1e6 && atLast.openFiles == atEarly.openFiles;
+  const json j = {{"scene", scene},
+                  {"device", r.device},
+                  {"width", r.width},
+                  {"height", r.height},
+                  {"frames", r.frames},
+                  {"frames_computed", r.computed},
+                  {"first_reading_frame", early},
+                  {"resident_bytes_first", atEarly.residentBytes},
+                  {"resident_bytes_last", atLast.residentBytes},
+                  {"resident_growth_bytes", growth},
+                  {"open_files_first", atEarly.openFiles},
+                  {"open_files_last", atLast.openFiles},
+                  {"frames_per_s", rate},
+                  {"frame_ms_mean", r.frames > 0 ? 1e3 * r.sum.frame / double(r.frames) : 0.0},
+                  {"frame_ms_max", 1e3 * r.max.frame},
+                  {"history_kept", r.history.size()},
+                  {"flat", flat}};
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("bench --soak: %s, %dx%d, %d frames on %s, %llu computed (a node moves every frame), "
+                "null sink\n",
+                scene.c_str(), r.width, r.height, frames, r.device.c_str(),
+                static_cast<unsigned long long>(r.computed));
+    std::printf("  frame %d: resident %.2f MB, %d open files\n", early, 1e-6 * double(atEarly.residentBytes),
+                atEarly.openFiles);
+    std::printf("  frame %d: resident %.2f MB (%+.3f MB), %d open files (%+d)\n", frames,
+                1e-6 * double(atLast.residentBytes), 1e-6 * growth, atLast.openFiles,
+                atLast.openFiles - atEarly.openFiles);
+    std::printf("  %.0f frames/s from frame %d to %d; frame %.3f ms mean, %.2f ms longest (all frames); "
+                "the summary kept the last %zu\n",
+                rate, early, frames, r.frames > 0 ? 1e3 * r.sum.frame / double(r.frames) : 0.0,
+                1e3 * r.max.frame, r.history.size());
+    std::printf("  %s\n", flat ? "flat: within 1 MB of resident memory, the same open files"
+                                : "NOT flat: resident memory grew by more than 1 MB, or open files changed");
+  }
+  return flat ? 0 : 1;
 }
 
 }  // namespace holocast::cli

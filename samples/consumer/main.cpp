@@ -34,7 +34,7 @@ int main(int argc, char** argv) try {
   engine::StreamSettings st;
   st.hologram = s, st.fps = 30, st.frames = 3;
   const engine::StreamSummary run = engine::runFrameLoop(scene, ctx, st, {&files});
-  std::printf("streamed %llu frames on %s to %s\n", (unsigned long long)run.frames.size(),
+  std::printf("streamed %llu frames on %s to %s\n", (unsigned long long)run.frames,
               run.device.c_str(), argv[2]);
   return 0;
 } catch (const std::exception& e) {
