@@ -351,6 +351,15 @@ std::string formatLength(double metres) {
   return formatScaled(metres, 1e-12, "pm");
 }
 
+std::string formatCount(double v, std::string_view unit) {
+  char buf[48];
+  const char* prefix = v >= 1e9 ? "G" : v >= 1e6 ? "M" : v >= 1e3 ? "k" : "";
+  const double scaled = v >= 1e9 ? v / 1e9 : v >= 1e6 ? v / 1e6 : v >= 1e3 ? v / 1e3 : v;
+  if (*prefix) std::snprintf(buf, sizeof buf, "%.3g %s", scaled, prefix);
+  else std::snprintf(buf, sizeof buf, unit.empty() ? "%.0f" : "%.0f ", scaled);
+  return std::string(buf) + std::string(unit);
+}
+
 std::string formatAngle(double radians) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.6g deg", radians * 180.0 / kPi);

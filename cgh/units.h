@@ -18,6 +18,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace holocast::cgh {
 
@@ -30,5 +31,8 @@ void parseIntPair(const std::string& text, const std::string& option, int& a, in
 // Human-readable SI formatting for messages and tables: formatLength(8e-6) == "8 um".
 std::string formatLength(double metres);
 std::string formatAngle(double radians);  // in degrees: "0.01 deg"
+// A count with an SI prefix, 3 significant digits: "4.39 G", "157 M", "12.5 k", "230"; with a
+// unit, "157 Mrays/s" or "230 rays/s".
+std::string formatCount(double count, std::string_view unit = {});
 
 }  // namespace holocast::cgh

@@ -5,8 +5,8 @@
 // Two ways to the index (specialization constant kExact):
 //  - exact (no carrier, no correction, N = 256): spec §7's kinoform level decided without atan,
 //    by exact double-double comparisons against the 64 first-quadrant boundaries, bit for bit
-//    runtime::encodeKinoform. This is gpu/shaders/kinoform.comp's method and table, repeated here
-//    (kinoform.comp documents why it is exact; keep the two in step).
+//    cgh::encodeKinoform. The method and table are gpu/shaders/kinoform_level.glsl,
+//    which kinoform.comp includes too (it documents why the level is exact).
 //  - general: arg H by a double-precision atan2 of our own (GLSL has no double atan): the octant
 //    reduction to num/den in [0, 1], the nearest c = k/64, the residual u = (num − c·den) /
 //    (den + c·num) (|u| < 1/128; c·den and c·num are exact: 7 + 24 significant bits) and
@@ -26,6 +26,7 @@
 // state's memory value (the host composes the phase LUT with the PLM's memory LUT), so the pixel's
 // bit for slot s is bit electrodeBit[cell] of lut[index] in bitplane s.
 #version 450
+#extension GL_GOOGLE_include_directive : require
 
 layout(local_size_x = 64) in;
 
@@ -52,94 +53,7 @@ layout(push_constant) uniform Push {
   uint pad;
 } pc;
 
-const uvec2 kTan[64] = uvec2[64](
-    uvec2(0x04000000u, 0x3f89224eu), uvec2(0x72e12b20u, 0x3daf8da3u),  // tan(1 pi/256)
-    uvec2(0xea000000u, 0x3fa2dbaau), uvec2(0x13753f25u, 0xbdc7e894u),  // tan(3 pi/256)
-    uvec2(0xea000000u, 0x3faf7495u), uvec2(0x5f02ae5du, 0x3dbf9bc1u),  // tan(5 pi/256)
-    uvec2(0x76000000u, 0x3fb60b9fu), uvec2(0xf8b751c5u, 0xbdda0084u),  // tan(7 pi/256)
-    uvec2(0x37000000u, 0x3fbc63ceu), uvec2(0x6bc05525u, 0x3ddff200u),  // tan(9 pi/256)
-    uvec2(0x86000000u, 0x3fc1626du), uvec2(0x0803dfe4u, 0xbde5b864u),  // tan(11 pi/256)
-    uvec2(0x75000000u, 0x3fc4986au), uvec2(0x4ca9a462u, 0xbdd858d4u),  // tan(13 pi/256)
-    uvec2(0x55000000u, 0x3fc7d4ecu), uvec2(0x811b6dc3u, 0xbda29a5fu),  // tan(15 pi/256)
-    uvec2(0xf0000000u, 0x3fcb1909u), uvec2(0xe7bb7202u, 0xbdd3a44eu),  // tan(17 pi/256)
-    uvec2(0xf2000000u, 0x3fce65e3u), uvec2(0x9f63604au, 0x3def27cau),  // tan(19 pi/256)
-    uvec2(0x47000000u, 0x3fd0de53u), uvec2(0x0bd9ae61u, 0x3df7cecfu),  // tan(21 pi/256)
-    uvec2(0x9f000000u, 0x3fd28f45u), uvec2(0x7df993f9u, 0xbdea9459u),  // tan(23 pi/256)
-    uvec2(0x54000000u, 0x3fd4466du), uvec2(0xdf603084u, 0x3de5d648u),  // tan(25 pi/256)
-    uvec2(0x60000000u, 0x3fd60477u), uvec2(0x329c4286u, 0xbdf13608u),  // tan(27 pi/256)
-    uvec2(0x83000000u, 0x3fd7ca1au), uvec2(0xc2363a9cu, 0x3de687c1u),  // tan(29 pi/256)
-    uvec2(0x8f000000u, 0x3fd99818u), uvec2(0xec23e7e1u, 0xbdffa503u),  // tan(31 pi/256)
-    uvec2(0xc9000000u, 0x3fdb6f3fu), uvec2(0x9a1a6ac6u, 0xbdecf0d2u),  // tan(33 pi/256)
-    uvec2(0x83000000u, 0x3fdd506cu), uvec2(0xf0f33fbau, 0xbdf74dffu),  // tan(35 pi/256)
-    uvec2(0xda000000u, 0x3fdf3c8au), uvec2(0x7d52cee5u, 0xbdfe8984u),  // tan(37 pi/256)
-    uvec2(0x5a000000u, 0x3fe09a4cu), uvec2(0xc150ca52u, 0xbe00bcacu),  // tan(39 pi/256)
-    uvec2(0xff000000u, 0x3fe19cd3u), uvec2(0xd4e47e0au, 0xbe0c6fe8u),  // tan(41 pi/256)
-    uvec2(0x9a000000u, 0x3fe2a670u), uvec2(0x4b736a53u, 0x3e0d3ca2u),  // tan(43 pi/256)
-    uvec2(0x29000000u, 0x3fe3b7c3u), uvec2(0x5c4afc9cu, 0xbe084a43u),  // tan(45 pi/256)
-    uvec2(0x08000000u, 0x3fe4d17bu), uvec2(0x33bd242cu, 0x3e0ec997u),  // tan(47 pi/256)
-    uvec2(0xe5000000u, 0x3fe5f457u), uvec2(0x04701253u, 0xbdd6fda3u),  // tan(49 pi/256)
-    uvec2(0xe6000000u, 0x3fe7212bu), uvec2(0xb5aa54c3u, 0x3df0df36u),  // tan(51 pi/256)
-    uvec2(0x3b000000u, 0x3fe858deu), uvec2(0x5c682667u, 0x3e0c595cu),  // tan(53 pi/256)
-    uvec2(0x0f000000u, 0x3fe99c6eu), uvec2(0x11a76b91u, 0x3e08d0e5u),  // tan(55 pi/256)
-    uvec2(0xfa000000u, 0x3feaecf5u), uvec2(0x7ea4a067u, 0xbe017296u),  // tan(57 pi/256)
-    uvec2(0x0a000000u, 0x3fec4bb0u), uvec2(0x09799991u, 0xbde8867du),  // tan(59 pi/256)
-    uvec2(0x8a000000u, 0x3fedb9fau), uvec2(0x3f90b17eu, 0xbe0ab00cu),  // tan(61 pi/256)
-    uvec2(0x9f000000u, 0x3fef395du), uvec2(0xeb82eaf5u, 0x3ddc7923u)   // tan(63 pi/256)
-);
-
-// --- the exact kinoform level (kinoform.comp) ----------------------------------------------------
-double magnitude(uint bits) {
-  uint e = (bits >> 23) & 0xffu;
-  uint m = bits & 0x7fffffu;
-  int exponent = e == 0u ? -149 : int(e) - 150;
-  if (e != 0u) m |= 0x800000u;
-  double scale = packDouble2x32(uvec2(0u, uint(exponent + 1023) << 20));
-  precise double value = double(m) * scale;
-  return value;
-}
-
-bool above(double b, double a, uint j) {
-  double hi = packDouble2x32(kTan[2u * j]);
-  double lo = packDouble2x32(kTan[2u * j + 1u]);
-  precise double product = a * hi;
-  precise double difference = b - product;
-  precise double rest = a * lo;
-  return difference > rest;
-}
-
-bool beyondBoundary(double a, double b, uint j) {
-  return j < 32u ? above(b, a, j) : !above(a, b, 63u - j);
-}
-
-uint exactLevel(uint reBits, uint imBits) {
-  bool reFinite = (reBits & 0x7f800000u) != 0x7f800000u;
-  bool imFinite = (imBits & 0x7f800000u) != 0x7f800000u;
-  bool zero = (reBits & 0x7fffffffu) == 0u && (imBits & 0x7fffffffu) == 0u;
-  if (!reFinite || !imFinite || zero) return 0u;
-  double a = magnitude(reBits), b = magnitude(imBits);
-  float angle = atan(abs(uintBitsToFloat(imBits)), abs(uintBitsToFloat(reBits)));
-  uint guess = uint(clamp(floor(angle * (128.0 / 3.14159265358979) + 0.5), 0.0, 64.0));
-  bool below = guess == 0u || beyondBoundary(a, b, guess - 1u);
-  bool aboveOk = guess == 64u || !beyondBoundary(a, b, guess);
-  uint count = guess;
-  if (!(below && aboveOk)) {
-    uint lo = 0u, hi = 64u;
-    while (lo < hi) {
-      uint mid = (lo + hi) >> 1;
-      if (beyondBoundary(a, b, mid)) lo = mid + 1u;
-      else hi = mid;
-    }
-    count = lo;
-  }
-  bool reNegative = (reBits & 0x80000000u) != 0u && (reBits & 0x7fffffffu) != 0u;
-  bool imNegative = (imBits & 0x80000000u) != 0u && (imBits & 0x7fffffffu) != 0u;
-  uint l;
-  if (!reNegative && !imNegative) l = count;
-  else if (reNegative && !imNegative) l = 128u - count;
-  else if (reNegative && imNegative) l = 128u + count;
-  else l = 256u - count;
-  return l & 0xffu;
-}
+#include "gpu/shaders/kinoform_level.glsl"
 
 // --- the general path ----------------------------------------------------------------------------
 const double kPi = 3.141592653589793115997963468544185161590576171875LF;       // double(π)
@@ -207,7 +121,7 @@ uint deviceLevel(uint pixel) {
 
 // The pixel's bytes as R | G << 8 | B << 16 (gray8: the byte alone), and for bitplanes the mask of
 // the bits this slot owns in the same layout.
-const uint kAllSlots = 0xffffffffu;  // the hologram into every slot (device::kAllSlots)
+const uint kAllSlots = 0xffffffffu;  // the hologram into every slot (cgh::kAllSlots)
 
 uint pixelBytes(uint level) {
   if (kPacking == 0u) return level & 0xffu;

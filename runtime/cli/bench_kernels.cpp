@@ -19,6 +19,7 @@
 #include "holocast/cgh/progress.h"
 #include "holocast/cgh/scene.h"
 #include "holocast/cgh/scene_builder.h"
+#include "holocast/cgh/units.h"
 
 namespace holocast::cli {
 
@@ -94,15 +95,6 @@ std::vector<const BenchKernel*> selectedKernels(const BenchOptions& o) {
 }
 
 double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
-
-std::string human(double v) {
-  char buf[32];
-  if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.3g G", v / 1e9);
-  else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.3g M", v / 1e6);
-  else if (v >= 1e3) std::snprintf(buf, sizeof buf, "%.3g k", v / 1e3);
-  else std::snprintf(buf, sizeof buf, "%.3g ", v);
-  return buf;
-}
 
 uint64_t fanRaysPerSample(const RenderRequest& q) {
   const cgh::Fan fan = cgh::makeFan(q.settings);
@@ -384,8 +376,8 @@ int runKernelsBench(const BenchOptions& o) {
     char err[32] = "-";
     if (r.relError >= 0) std::snprintf(err, sizeof err, "%.2g", r.relError);
     std::printf("  %-*s %10.2f %11s %11s %11s %9s %10s %10s  %s\n", nameWidth, r.kernel->name, r.secondsMedian,
-                human(double(r.raysCast)).c_str(), human(double(r.raysHit)).c_str(),
-                human(r.raysPerSecond()).c_str(), fmtRatio(list[k]["ratio_vs_plain"]).c_str(),
+                cgh::formatCount(double(r.raysCast)).c_str(), cgh::formatCount(double(r.raysHit)).c_str(),
+                cgh::formatCount(r.raysPerSecond()).c_str(), fmtRatio(list[k]["ratio_vs_plain"]).c_str(),
                 fmtRatio(list[k]["ratio_vs_per_ray"]).c_str(), err, r.device.c_str());
     if (!r.note.empty()) std::printf("  %-*s (%s)\n", nameWidth, "", r.note.c_str());
   }
@@ -506,8 +498,8 @@ int runScalingBench(const BenchOptions& o) {
         continue;
       }
       std::printf("  %-15s %9s  %-8s %10.2f %11s %11s %10s\n", name.c_str(), tris.c_str(),
-                  r.kernel->name, r.secondsMedian, human(double(r.raysCast)).c_str(),
-                  human(r.raysPerSecond()).c_str(),
+                  r.kernel->name, r.secondsMedian, cgh::formatCount(double(r.raysCast)).c_str(),
+                  cgh::formatCount(r.raysPerSecond()).c_str(),
                   fmtRatio(scenes[n]["kernels"][k]["ratio_vs_12_triangles"]).c_str());
       if (r.samplesTimed < r.samples) std::printf("  %-15s %9s  %-8s (%s)\n", "", "", "", r.note.c_str());
     }

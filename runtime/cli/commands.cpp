@@ -217,15 +217,6 @@ RenderRequest makeRequest(const RenderOptions& o, const std::string& scene) {
 
 namespace {
 
-std::string humanCount(double v) {
-  char buf[32];
-  if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.3g G", v / 1e9);
-  else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.3g M", v / 1e6);
-  else if (v >= 1e3) std::snprintf(buf, sizeof buf, "%.3g k", v / 1e3);
-  else std::snprintf(buf, sizeof buf, "%.0f ", v);
-  return buf;
-}
-
 void printWarnings(const std::string& scene, const RenderResult& r) {
   for (const auto& w : r.warnings)
     std::fprintf(stderr, "holocast: warning: %s: %s\n", scene.c_str(), w.c_str());
@@ -319,9 +310,9 @@ int runRenderCommand(const RenderOptions& o) {
               cgh::formatLength(s.wavelength).c_str(), r.fan.n, r.fan.n,
               cgh::formatAngle(r.fan.thetaMax).c_str(), s.stride, q.quality.c_str(),
               s.offsetA, s.offsetB);
-  std::printf("rays: %scast, %shit, in %.2f s (%srays/s; setup %.2f s)\n",
-              humanCount(double(r.raysCast)).c_str(), humanCount(double(r.raysHit)).c_str(),
-              r.seconds, humanCount(r.seconds > 0 ? r.raysCast / r.seconds : 0).c_str(),
+  std::printf("rays: %s cast, %s hit, in %.2f s (%s; setup %.2f s)\n",
+              cgh::formatCount(double(r.raysCast)).c_str(), cgh::formatCount(double(r.raysHit)).c_str(),
+              r.seconds, cgh::formatCount(r.seconds > 0 ? r.raysCast / r.seconds : 0, "rays/s").c_str(),
               r.setupSeconds);
   std::printf("wrote %s.npy, %s.png, %s.json\n", o.out.c_str(), o.out.c_str(), o.out.c_str());
   return 0;

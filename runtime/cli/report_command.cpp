@@ -406,13 +406,6 @@ std::string secondsText(double s) {
   return fmt("%.3g ms", s * 1e3);
 }
 
-std::string countText(double v) {
-  if (v >= 1e9) return fmt("%.3g G", v / 1e9);
-  if (v >= 1e6) return fmt("%.3g M", v / 1e6);
-  if (v >= 1e3) return fmt("%.3g k", v / 1e3);
-  return fmt("%.0f", v);
-}
-
 std::string angleText(double radians) {
   return fmt("%.4g deg", radians * 180.0 / 3.14159265358979323846);
 }
@@ -1215,7 +1208,7 @@ int runReportCommand(const ReportOptions& o) {
     std::string line = padLeft(std::to_string(d.stride), 7) + padLeft(sourceName(d.source), 8) +
                        padLeft(angleText(d.thetaStep), 12) +
                        padLeft(std::to_string(d.raysPerAxis), 11) +
-                       padLeft(countText(double(d.raysCast)), 11) +
+                       padLeft(cgh::formatCount(double(d.raysCast)), 11) +
                        padLeft(secondsText(d.medianSeconds), 12) +
                        padLeft(std::isfinite(d.qualityMean) ? fmt("%.3f", d.qualityMean) : "-", 12) +
                        padLeft(std::isfinite(d.qualityErrorMean) ? fmt("%.3f", d.qualityErrorMean) : "-", 12) +
