@@ -229,7 +229,7 @@ double plainTestsPerSecond(const KernelRun& r, uint64_t raysPerSample, size_t tr
 
 nlohmann::json runJson(const KernelRun& r, const std::vector<KernelRun>& all) {
   nlohmann::json j = {{"name", r.kernel->name},
-                      {"backend", r.kernel->backend == Backend::Cpu ? "cpu" : "vulkan"},
+                      {"backend", backendName(r.kernel->backend)},
                       {"exact", r.kernel->exact},
                       {"skipped", r.skipped},
                       {"note", r.note},
@@ -347,7 +347,7 @@ int runKernelsBench(const BenchOptions& o) {
   if (lead) {
     j["kernel"] = lead->kernel->name;
     j["device"] = lead->device;
-    j["backend"] = lead->kernel->backend == Backend::Cpu ? "cpu" : "vulkan";
+    j["backend"] = backendName(lead->kernel->backend);
     j["rays_cast"] = lead->raysCast;
     j["rays_hit"] = lead->raysHit;
     j["seconds_median"] = lead->secondsMedian;
