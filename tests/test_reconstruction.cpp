@@ -367,6 +367,14 @@ TEST(ReconstructCommand, WritesEachImageAContactSheetAndJson) {
   EXPECT_TRUE(std::filesystem::exists(t["images"][0]["truth_file"].get<std::string>()));
   EXPECT_TRUE(t["images"][0]["quality"]["error"].is_number());
   EXPECT_GT(t["images"][0]["quality"]["blur_fwhm_m"].get<double>(), 0.0);
+  // --detail rates at a given scale instead (holograms of different densities at one scale).
+  ASSERT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --propagation cpu --truth "
+                       "--detail 50um --out '" + dir.file("d.png") + "'", log), 0) << slurp(log);
+  const nlohmann::json dq = nlohmann::json::parse(slurp(dir.file("d.json")))["images"][0]["quality"];
+  EXPECT_DOUBLE_EQ(dq["blur_fwhm_m"].get<double>(), 50e-6);
+  EXPECT_NE(dq["correlation"], t["images"][0]["quality"]["correlation"]) << "another scale, another rating";
+  EXPECT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --detail 50um --out '" +
+                       dir.file("x.png") + "'", log), 2) << "--detail without --truth";
   // The kinoform PNG, on the CPU path; a scene averaged over sub-frames.
   ASSERT_EQ(runCli("reconstruct '" + dir.file("h.png") + "' --depth 20mm --propagation cpu --out '" +
                        dir.file("k.png") + "'", log), 0) << slurp(log);

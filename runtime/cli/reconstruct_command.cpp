@@ -114,6 +114,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& o) {
                 "Also draw the scene's true image seen from each pupil (IMG-DEPTH-EYE-truth.png) and "
                 "rate each reconstruction against it: correlation and error at the detail the "
                 "hologram's density carries (the scene: the input, or the hologram's JSON)");
+  cmd->add_option("--detail", o.detail,
+                  "With --truth: rate at this detail, a length (the blur's FWHM; default: the finest "
+                  "the density carries), e.g. to compare holograms of different densities at one scale");
   addHologramOptions(cmd, o.render);
   return cmd;
 }
@@ -121,6 +124,9 @@ CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& o) {
 int runReconstructCommand(const ReconstructOptions& o) {
   if (o.out.size() < 5 || o.out.substr(o.out.size() - 4) != ".png")
     throwUsage("--out: '" + o.out + "' must name a .png file");
+  if (!o.detail.empty() && !o.truth) throwUsage("--detail: rates the --truth comparison; add --truth");
+  const double detail = o.detail.empty() ? 0.0 : cgh::parseLength(o.detail, "--detail");
+  if (!o.detail.empty() && !(detail > 0)) throwUsage("--detail: must be a positive length");
   std::vector<double> depths;
   for (const std::string& d : o.depths) {
     depths.push_back(cgh::parseLength(d, "--depth"));
@@ -241,7 +247,8 @@ int runReconstructCommand(const ReconstructOptions& o) {
     const cgh::Bvh bvh = cgh::buildBvh(geometry.position);
     for (const Image& image : images) {
       truths.push_back(cgh::trueImage(geometry, bvh, q.settings, image.depth, *image.pupil));
-      const double blur = cgh::qualityBlur(q.settings, image.depth, image.pupil->radius);
+      const double blur =
+          detail > 0 ? detail : cgh::qualityBlur(q.settings, image.depth, image.pupil->radius);
       qualities.push_back(cgh::compareImages(image.intensity, truths.back(), first.width,
                                                  first.height, first.pitch, blur));
     }

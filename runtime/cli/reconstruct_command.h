@@ -31,6 +31,10 @@ struct ReconstructOptions {
   // --truth: each image's quality against the scene's true image (cgh/image_quality.h);
   // the scene is the input, or the one named in the hologram's PREFIX.json.
   bool truth = false;
+  // --detail: rate at this detail (a length: the blur's FWHM on the image plane) instead of the
+  // finest the hologram's density carries, so that holograms of different densities or sizes
+  // can be compared at one scale. Empty: cgh::qualityBlur's.
+  std::string detail;
 };
 
 CLI::App* addReconstructCommand(CLI::App& app, ReconstructOptions& options);
