@@ -487,31 +487,6 @@ VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump, bool cellSour
   return p;
 }
 
-DeviceField::DeviceField(VulkanContext& ctx, int width, int height)
-    : ctx_(&ctx), width_(width), height_(height) {
-  if (width < 1 || height < 1)
-    throw Error(ErrorKind::Internal, "DeviceField: size " + std::to_string(width) + "x" +
-                                         std::to_string(height) + " is not at least 1x1");
-  const VkDeviceSize samples = VkDeviceSize(width) * VkDeviceSize(height);
-  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-                                   VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  sum_ = Buffer(ctx, samples * 16, usage, false);
-  mean_ = Buffer(ctx, samples * 8, usage, false);
-}
-
-std::vector<std::complex<float>> DeviceField::download() const {
-  const size_t samples = size_t(width_) * size_t(height_);
-  Buffer staging(*ctx_, samples * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-  ctx_->submitAndWait([&](VkCommandBuffer cmd) {
-    VkBufferCopy region{0, 0, samples * 8};
-    vkCmdCopyBuffer(cmd, mean_.handle(), staging.handle(), 1, &region);
-    recordBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-  });
-  const auto* values = static_cast<const std::complex<float>*>(staging.mapped());
-  return std::vector<std::complex<float>>(values, values + samples);
-}
-
 GpuHologram HologramPass::accumulate(const cgh::HologramSettings& s, const cgh::Fan& fan,
                                      DeviceField& field, bool reset, int maxTileRows) {
   if (field.width() != s.width || field.height() != s.height || field.ctx_ != &ctx_)

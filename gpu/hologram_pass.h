@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "holocast/gpu/compute_kernel.h"
+#include "holocast/gpu/device_field.h"
 #include "holocast/gpu/hologram_kernel.h"
 #include "holocast/gpu/vulkan_context.h"
 #include "holocast/cgh/bvh.h"
@@ -62,29 +63,6 @@ using GeometryChange = cgh::GeometryChange;
 struct UploadStats {
   uint64_t bytes = 0;
   uint32_t buffers = 0;
-};
-
-// A hologram kept on the device for streaming (only 8-bit frames cross to the host):
-// the running sum of the sub-frames accumulated so far (complex128) and their mean (complex64,
-// row-major, row 0 at the top: what gpu::KinoformEncoder::encode(const Buffer&) reads).
-// HologramPass::accumulate() writes it. Ownership: borrows the context. Move-only.
-class DeviceField {
- public:
-  DeviceField(VulkanContext& ctx, int width, int height);
-  int width() const { return width_; }
-  int height() const { return height_; }
-  // Sub-frames in the mean (0: nothing accumulated yet).
-  int accumulated() const { return accumulated_; }
-  const Buffer& mean() const { return mean_; }
-  // Copies the mean to the host (tests, holocast's own checks; not the streaming path).
-  std::vector<std::complex<float>> download() const;
-
- private:
-  friend class HologramPass;
-  VulkanContext* ctx_;
-  int width_ = 0, height_ = 0;
-  int accumulated_ = 0;
-  Buffer sum_, mean_;
 };
 
 class HologramPass {

@@ -237,5 +237,14 @@ TEST(FormatAngle, WritesDegrees) {
   EXPECT_EQ(formatAngle(0.0), "0 deg");
 }
 
+TEST(FormatCount, WritesThreeDigitsWithAnSiPrefix) {
+  EXPECT_EQ(formatCount(4.39e9), "4.39 G");
+  EXPECT_EQ(formatCount(1.57e8, "rays/s"), "157 Mrays/s");
+  EXPECT_EQ(formatCount(12500), "12.5 k");
+  EXPECT_EQ(formatCount(230), "230");
+  EXPECT_EQ(formatCount(230, "rays/s"), "230 rays/s");
+  EXPECT_EQ(formatCount(0), "0");
+}
+
 }  // namespace
 }  // namespace holocast::cgh
