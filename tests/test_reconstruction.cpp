@@ -372,7 +372,8 @@ TEST(ReconstructCommand, WritesEachImageAContactSheetAndJson) {
                        "--detail 50um --out '" + dir.file("d.png") + "'", log), 0) << slurp(log);
   const nlohmann::json dq = nlohmann::json::parse(slurp(dir.file("d.json")))["images"][0]["quality"];
   EXPECT_DOUBLE_EQ(dq["blur_fwhm_m"].get<double>(), 50e-6);
-  EXPECT_NE(dq["correlation"], t["images"][0]["quality"]["correlation"]) << "another scale, another rating";
+  ASSERT_TRUE(dq["error"].is_number());
+  EXPECT_NE(dq["error"].get<double>(), t["images"][0]["quality"]["error"].get<double>()) << "another scale, another rating";
   EXPECT_EQ(runCli("reconstruct '" + dir.file("h.npy") + "' --depth 20mm --detail 50um --out '" +
                        dir.file("x.png") + "'", log), 2) << "--detail without --truth";
   // The kinoform PNG, on the CPU path; a scene averaged over sub-frames.

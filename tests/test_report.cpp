@@ -82,6 +82,7 @@ TEST(Report, FastCpuSweepComparesWithTheReference) {
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(readAll(prefix + ".json"));
   EXPECT_EQ(j["backend"], "fast-cpu");
+  EXPECT_EQ(j["rating_detail"]["mode"], "common") << "one detail for the whole sweep by default";
   ASSERT_EQ(j["densities"].size(), 4u);
   for (const auto& d : j["densities"]) {
     SCOPED_TRACE("stride " + std::to_string(d["stride"].get<int>()) + ", source " +

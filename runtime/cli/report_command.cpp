@@ -10,6 +10,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -330,10 +331,21 @@ struct Truth {
   std::vector<std::vector<double>> images;  // per object, whole plane
 };
 
+// The detail an image is rated at: a fixed length (> 0), else qualityBlur of `of` (the sweep's
+// coarsest density, so that every density is rated at one scale) or of the density itself.
+struct RatingDetail {
+  double fixed = 0;
+  std::optional<cgh::HologramSettings> of;
+  double at(const cgh::HologramSettings& s, double depth, double pupilRadius) const {
+    return fixed > 0 ? fixed : cgh::qualityBlur(of ? *of : s, depth, pupilRadius);
+  }
+};
+
 void rateImages(const std::vector<cgh::ComplexField>& holograms,
                 const std::vector<Object>& objects, const Truth& truth,
-                const cgh::HologramSettings& s, const cgh::Propagator& propagate,
-                std::vector<double>& correlation, std::vector<double>& error) {
+                const cgh::HologramSettings& s, const RatingDetail& detail,
+                const cgh::Propagator& propagate, std::vector<double>& correlation,
+                std::vector<double>& error) {
   correlation.assign(objects.size(), kNaN);
   error.assign(objects.size(), kNaN);
   std::map<double, std::vector<double>> byDepth;  // objects at one depth share it
@@ -348,7 +360,7 @@ void rateImages(const std::vector<cgh::ComplexField>& holograms,
       }
       it = byDepth.emplace(ob.depth, std::move(mean)).first;
     }
-    const double blur = cgh::qualityBlur(s, ob.depth, truth.pupil.radius);
+    const double blur = detail.at(s, ob.depth, truth.pupil.radius);
     const int grow = int(std::ceil(blur / s.pitch));
     const cgh::PixelRegion region{ob.x0 - grow, ob.y0 - grow, ob.x1 + grow, ob.y1 + grow};
     const cgh::ImageQuality q = cgh::compareImages(it->second, truth.images[o], s.width,
@@ -460,6 +472,10 @@ CLI::App* addReportCommand(CLI::App& app, ReportOptions& o) {
                   "Angular steps to sweep at stride 1 as well, angles (e.g. 0.1deg,0.02deg); the "
                   "finest step of the sweep is the full-quality reference")
       ->delimiter(',');
+  cmd->add_option("--detail", o.detail,
+                  "Detail the image quality is rated at: common (default: one for the whole sweep, "
+                  "the coarsest density's, so that densities compare at one scale), density (each "
+                  "density's finest), or a length");
   cmd->add_option("--average", o.average,
                   "Seeds K (seed .. seed+K-1) whose reconstructed intensities are averaged "
                   "against speckle (default 2)")
@@ -594,6 +610,27 @@ int runReportCommand(const ReportOptions& o) {
   // from the quality pupil, at each object's depth.
   Truth truth;
   truth.pupil = cgh::qualityPupil(bs);
+  // One rating detail for the sweep by default: the coarsest density's (its hit spacing), so that
+  // a finer density is not rated at a finer scale, where the speckle of K seeds dominates.
+  RatingDetail ratingDetail;
+  std::string detailText;
+  if (o.detail == "common") {
+    const Density* coarsest = &densities.front();
+    for (const Density& d : densities)
+      if (d.stride * d.thetaStep > coarsest->stride * coarsest->thetaStep) coarsest = &d;
+    cgh::HologramSettings s = bs;
+    s.stride = coarsest->stride;
+    s.thetaStep = coarsest->thetaStep;
+    ratingDetail.of = s;
+    detailText = "at one detail for the sweep, stride " + std::to_string(coarsest->stride) + "'s at " +
+                 cgh::formatAngle(coarsest->thetaStep);
+  } else if (o.detail == "density") {
+    detailText = "each density at its finest detail";
+  } else {
+    ratingDetail.fixed = cgh::parseLength(o.detail, "--detail");
+    if (!(ratingDetail.fixed > 0)) throwUsage("--detail: common, density or a positive length");
+    detailText = "at " + cgh::formatLength(ratingDetail.fixed) + " detail";
+  }
   {
     const cgh::SceneGeometry geometry = loadRenderGeometry(base);
     const cgh::Bvh bvh = cgh::buildBvh(geometry.position);
@@ -723,7 +760,7 @@ int runReportCommand(const ReportOptions& o) {
     cgh::HologramSettings s = bs;
     s.stride = stride;
     s.thetaStep = thetaStep;
-    rateImages(holograms, objects, truth, s, propagate, quality, error);
+    rateImages(holograms, objects, truth, s, ratingDetail, propagate, quality, error);
   };
   auto fieldErrorAgainst = [&](const std::vector<Field32>& fields,
                                const std::vector<Field32>& ref) {
@@ -1007,13 +1044,16 @@ int runReportCommand(const ReportOptions& o) {
       {"note", reducedNote},
       {"reference", {{"stride", 1}, {"theta_step_rad", densities[refIndex].thetaStep}}},
       {"quality_pupil", {{"x_m", truth.pupil.x}, {"y_m", truth.pupil.y}, {"radius_m", truth.pupil.radius}}},
+      {"rating_detail", {{"mode", o.detail == "common" || o.detail == "density" ? o.detail : "length"},
+                         {"text", detailText}}},
       {"metrics",
        {{"seconds_per_frame", "median of the hologram computation's seconds over seeds x repeats"},
         {"image_correlation",
          "per object: Pearson correlation of the seed-averaged reconstruction through the quality "
          "pupil at the object's depth with the scene's true image seen from the pupil, both "
-         "blurred to the density's detail (max of depth*stride*theta_step, the pupil's "
-         "diffraction limit, 2 pitches), inside the object's image; the mean over objects"},
+         "blurred to the rating detail (rating_detail: by default the sweep's coarsest density's, "
+         "max of depth*stride*theta_step, the pupil's diffraction limit, 2 pitches), inside the "
+         "object's image; the mean over objects"},
         {"image_error", "||a*R - T|| / ||T|| over the same pixels, a the least-squares scale"},
         {"reconstruction_error",
          "per object: sqrt(sum (I - I_ref)^2 / sum I_ref^2) over the object's image, I the "
@@ -1195,9 +1235,9 @@ int runReportCommand(const ReportOptions& o) {
                 ob.x1 - 1, ob.y0, ob.y1 - 1);
   for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
   const bool perObject = objects.size() > 1 && objects.size() <= 4;
-  std::printf("image quality: through a pupil of radius %s at the centre, against the true image "
-              "(correlation 1 = as sharp as the density allows)\n",
-              cgh::formatLength(truth.pupil.radius).c_str());
+  std::printf("image quality: through a pupil of radius %s at the centre, against the true image, "
+              "%s (correlation 1 = as sharp as that detail allows)\n",
+              cgh::formatLength(truth.pupil.radius).c_str(), detailText.c_str());
   std::string header =
       " stride  source  theta step  rays/axis  rays cast     s/frame  image corr   image err   recon err   shape err";
   if (perObject)

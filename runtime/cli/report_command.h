@@ -46,6 +46,9 @@ struct ReportOptions {
   std::vector<std::string> sources{"hit", "cell"};  // spec §5b models, each at every stride
   std::vector<std::string> thetaSteps;  // angles, each at stride 1
   int average = 2;                      // K seeds: seed, seed+1, ...
+  // The detail the image quality is rated at: "common" (one for the whole sweep, the coarsest
+  // density's), "density" (each density's finest), or a length.
+  std::string detail = "common";
   int repeat = 1;                       // R renders per seed, for the median time
   int progressive = -1;                 // S; -1: automatic, 0: none
   std::string progressiveSource = "hit";  // the progressive curve's model
