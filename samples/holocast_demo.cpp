@@ -338,9 +338,13 @@ void printKeys(bool autoPath) {
 
 int run(const DemoOptions& o) {
   cli::RenderRequest q = cli::makeRequest(o.render, o.scene);
-  if (q.backend == cli::Backend::Auto) q.backend = cli::Backend::Vulkan;  // only Vulkan streams
-  if (q.backend != cli::Backend::Vulkan)
-    throwUsage("--backend: the demo streams on a Vulkan device");
+  // auto: a Vulkan device that is not a CPU one, else the CPU fast path (as holocast stream).
+  q.backend = cli::resolveBackend(
+      q.backend == cli::Backend::Auto && q.kernel != cli::Kernel::Auto ? cli::Backend::Vulkan : q.backend,
+      q.device);
+  if (q.backend == cli::Backend::Cpu)
+    throwUsage("--backend cpu: the double reference is for checks; the demo streams on vulkan or fast-cpu");
+  if (q.kernel == cli::Kernel::Plain) throwUsage("--kernel plain: a bench baseline; the demo runs the exact kernels");
   const double step = cgh::parseLength(o.step, "--step");
   if (!(step > 0)) throwUsage("--step: must be a positive length, got '" + o.step + "'");
   const double hold = cgh::parseDuration(o.hold, "--hold");
@@ -388,13 +392,18 @@ int run(const DemoOptions& o) {
   }
 
   device::GlfwSession glfw;  // before the Vulkan context: the display sink's GLFW comes and goes
-  gpu::VulkanContext ctx(q.device, cli::validationRequested());
+  std::optional<gpu::VulkanContext> ctx;
+  if (q.backend == cli::Backend::Vulkan) {
+    ctx.emplace(q.device, cli::validationRequested());
+    st.kernel = cli::resolveKernel(q.kernel, *ctx, scene.geometry().triangleCount());
+  }
+  const std::string deviceName = ctx ? ctx->info().name : std::string("cpu-fast");
   const int width = st.hologram.width, height = st.hologram.height;
   SharedControl control;
   ControlWindow window(previewOf(width, height), control, step, o.autoPath, o.reconstruct);
 
   std::printf("holocast-demo: %s, node '%s', %dx%d on %s, sinks:", o.scene.c_str(),
-              nodeName.c_str(), width, height, ctx.info().name.c_str());
+              nodeName.c_str(), width, height, deviceName.c_str());
   for (const device::FrameSink* sink : sinks) std::printf(" %s", sink->describe().c_str());
   std::printf("\n");
   printKeys(o.autoPath);
@@ -468,8 +477,8 @@ int run(const DemoOptions& o) {
   auto previous = std::signal(SIGINT, holocastDemoOnInterrupt);
   engine::StreamSummary summary;
   try {
-    summary =
-        engine::runFrameLoop(scene, ctx, st, sinks, onFrame, onControl, onStatus, &gInterrupted);
+    summary = ctx ? engine::runFrameLoop(scene, *ctx, st, sinks, onFrame, onControl, onStatus, &gInterrupted)
+                  : engine::runFrameLoop(scene, st, sinks, onFrame, onControl, onStatus, &gInterrupted);
   } catch (...) {
     std::signal(SIGINT, previous);
     if (terminal) std::fprintf(stderr, "\n");
@@ -477,7 +486,7 @@ int run(const DemoOptions& o) {
   }
   std::signal(SIGINT, previous);
   if (terminal) std::fprintf(stderr, "\n");
-  cli::throwOnValidationMessages(ctx);
+  if (ctx) cli::throwOnValidationMessages(*ctx);
 
   glm::dvec3 offset;
   uint64_t moves = 0;

@@ -20,6 +20,7 @@
 #include "holocast/runtime/engine/stride_controller.h"
 #include "holocast/runtime/engine/worker.h"
 #include "holocast/cgh/error.h"
+#include "holocast/cgh/slm_encoding.h"
 #include "holocast/cgh/hologram_output.h"
 #include "tests/vulkan_support.h"
 
@@ -215,6 +216,52 @@ TEST(FrameLoop, SameInputsGiveTheSameFramesWithFramesInFlight) {
     std::set<std::string> distinct;  // hashes (GCC 12 misfires on a set of byte vectors)
     for (const auto& f : a) distinct.insert(device::hashHex(f));
     EXPECT_GT(distinct.size(), 4u);  // the box moves: frames differ
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+// The CPU fast path streams the Vulkan device's frames: the same accumulation and, for an SLM's
+// encoding (a blaze, 4-bit bitplanes filled slot by slot), the same encoding and packing; the
+// fields agree far inside spec §9, so a level may differ only at a level boundary, by one.
+TEST(FrameLoop, OnTheCpuFastPathTheFramesAreTheDevicesButAtLevelBoundaries) {
+  auto ctx = makeValidatedContext();
+  {
+    const std::string box = std::string(HOLOCAST_TEST_DATA) + "/gltf-samples/BoxAnimated/BoxAnimated.gltf";
+    for (const bool slm : {false, true}) {
+      SCOPED_TRACE(slm ? "bitplane:4 with a blaze, slot by slot" : "kinoform");
+      engine::StreamSettings st = smallStream(2, 8);
+      if (slm) {
+        cgh::SlmEncoding e;
+        e.width = st.hologram.width, e.height = st.hologram.height;
+        e.pitchMetres = st.hologram.pitch, e.wavelengthMetres = st.hologram.wavelength;
+        e.phaseLevels = 16;
+        e.packing = cgh::parsePacking("bitplane:4", "--packing");
+        e.blaze = cgh::parseBlaze("0.25,0", e.wavelengthMetres, e.pitchMetres, "--blaze");
+        st.encoding = e;
+        st.cyclePlanes = true;
+      }
+      auto run = [&](bool cpu) {
+        anim::AnimatedSceneOptions options;
+        options.placement.fitDistance = 0.02;
+        options.placement.fitHalfAngle = std::asin(635e-9 / 16e-6);
+        anim::AnimatedScene scene(cgh::importGltf(box), options);
+        RecordingSink sink;
+        const engine::StreamSummary s = cpu ? engine::runFrameLoop(scene, st, {&sink})
+                                            : engine::runFrameLoop(scene, *ctx, st, {&sink});
+        EXPECT_EQ(s.kernel, cpu ? "fast-cpu" : gpu::kernelName(st.kernel));
+        return sink.frames;
+      };
+      const auto device = run(false), cpu = run(true);
+      ASSERT_EQ(device.size(), cpu.size());
+      size_t bytes = 0, differ = 0;
+      for (size_t f = 0; f < device.size(); ++f) {
+        ASSERT_EQ(device[f].size(), cpu[f].size());
+        for (size_t k = 0; k < device[f].size(); ++k) differ += device[f][k] != cpu[f][k];
+        bytes += device[f].size();
+      }
+      EXPECT_LE(double(differ), 2e-3 * double(bytes)) << differ << " of " << bytes << " bytes differ";
+      EXPECT_EQ(cpu, [&] { return run(true); }()) << "the CPU path is deterministic too";
+    }
   }
   EXPECT_NO_VALIDATION(*ctx);
 }

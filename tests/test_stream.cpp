@@ -41,12 +41,19 @@ const std::string kBox = std::string(HOLOCAST_TEST_DATA) + "/gltf-samples/BoxAni
 const std::string kPyramids = std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf";
 const std::string kSmall = "--fit 20mm --size 32x24 --theta-step 0.2deg";
 
-TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
+// On both streaming backends: the Vulkan device (lavapipe in CI, the deterministic path of the
+// replays) and the CPU fast path (the default without a GPU).
+class StreamBackend : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StreamBackend, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
   test::TempDir dir;
   const std::string rec = dir.file("rec");
-  CliRun r = cli(dir, "record '" + kBox + "' --frames 30 --fps 30 " + kSmall + " --quality balanced --out '" + rec + "'");
+  const std::string backend = std::string(" --backend ") + GetParam();
+  CliRun r = cli(dir, "record '" + kBox + "' --frames 30 --fps 30 " + kSmall + backend +
+                          " --quality balanced --out '" + rec + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json record = nlohmann::json::parse(slurp(rec + "/record.json"));
+  EXPECT_EQ(record["options"]["backend"], GetParam()) << "the replay runs on the recorded backend";
   ASSERT_EQ(record["frame_log"].size(), 30u);
   const nlohmann::json manifest = nlohmann::json::parse(slurp(rec + "/manifest.json"));
   ASSERT_EQ(manifest["frames"].size(), 30u);
@@ -78,6 +85,39 @@ TEST(Stream, RecordThenReplayMatchesEveryFrameAndAChangedOptionIsCaught) {
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("frame 12 differs"), std::string::npos) << r.out;
   EXPECT_EQ(cli(dir, "replay '" + dir.file("nothing") + "'").status, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, StreamBackend, ::testing::Values("vulkan", "fast-cpu"),
+                         [](const auto& info) { return std::string(info.param) == "vulkan" ? "Vulkan" : "FastCpu"; });
+
+// The two backends stream the same frames: their fields agree to far inside spec §9, so a
+// level can differ only where a sample lies within that of a level boundary, and by one.
+TEST(Stream, FastCpuFramesAreTheVulkanFramesButAtLevelBoundaries) {
+  test::TempDir dir;
+  for (const char* backend : {"vulkan", "fast-cpu"}) {
+    const CliRun r = cli(dir, "stream '" + kBox + "' --sink files:'" + dir.file(backend) + "' --frames 6 --fps 30 " +
+                                  kSmall + " --quality balanced --backend " + backend);
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  size_t levels = 0, differ = 0;
+  for (int k = 0; k < 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame-%06d.png", k);
+    int w = 0, h = 0, c = 0, w2 = 0, h2 = 0, c2 = 0;
+    unsigned char* a = stbi_load((dir.file("vulkan") + name).c_str(), &w, &h, &c, 1);
+    unsigned char* b = stbi_load((dir.file("fast-cpu") + name).c_str(), &w2, &h2, &c2, 1);
+    ASSERT_TRUE(a && b) << name;
+    ASSERT_EQ(w * h, w2 * h2);
+    for (int p = 0; p < w * h; ++p) {
+      const int d = std::abs(int(a[p]) - int(b[p]));
+      EXPECT_LE(std::min(d, 256 - d), 1) << name << " pixel " << p;
+      differ += d != 0;
+    }
+    levels += size_t(w) * size_t(h);
+    stbi_image_free(a);
+    stbi_image_free(b);
+  }
+  EXPECT_LE(double(differ), 1e-3 * double(levels)) << differ << " of " << levels << " levels differ";
 }
 
 // The streaming engine on the coherent kernel. The recording stores the kernel, so

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -45,7 +46,10 @@ double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
 
 using FrameLog = engine::FrameInfo;
 
-using LoopResult = engine::StreamSummary;
+// The stream's summary, and the backend it ran on ("vulkan" or "fast-cpu", auto resolved).
+struct LoopResult : engine::StreamSummary {
+  std::string backend;
+};
 
 struct LoopOptions {
   int frames = 0;        // 0: until `duration` (0: until Ctrl-C)
@@ -74,8 +78,13 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
                    const engine::FrameCallback& onFrame = {},
                    const engine::ControlCallback& control = {}) {
   RenderRequest q = makeRequest(options, scenePath);
-  if (q.backend == Backend::Auto) q.backend = Backend::Vulkan;  // only Vulkan streams
-  if (q.backend != Backend::Vulkan) throwUsage("--backend: streaming runs on a Vulkan device");
+  // auto: a Vulkan device that is not a CPU one, else the CPU fast path (a Vulkan kernel named
+  // on the command line means Vulkan, as for render).
+  q.backend = resolveBackend(q.backend == Backend::Auto && q.kernel != Kernel::Auto ? Backend::Vulkan
+                                                                                    : q.backend,
+                             q.device);
+  if (q.backend == Backend::Cpu)
+    throwUsage("--backend cpu: the double reference is for checks; stream on vulkan or fast-cpu");
   if (q.kernel == Kernel::Plain) throwUsage("--kernel plain: a bench baseline; streaming runs the exact kernels");
   engine::StreamSettings st;
   st.hologram = q.settings;
@@ -95,15 +104,20 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   st.encoding = q.encoding;
   st.cyclePlanes = q.cyclePlanes;
 
-  gpu::VulkanContext ctx(q.device, validationRequested());
-  st.kernel = resolveKernel(q.kernel, ctx, scene.geometry().triangleCount());
+  std::optional<gpu::VulkanContext> ctx;
+  if (q.backend == Backend::Vulkan) {
+    ctx.emplace(q.device, validationRequested());
+    st.kernel = resolveKernel(q.kernel, *ctx, scene.geometry().triangleCount());
+  }
   gInterrupted = false;
   auto previous = std::signal(SIGINT, onInterrupt);
   LoopResult result;
+  const engine::StatusCallback status =
+      lo.status ? engine::StatusCallback(printStatus) : engine::StatusCallback();
   try {
-    result = engine::runFrameLoop(scene, ctx, st, sinks, onFrame, control,
-                                          lo.status ? engine::StatusCallback(printStatus) : engine::StatusCallback(),
-                                          &gInterrupted);
+    static_cast<engine::StreamSummary&>(result) =
+        ctx ? engine::runFrameLoop(scene, *ctx, st, sinks, onFrame, control, status, &gInterrupted)
+            : engine::runFrameLoop(scene, st, sinks, onFrame, control, status, &gInterrupted);
   } catch (...) {
     std::signal(SIGINT, previous);
     if (lo.status) std::fprintf(stderr, "\n");
@@ -111,7 +125,8 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   }
   std::signal(SIGINT, previous);
   if (lo.status) std::fprintf(stderr, "\n");
-  throwOnValidationMessages(ctx);
+  if (ctx) throwOnValidationMessages(*ctx);
+  result.backend = backendName(q.backend);
   return result;
 }
 
@@ -162,7 +177,8 @@ json optionsJson(const RenderOptions& o) {
           {"loop", o.loop},         {"device", o.device},   {"slm", o.slm},
           {"lut", o.lut},           {"correction", o.correction}, {"correction_2pi", o.correction2pi},
           {"blaze", o.blaze},       {"lens", o.lens},       {"packing", o.packing},
-          {"planes", o.planes},     {"source", o.source},   {"kernel", o.kernel}};
+          {"planes", o.planes},     {"source", o.source},   {"kernel", o.kernel},
+          {"backend", o.backend}};
 }
 
 RenderOptions optionsFrom(const json& j) {
@@ -196,6 +212,8 @@ RenderOptions optionsFrom(const json& j) {
   o.planes = j.value("planes", "cycle");  // recordings from before --planes cycled
   // Recordings from before --kernel ran the per-ray kernel: replay them with it, bit for bit.
   o.kernel = j.value("kernel", "per-ray");
+  // Recordings from before the CPU fast path streamed were made on Vulkan.
+  o.backend = j.value("backend", "vulkan");
   return o;
 }
 
@@ -319,7 +337,9 @@ int runRecordCommand(const RecordOptions& o) {
   const LoopResult r = runLoop(o.render, o.scene, lo, {&files}, log);
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
-  recorded.kernel = r.kernel;  // and with the same kernel (auto resolved)
+  recorded.backend = r.backend;  // on the same backend (auto resolved)
+  // and with the same kernel (auto resolved; none on fast-cpu)
+  recorded.kernel = r.backend == "vulkan" ? r.kernel : std::string("auto");
   const json j = {{"scene", std::filesystem::absolute(o.scene).string()},
                   {"fps", o.fps},
                   {"frames", o.frames},

@@ -13,9 +13,7 @@
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
-#include "holocast/gpu/encode_pass.h"
-#include "holocast/gpu/hologram_pass.h"
-#include "holocast/gpu/slm_encode_pass.h"
+#include "holocast/runtime/engine/hologram_stage.h"
 #include "holocast/runtime/engine/worker.h"
 #include "holocast/cgh/error.h"
 
@@ -92,7 +90,7 @@ void FrameHistory::push(const FrameInfo& frame) {
 }
 
 struct FrameLoop::Impl {
-  Impl(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& st,
+  Impl(anim::AnimatedScene& scene, gpu::VulkanContext* ctx, const StreamSettings& st,
        std::vector<device::FrameSink*> sinks);
   StreamSummary run(const FrameCallback& onFrame, const ControlCallback& control,
                     const StatusCallback& status, const std::atomic<bool>* stop);
@@ -100,7 +98,6 @@ struct FrameLoop::Impl {
   double presentAll(const device::Frame& frame);
 
   anim::AnimatedScene& scene;
-  gpu::VulkanContext& ctx;
   const StreamSettings st;
   const std::vector<device::FrameSink*> sinks;
   // The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
@@ -108,10 +105,8 @@ struct FrameLoop::Impl {
   const int channels, slots;
   // The frame the sinks take: the hologram's size, or a PLM's memory-cell image.
   const int frameWidth, frameHeight;
-  std::optional<gpu::KinoformEncoder> encoder;
-  std::optional<gpu::SlmEncoder> slmEncoder;
-  gpu::DeviceField field;
-  std::unique_ptr<gpu::HologramPass> pass;  // made by the first run, from its frame 0
+  // The hologram and its encoding: on the Vulkan device given, or on the CPU fast path.
+  std::unique_ptr<HologramStage> stage;
   // The levels of the frame shown last and of the one before it, which the presenting worker
   // may still be reading while the next frame is encoded into the other.
   std::vector<uint8_t> levels[2];
@@ -130,10 +125,9 @@ struct FrameLoop::Impl {
   Worker posing, presenting;
 };
 
-FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext& ctx_, const StreamSettings& st_,
+FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext* ctx, const StreamSettings& st_,
                       std::vector<device::FrameSink*> sinks_)
     : scene(scene_),
-      ctx(ctx_),
       st(checked(st_)),
       sinks(std::move(sinks_)),
       slm(st.encoding && !(st.encoding->plainKinoform() &&
@@ -142,12 +136,10 @@ FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext& ctx_, con
       slots(slm ? st.encoding->packing.slots() : 1),
       frameWidth(slm ? st.encoding->frameWidth() : st.hologram.width),
       frameHeight(slm ? st.encoding->frameHeight() : st.hologram.height),
-      field(ctx_, st.hologram.width, st.hologram.height),
+      stage(ctx ? makeGpuStage(*ctx, st.kernel, st.hologram.width, st.hologram.height, st.encoding)
+                : makeFastCpuStage(st.hologram.width, st.hologram.height, st.encoding)),
       posing([this] { poseNext(); }),
-      presenting([this] { presentSeconds = presentAll(presentFrame); }) {
-  if (slm) slmEncoder.emplace(ctx, *st.encoding);
-  else encoder.emplace(ctx, st.hologram.width, st.hologram.height);
-}
+      presenting([this] { presentSeconds = presentAll(presentFrame); }) {}
 
 void FrameLoop::Impl::poseNext() {
   Posed p;
@@ -188,8 +180,8 @@ StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCa
 
   StreamSummary summary;
   summary.history = FrameHistory(st.history);
-  summary.device = ctx.info().name;
-  summary.kernel = gpu::kernelName(st.kernel);
+  summary.device = stage->device();
+  summary.kernel = stage->kernel();
   summary.width = settings.width;
   summary.height = settings.height;
 
@@ -209,13 +201,10 @@ StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCa
     settings.cellDistance = cgh::cellReferenceDistance(scene.geometry().bounds);
     fan = cgh::makeFan(settings);
   }
-  // A later run uploads the scene whole: the pass holds whatever the last run's posing left,
-  // which its frame 0's change flags do not describe.
-  bool uploadAll = false;
-  if (!pass) pass = std::make_unique<gpu::HologramPass>(ctx, scene.geometry(), scene.bvh(), st.kernel);
-  else uploadAll = true;
-  cgh::GeometryChange whole;
-  whole.positions = whole.normals = whole.nodes = whole.lights = whole.topology = true;
+  // Frame 0's scene, whole: a later run's stage holds whatever the last run's posing left,
+  // which frame 0's change flags do not describe.
+  stage->newRun();
+  stage->take(scene.geometry(), scene.bvh(), posed.change);
 
   std::vector<device::FrameSink*> opened;
   // Every opened sink is closed (a files sink writes its manifest then), even when one of them
@@ -268,8 +257,8 @@ StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCa
 
       // Upload what the posing changed; anything that moved starts the mean over.
       auto t = Clock::now();
-      if (n > 0 ? posed.change.any() : uploadAll) {
-        pass->update(scene.geometry(), scene.bvh(), n > 0 ? posed.change : whole);
+      if (n > 0 && posed.change.any()) {
+        stage->take(scene.geometry(), scene.bvh(), posed.change);
         accumulated = 0;
       }
       info.times.upload = since(t);
@@ -304,14 +293,12 @@ StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCa
           settings.offsetA = accumulated / s;
           settings.offsetB = accumulated % s;
           t = Clock::now();
-          pass->accumulate(settings, fan, field, accumulated == 0);
+          stage->accumulate(settings, fan, accumulated == 0);
           ++accumulated;
           info.times.hologram = since(t);
           t = Clock::now();
           const int into = shown == 0 ? 1 : 0;
-          levels[into] = slm ? slmEncoder->encode(field.mean(), st.cyclePlanes ? int(n % uint64_t(slots))
-                                                                               : cgh::kAllSlots)
-                             : encoder->encode(field.mean());
+          stage->encode(slm && st.cyclePlanes ? int(n % uint64_t(slots)) : cgh::kAllSlots, levels[into]);
           shown = into;
           info.times.encode = since(t);
           shownHash = XXH3_64bits(levels[shown].data(), levels[shown].size());
@@ -432,7 +419,11 @@ StreamSummary FrameLoop::Impl::run(const FrameCallback& onFrame, const ControlCa
 
 FrameLoop::FrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& settings,
                      std::vector<device::FrameSink*> sinks)
-    : impl_(std::make_unique<Impl>(scene, ctx, settings, std::move(sinks))) {}
+    : impl_(std::make_unique<Impl>(scene, &ctx, settings, std::move(sinks))) {}
+
+FrameLoop::FrameLoop(anim::AnimatedScene& scene, const StreamSettings& settings,
+                     std::vector<device::FrameSink*> sinks)
+    : impl_(std::make_unique<Impl>(scene, nullptr, settings, std::move(sinks))) {}
 
 FrameLoop::~FrameLoop() = default;
 
@@ -446,6 +437,14 @@ StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
                            const FrameCallback& onFrame, const ControlCallback& control,
                            const StatusCallback& status, const std::atomic<bool>* stop) {
   FrameLoop loop(scene, ctx, st, sinks);
+  return loop.run(onFrame, control, status, stop);
+}
+
+StreamSummary runFrameLoop(anim::AnimatedScene& scene, const StreamSettings& st,
+                           const std::vector<device::FrameSink*>& sinks,
+                           const FrameCallback& onFrame, const ControlCallback& control,
+                           const StatusCallback& status, const std::atomic<bool>* stop) {
+  FrameLoop loop(scene, st, sinks);
   return loop.run(onFrame, control, status, stop);
 }
 

@@ -1,5 +1,6 @@
 // The streaming engine's frame loop: clock -> pose -> refit -> upload -> hologram pass
-// -> encode -> sinks, frame after frame, on one Vulkan device.
+// -> encode -> sinks, frame after frame, on one Vulkan device or on the CPU fast path (the
+// default where the only Vulkan device is a CPU one: runtime/engine/hologram_stage.h).
 //
 // Two frames in flight: while the device computes frame n (its hologram and kinoform, the field
 // staying on the device: gpu::HologramPass::accumulate, gpu::KinoformEncoder), one CPU thread
@@ -159,7 +160,7 @@ struct StreamSummary {
   // The latest StreamSettings::history frames, oldest first.
   FrameHistory history;
   std::string device;
-  std::string kernel;  // gpu::kernelName of StreamSettings::kernel
+  std::string kernel;  // gpu::kernelName of StreamSettings::kernel, or "fast-cpu"
   int width = 0, height = 0;
   double seconds = 0;
   uint64_t late = 0;
@@ -184,6 +185,10 @@ class FrameLoop {
   // the first run(), from the scene as posed for its frame 0.
   FrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx, const StreamSettings& settings,
             std::vector<device::FrameSink*> sinks);
+  // The same on the CPU fast path (runtime/engine/hologram_stage.h): no Vulkan device at all;
+  // StreamSettings::kernel is not used.
+  FrameLoop(anim::AnimatedScene& scene, const StreamSettings& settings,
+            std::vector<device::FrameSink*> sinks);
   ~FrameLoop();  // joins the workers
   FrameLoop(const FrameLoop&) = delete;
   FrameLoop& operator=(const FrameLoop&) = delete;
@@ -200,9 +205,14 @@ class FrameLoop {
   std::unique_ptr<Impl> impl_;
 };
 
-// One FrameLoop, one run().
+// One FrameLoop, one run(): on the Vulkan device, or (without a context) on the CPU fast path.
 StreamSummary runFrameLoop(anim::AnimatedScene& scene, gpu::VulkanContext& ctx,
                            const StreamSettings& settings,
+                           const std::vector<device::FrameSink*>& sinks,
+                           const FrameCallback& onFrame = {}, const ControlCallback& control = {},
+                           const StatusCallback& status = {},
+                           const std::atomic<bool>* stop = nullptr);
+StreamSummary runFrameLoop(anim::AnimatedScene& scene, const StreamSettings& settings,
                            const std::vector<device::FrameSink*>& sinks,
                            const FrameCallback& onFrame = {}, const ControlCallback& control = {},
                            const StatusCallback& status = {},
