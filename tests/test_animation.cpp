@@ -24,7 +24,7 @@
 #include "holocast/cgh/gltf_import.h"
 #include "holocast/cgh/hologram_cpu.h"
 #include "holocast/cgh/scene_geometry.h"
-#include "tests/test_support.h"
+#include "tests/cli_support.h"
 #include "tests/gltf_bytes.h"
 
 namespace holocast::test {
@@ -37,12 +37,6 @@ const std::string kTriangle = kSamples + "AnimatedTriangle/AnimatedTriangle.gltf
 const std::string kBox = kSamples + "BoxAnimated/BoxAnimated.gltf";
 const std::string kInterpolation = kSamples + "InterpolationTest/InterpolationTest.gltf";
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 // --- the test's own glTF reader: enough for float accessors of the sample files ------------------
 
@@ -681,22 +675,7 @@ TEST(AnimationImport, MalformedAnimationDataIsAnErrorNamingTheAnimationAndChanne
 // --- holocast scene
 // ---------------------------------------------------------------------------------
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
 
-CliRun runCli(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string command =
-      std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int raw = std::system(command.c_str());
-  CliRun r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 TEST(SceneCommand, JsonListsNodesAnimationsMeshesAndStagesAtTheGivenTime) {
   TempDir dir;

@@ -14,10 +14,15 @@
 #include "holocast/gpu/plain_pass.h"
 #include "holocast/cgh/bvh.h"
 #include "holocast/cgh/hologram_cpu.h"
+#include "tests/cli_support.h"
 #include "tests/vulkan_support.h"
 
 namespace holocast {
 namespace {
+
+using test::cli;
+using test::CliRun;
+using test::slurp;
 
 cgh::HologramSettings smallSettings(double thetaStepDegrees) {
   cgh::HologramSettings s;
@@ -75,17 +80,7 @@ TEST(PlainKernel, SplittingRaysAndTrianglesOverDispatchesChangesNothing) {
   EXPECT_NO_VALIDATION(*ctx);
 }
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
 
-CliRun cli(const test::TempDir& dir, const std::string& args) {
-  const std::string log = dir.file("log.txt");
-  const int raw = std::system((std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + log + "' 2>&1").c_str());
-  std::ifstream in(log, std::ios::binary);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128, std::string(std::istreambuf_iterator<char>(in), {})};
-}
 
 nlohmann::json jsonOf(const CliRun& r) { return nlohmann::json::parse(r.out.substr(r.out.find('{'))); }
 

@@ -10,22 +10,16 @@
 #include <string>
 #include <sys/wait.h>
 
-#include "test_support.h"
+#include "tests/cli_support.h"
 
 namespace holocast {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
+using test::cli;
+using test::CliRun;
+using test::slurp;
 
-CliRun cli(const test::TempDir& dir, const std::string& args) {
-  const std::string log = dir.file("log.txt");
-  const int raw = std::system((std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + log + "' 2>&1").c_str());
-  std::ifstream in(log, std::ios::binary);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128, std::string(std::istreambuf_iterator<char>(in), {})};
-}
+
 
 TEST(BenchSoak, ReportsFlatMemoryAndOpenFilesAsJson) {
   test::TempDir dir;

@@ -13,35 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/gltf_bytes.h"
-#include "tests/test_support.h"
+#include "tests/cli_support.h"
 
 namespace holocast::test {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
-CliRun runCli(const TempDir& dir, const std::string& args) {
-  std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  std::string command = std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  int raw = std::system(command.c_str());
-  CliRun r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
 
 // A one-triangle glTF whose buffer holds `positions` (floats) then `indices` (u16); the
 // accessors claim `vertexCount` vertices and 3 indices.

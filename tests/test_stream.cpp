@@ -14,28 +14,19 @@
 
 #include <stb_image.h>
 
-#include "test_support.h"
+#include "tests/cli_support.h"
 #include "holocast/cgh/slm_encoding.h"
 #include "holocast/cgh/hologram_input.h"
 
 namespace holocast {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
+using test::cli;
+using test::CliRun;
+using test::slurp;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
-CliRun cli(const test::TempDir& dir, const std::string& args) {
-  const std::string log = dir.file("log.txt");
-  const int raw = std::system((std::string("'") + HOLOCAST_CLI + "' " + args + " >'" + log + "' 2>&1").c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : 128, slurp(log)};
-}
+
 
 const std::string kBox = std::string(HOLOCAST_TEST_DATA) + "/gltf-samples/BoxAnimated/BoxAnimated.gltf";
 const std::string kPyramids = std::string(HOLOCAST_SOURCE_DIR) + "/samples/scenes/pyramids.gltf";

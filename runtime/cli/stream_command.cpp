@@ -167,6 +167,20 @@ void printSummary(const LoopResult& r) {
   }
 }
 
+// The benches of the loop time the loop around the pass: where no ray-fan option was given
+// (--theta-step, --stride, --quality, --fit), a short pass (--theta-step 1deg --stride 2
+// --fit 20mm) instead of a 1080p frame that takes minutes on a CPU device. True when it did.
+bool shortPassByDefault(RenderOptions& render) {
+  const bool defaults = render.thetaStep == RenderOptions{}.thetaStep && render.stride < 0 &&
+                        render.quality == RenderOptions{}.quality && render.fit.empty();
+  if (defaults) {
+    render.thetaStep = "1deg";
+    render.stride = 2;
+    render.fit = "20mm";
+  }
+  return defaults;
+}
+
 // The options a recording needs to be replayed: what makeRequest reads.
 json optionsJson(const RenderOptions& o) {
   return {{"size", o.size},         {"pitch", o.pitch},     {"wavelength", o.wavelength},
@@ -420,16 +434,8 @@ int runStreamBench(const BenchOptions& o) {
   const std::string scene = o.scene.empty() ? shippedScene("pyramids.gltf") : o.scene;
   device::NullSink sink;
   const int frames = o.frames > 0 ? o.frames : 10;
-  // What this bench times is the loop around the pass; untouched ray-fan options would make each
-  // 1080p frame take minutes on a CPU device, so they default to a short pass (a coarse fan) and
-  // the scene fitted into it. Any of --theta-step, --stride, --quality or --fit times the user's.
   RenderOptions render = o.render;
-  const bool defaults = render.thetaStep == RenderOptions{}.thetaStep && render.stride < 0 &&
-                        render.quality == RenderOptions{}.quality && render.fit.empty();
-  if (defaults) {
-    render.thetaStep = "1deg";
-    render.stride = 2;
-    render.fit = "20mm";
+  if (shortPassByDefault(render)) {
     std::fprintf(stderr, "bench --stream: a short pass (--theta-step 1deg --stride 2 --fit 20mm); give "
                          "--theta-step, --stride, --quality or --fit to time your own\n");
   }
@@ -500,13 +506,7 @@ int runSoakBench(const BenchOptions& o) {
   const int early = std::min(1000, frames / 2);
   // A small hologram and the short pass of bench --stream: the loop's own cost dominates.
   RenderOptions render = o.render;
-  const bool defaults = render.thetaStep == RenderOptions{}.thetaStep && render.stride < 0 &&
-                        render.quality == RenderOptions{}.quality && render.fit.empty();
-  if (defaults) {
-    render.thetaStep = "1deg";
-    render.stride = 2;
-    render.fit = "20mm";
-  }
+  shortPassByDefault(render);
   if (render.size.empty() && render.slm.empty()) render.size = "16x16";
   int node = -1;
   auto control = [&](anim::AnimatedScene& s, uint64_t frame, double) {
