@@ -439,6 +439,490 @@ std::string clipName(const std::string& s, size_t width) {
   return s.size() <= width ? s : s.substr(0, width - 1) + "~";
 }
 
+// What a finished sweep hands to its outputs (the table, the CSV, the chart, the JSON).
+struct Sweep {
+  const ReportOptions& o;
+  const cgh::HologramSettings& bs;
+  const cgh::Fan& baseFan;
+  const std::vector<Density>& densities;
+  size_t refIndex;
+  const std::vector<Object>& objects;
+  const std::vector<ProgressivePoint>& curve;
+  int S;  // the progressive curve's stride (0: none)
+  cgh::SourceModel progressiveModel;
+  const std::vector<cgh::SourceModel>& models;
+  size_t K, R;
+  bool numerical, reduced;
+  std::string deviceName, backend, propagationDevice, detailText, reducedNote;
+  const Truth& truth;
+  const std::vector<std::string>& notes;
+};
+
+// PREFIX.json: the sweep, its densities, the progressive curve and the picks.
+nlohmann::json reportJson(const Sweep& w, const nlohmann::json& picks, bool noiseDominated,
+                          const nlohmann::json& noiseRatios, const nlohmann::json& files) {
+  [[maybe_unused]] const ReportOptions& o = w.o;
+  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
+  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
+  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
+  [[maybe_unused]] const size_t refIndex = w.refIndex;
+  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
+  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
+  [[maybe_unused]] const int S = w.S;
+  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
+  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
+  [[maybe_unused]] const size_t K = w.K, R = w.R;
+  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
+  [[maybe_unused]] const std::string& deviceName = w.deviceName;
+  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
+  [[maybe_unused]] const std::string& detailText = w.detailText;
+  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
+  [[maybe_unused]] const Truth& truth = w.truth;
+  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+  // CSV.
+  // JSON.
+  nlohmann::json jobjects = nlohmann::json::array();
+  for (const Object& ob : objects)
+    jobjects.push_back(
+        {{"id", ob.id},
+         {"name", ob.name},
+         {"triangles", ob.triangles},
+         {"depth_m", ob.depth},
+         {"bounds_min_m", {ob.bounds.min.x, ob.bounds.min.y, ob.bounds.min.z}},
+         {"bounds_max_m", {ob.bounds.max.x, ob.bounds.max.y, ob.bounds.max.z}},
+         {"image_pixels", {{"x0", ob.x0}, {"y0", ob.y0}, {"x1", ob.x1}, {"y1", ob.y1}}}});
+  nlohmann::json jdens = nlohmann::json::array();
+  for (const Density& d : densities)
+    jdens.push_back({{"stride", d.stride},
+                     {"source", sourceName(d.source)},
+                     {"phase_cell_m", d.phaseCell},
+                     {"image_correlation", number(d.qualityMean)},
+                     {"image_correlation_per_object", numbers(d.quality)},
+                     {"image_error", number(d.qualityErrorMean)},
+                     {"image_error_per_object", numbers(d.qualityError)},
+                     {"theta_step_rad", d.thetaStep},
+                     {"fan_n", d.fanN},
+                     {"rays_per_axis", d.raysPerAxis},
+                     {"reference", d.reference},
+                     {"rays_cast", d.raysCast},
+                     {"rays_hit", d.raysHit},
+                     {"seconds_per_frame", d.medianSeconds},
+                     {"seconds_all", d.seconds},
+                     {"reconstruction_error", number(d.reconMean)},
+                     {"reconstruction_error_per_object", numbers(d.recon)},
+                     {"reconstruction_shape_error", number(d.shapeMean)},
+                     {"reconstruction_shape_error_per_object", numbers(d.shape)},
+                     {"field_error", number(d.fieldError)},
+                     {"numerical_error", number(d.numericalError)},
+                     {"cpu_reference_seconds", number(d.cpuSeconds)}});
+  nlohmann::json jprog = nullptr;
+  if (S > 0) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const ProgressivePoint& p : curve)
+      points.push_back({{"k", p.k},
+                        {"offset", {p.a, p.b}},
+                        {"seconds", p.seconds},
+                        {"elapsed_s", p.elapsed},
+                        {"field_error", number(p.fieldError)},
+                        {"reconstruction_error", number(p.reconMean)},
+                        {"reconstruction_error_per_object",
+                         p.recon.empty() ? nlohmann::json(nullptr) : numbers(p.recon)},
+                        {"reconstruction_shape_error", number(p.shapeMean)},
+                        {"image_correlation", number(p.qualityMean)},
+                        {"reconstruction_shape_error_per_object",
+                         p.shape.empty() ? nlohmann::json(nullptr) : numbers(p.shape)}});
+    jprog = {{"stride", S},
+             {"source", sourceName(progressiveModel)},
+             {"theta_step_rad", bs.thetaStep},
+             {"sub_frames", S * S},
+             {"order", "row-major: k - 1 = a * stride + b, offset (a, b)"},
+             {"field_error_against", {{"stride", 1}, {"theta_step_rad", bs.thetaStep}}},
+             {"final_field_error",
+              curve.empty() ? nlohmann::json(nullptr) : number(curve.back().fieldError)},
+             {"points", points}};
+  }
+  nlohmann::json jseeds = nlohmann::json::array();
+  for (size_t k = 0; k < K; ++k) jseeds.push_back(bs.seed + unsigned(k));
+  return {
+      {"scene", o.scene},
+      {"device", deviceName},
+      {"backend", w.backend},
+      {"reconstruction", propagationDevice},
+      {"width", bs.width},
+      {"height", bs.height},
+      {"pitch_m", bs.pitch},
+      {"wavelength_m", bs.wavelength},
+      {"theta_max_rad", baseFan.thetaMax},
+      {"theta_step_rad", bs.thetaStep},
+      {"phase_field", bs.phaseField == cgh::PhaseField::Zero ? "zero" : "lattice"},
+      {"seeds", jseeds},
+      {"average", K},
+      {"repeat", R},
+      {"reduced", reduced},
+      {"note", reducedNote},
+      {"reference", {{"stride", 1}, {"theta_step_rad", densities[refIndex].thetaStep}}},
+      {"quality_pupil", {{"x_m", truth.pupil.x}, {"y_m", truth.pupil.y}, {"radius_m", truth.pupil.radius}}},
+      {"rating_detail", {{"mode", o.detail == "common" || o.detail == "density" ? o.detail : "length"},
+                         {"text", detailText}}},
+      {"metrics",
+       {{"seconds_per_frame", "median of the hologram computation's seconds over seeds x repeats"},
+        {"image_correlation",
+         "per object: Pearson correlation of the seed-averaged reconstruction through the quality "
+         "pupil at the object's depth with the scene's true image seen from the pupil, both "
+         "blurred to the rating detail (rating_detail: by default the sweep's coarsest density's, "
+         "max of depth*stride*theta_step, the pupil's diffraction limit, 2 pitches), inside the "
+         "object's image; the mean over objects"},
+        {"image_error", "||a*R - T|| / ||T|| over the same pixels, a the least-squares scale"},
+        {"reconstruction_error",
+         "per object: sqrt(sum (I - I_ref)^2 / sum I_ref^2) over the object's image, I the "
+         "seed-averaged intensity reconstructed at the object's depth; the mean over objects"},
+        {"reconstruction_shape_error",
+         "the same with each image divided by its mean over the object's image first (structure, "
+         "blind to overall brightness)"},
+        {"field_error", "||H - H_ref|| / ||H_ref||, pooled over the seeds"},
+        {"numerical_error",
+         "||H_backend - H_cpu|| / ||H_cpu|| (vulkan or fast-cpu against the double reference) at the same density, first seed; null with --backend "
+         "cpu or --no-numerical"}}},
+      {"objects", jobjects},
+      {"notes", notes},
+      {"densities", jdens},
+      {"progressive", jprog},
+      {"recommendation", picks},
+      {"noise_dominated", noiseDominated},
+      {"field_error_over_sqrt_s2_minus_1", noiseRatios},
+      {"files", files}};
+}
+
+// What to pick, for the JSON and for the table's lines.
+struct Picks {
+  nlohmann::json picks = nlohmann::json::array();
+  std::vector<std::string> pickLines;
+};
+
+Picks pickDensities(const std::vector<Density>& densities) {
+  Picks out;
+  nlohmann::json& picks = out.picks;
+  std::vector<std::string>& pickLines = out.pickLines;
+  // What to pick: the fastest density and model whose image reaches each correlation with the
+  // true image (the main axis), then the fastest under each reconstruction-error budget.
+  for (double target : {0.8, 0.9, 0.95}) {
+    const Density* best = nullptr;
+    for (const Density& d : densities)
+      if (std::isfinite(d.qualityMean) && d.qualityMean >= target &&
+          (!best || d.medianSeconds < best->medianSeconds))
+        best = &d;
+    if (!best) {
+      pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": none of the sweep");
+      continue;
+    }
+    picks.push_back({{"min_image_correlation", target},
+                     {"stride", best->stride},
+                     {"source", sourceName(best->source)},
+                     {"theta_step_rad", best->thetaStep},
+                     {"seconds_per_frame", best->medianSeconds},
+                     {"image_correlation", number(best->qualityMean)}});
+    pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": stride " +
+                        std::to_string(best->stride) + ", --source " + sourceName(best->source) +
+                        " at " + angleText(best->thetaStep) + ", " +
+                        secondsText(best->medianSeconds) + " per frame (" +
+                        fmt("%.3f", best->qualityMean) + ")");
+  }
+  const double budgets[] = {0.3, 0.1, 0.03};
+  {
+    // Budgets that pick the same density share one line.
+    const Density* previous = nullptr;
+    std::string budgetsText;
+    auto flush = [&] {
+      if (!previous) return;
+      pickLines.push_back("reconstruction error <= " + budgetsText + ": stride " +
+                          std::to_string(previous->stride) + ", --source " +
+                          sourceName(previous->source) + " at " +
+                          angleText(previous->thetaStep) +
+                          (previous->reference ? " (full quality)" : "") + ", " +
+                          secondsText(previous->medianSeconds) + " per frame");
+    };
+    for (double budget : budgets) {
+      const Density* best = nullptr;
+      for (const Density& d : densities)
+        if (std::isfinite(d.reconMean) && d.reconMean <= budget &&
+            (!best || d.medianSeconds < best->medianSeconds))
+          best = &d;
+      if (!best) continue;
+      picks.push_back({{"max_reconstruction_error", budget},
+                       {"stride", best->stride},
+                       {"source", sourceName(best->source)},
+                       {"theta_step_rad", best->thetaStep},
+                       {"seconds_per_frame", best->medianSeconds},
+                       {"reconstruction_error", number(best->reconMean)}});
+      const std::string text = fmt("%.0f", budget * 100) + "%";
+      if (best == previous) {
+        budgetsText += ", " + text;
+      } else {
+        flush();
+        previous = best;
+        budgetsText = text;
+      }
+    }
+    flush();
+  }
+  return out;
+}
+
+std::string reportCsv(const Sweep& w) {
+  [[maybe_unused]] const ReportOptions& o = w.o;
+  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
+  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
+  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
+  [[maybe_unused]] const size_t refIndex = w.refIndex;
+  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
+  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
+  [[maybe_unused]] const int S = w.S;
+  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
+  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
+  [[maybe_unused]] const size_t K = w.K, R = w.R;
+  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
+  [[maybe_unused]] const std::string& deviceName = w.deviceName;
+  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
+  [[maybe_unused]] const std::string& detailText = w.detailText;
+  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
+  [[maybe_unused]] const Truth& truth = w.truth;
+  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+  // CSV.
+  std::ostringstream csv;
+  csv << "kind,stride,theta_step_rad,rays_per_axis,rays_cast,k,offset_a,offset_b,seconds_per_frame,"
+         "elapsed_s,reconstruction_error,reconstruction_shape_error,field_error,numerical_error,"
+         "source,image_correlation,image_error";
+  for (const Object& ob : objects) csv << ",reconstruction_error_" << csvName(ob.name);
+  csv << "\n";
+  for (const Density& d : densities) {
+    csv << (d.reference ? "reference" : "density") << ',' << d.stride << ','
+        << csvNumber(d.thetaStep) << ',' << d.raysPerAxis << ',' << d.raysCast << ",,,,"
+        << csvNumber(d.medianSeconds) << ",," << csvNumber(d.reconMean) << ','
+        << csvNumber(d.shapeMean) << ',' << csvNumber(d.fieldError) << ','
+        << csvNumber(d.numericalError) << ',' << sourceName(d.source) << ','
+        << csvNumber(d.qualityMean) << ',' << csvNumber(d.qualityErrorMean);
+    for (size_t ob = 0; ob < objects.size(); ++ob)
+      csv << ',' << (ob < d.recon.size() ? csvNumber(d.recon[ob]) : std::string());
+    csv << "\n";
+  }
+  for (const ProgressivePoint& p : curve) {
+    csv << "progressive," << S << ',' << csvNumber(bs.thetaStep) << ',' << raysPerAxis(baseFan.n, S)
+        << ",," << p.k << ',' << p.a << ',' << p.b << ',' << csvNumber(p.seconds) << ','
+        << csvNumber(p.elapsed) << ',' << csvNumber(p.reconMean) << ',' << csvNumber(p.shapeMean)
+        << ',' << csvNumber(p.fieldError) << ",," << sourceName(progressiveModel) << ','
+        << csvNumber(p.qualityMean) << ',';
+    for (size_t ob = 0; ob < objects.size(); ++ob)
+      csv << ',' << (ob < p.recon.size() ? csvNumber(p.recon[ob]) : std::string());
+    csv << "\n";
+  }
+
+  return csv.str();
+}
+
+std::vector<uint8_t> reportPng(const Sweep& w) {
+  [[maybe_unused]] const ReportOptions& o = w.o;
+  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
+  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
+  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
+  [[maybe_unused]] const size_t refIndex = w.refIndex;
+  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
+  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
+  [[maybe_unused]] const int S = w.S;
+  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
+  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
+  [[maybe_unused]] const size_t K = w.K, R = w.R;
+  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
+  [[maybe_unused]] const std::string& deviceName = w.deviceName;
+  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
+  [[maybe_unused]] const std::string& detailText = w.detailText;
+  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
+  [[maybe_unused]] const Truth& truth = w.truth;
+  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+  // PNG: error against time per frame.
+  cgh::LogLogChart chart;
+  chart.title = "holocast report: " + std::filesystem::path(o.scene).filename().string() + ", " +
+                std::to_string(bs.width) + "x" + std::to_string(bs.height) + ", " + deviceName;
+  chart.xLabel = "time per frame (s); progressive: elapsed time (s)";
+  chart.yLabel = "relative error";
+  {
+    // Densities in order of time, so the polylines run left to right.
+    std::vector<const Density*> byTime;
+    for (const Density& d : densities) byTime.push_back(&d);
+    std::stable_sort(byTime.begin(), byTime.end(), [](const Density* a, const Density* b) {
+      return a->medianSeconds < b->medianSeconds;
+    });
+    cgh::PlotSeries recon{"reconstruction", {}, {}, {200, 40, 40}, cgh::Marker::Circle};
+    cgh::PlotSeries shape{
+        "reconstruction, shape", {}, {}, {240, 110, 150}, cgh::Marker::Circle};
+    cgh::PlotSeries field{"field", {}, {}, {30, 90, 200}, cgh::Marker::Square};
+    cgh::PlotSeries numericalSeries{
+        "numerical (vs CPU)", {}, {}, {30, 150, 60}, cgh::Marker::Triangle};
+    for (const Density* d : byTime) {
+      if (d->source != cgh::SourceModel::Hit) continue;  // the errors: the hit model's
+      recon.x.push_back(d->medianSeconds);
+      recon.y.push_back(d->reconMean);
+      shape.x.push_back(d->medianSeconds);
+      shape.y.push_back(d->shapeMean);
+      field.x.push_back(d->medianSeconds);
+      field.y.push_back(d->fieldError);
+      numericalSeries.x.push_back(d->medianSeconds);
+      numericalSeries.y.push_back(d->numericalError);
+    }
+    // The main axis: 1 − image correlation, one polyline per model.
+    for (cgh::SourceModel model : models) {
+      cgh::PlotSeries q{std::string("image: 1 - correlation, --source ") + sourceName(model),
+                            {}, {},
+                            model == cgh::SourceModel::Cell ? cgh::Rgb{0, 0, 0}
+                                                                : cgh::Rgb{120, 120, 120},
+                            cgh::Marker::Diamond};
+      for (const Density* d : byTime)
+        if (d->source == model) {
+          q.x.push_back(d->medianSeconds);
+          q.y.push_back(1.0 - d->qualityMean);
+        }
+      chart.series.push_back(q);
+    }
+    chart.series.push_back(recon);
+    chart.series.push_back(shape);
+    chart.series.push_back(field);
+    if (numerical) chart.series.push_back(numericalSeries);
+    if (S > 0) {
+      cgh::PlotSeries pf{
+          "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": field",
+          {},
+          {},
+          {150, 60, 180},
+          cgh::Marker::Diamond};
+      cgh::PlotSeries pr{
+          "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": reconstruction",
+          {},
+          {},
+          {230, 140, 20},
+          cgh::Marker::Cross};
+      pf.dash = 4;
+      pr.dash = 4;
+      for (const ProgressivePoint& p : curve) {
+        pf.x.push_back(p.elapsed);
+        pf.y.push_back(p.fieldError);
+        if (!p.recon.empty()) {
+          pr.x.push_back(p.elapsed);
+          pr.y.push_back(p.reconMean);
+        }
+      }
+      chart.series.push_back(pf);
+      chart.series.push_back(pr);
+    }
+    chart.notes.push_back("reference: stride 1 at " + angleText(densities[refIndex].thetaStep) +
+                          " (error 0, not drawn); mean of objects, K = " + std::to_string(K) +
+                          " seeds");
+    if (reduced)
+      chart.notes.push_back("reduced sweep: " + std::to_string(bs.width) + "x" +
+                            std::to_string(bs.height) + " at " + angleText(bs.thetaStep) +
+                            " (HEO 1080P: 1920x1080; paper: 0.01 deg)");
+  }
+  const cgh::Canvas canvas = cgh::renderLogLogChart(chart);
+  const std::vector<uint8_t> png = cgh::rgbPng(canvas);
+
+  return png;
+}
+
+void printReportTable(const Sweep& w, const Picks& chosen, bool noiseDominated,
+                      const std::string& noiseNote, const std::string& jsonPath,
+                      const std::string& csvPath, const std::string& pngPath) {
+  const std::vector<std::string>& pickLines = chosen.pickLines;
+  const std::string backend = w.backend;
+  [[maybe_unused]] const ReportOptions& o = w.o;
+  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
+  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
+  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
+  [[maybe_unused]] const size_t refIndex = w.refIndex;
+  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
+  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
+  [[maybe_unused]] const int S = w.S;
+  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
+  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
+  [[maybe_unused]] const size_t K = w.K, R = w.R;
+  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
+  [[maybe_unused]] const std::string& deviceName = w.deviceName;
+  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
+  [[maybe_unused]] const std::string& detailText = w.detailText;
+  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
+  [[maybe_unused]] const Truth& truth = w.truth;
+  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+  // The table.
+  std::printf("holocast report: %s on %s (%s); reconstruction on %s\n", o.scene.c_str(),
+              deviceName.c_str(), backend.c_str(), propagationDevice.c_str());
+  std::printf(
+      "hologram: %dx%d samples, pitch %s, wavelength %s, theta_max %s, base theta step %s\n",
+      bs.width, bs.height, cgh::formatLength(bs.pitch).c_str(),
+      cgh::formatLength(bs.wavelength).c_str(), angleText(baseFan.thetaMax).c_str(),
+      angleText(bs.thetaStep).c_str());
+  if (reduced) std::printf("note: %s\n", reducedNote.c_str());
+  std::printf(
+      "reference: stride 1 at %s; speckle: K = %zu seeds (%u..%u); time: median of %zu render(s) "
+      "per density (hologram computation only)\n",
+      angleText(densities[refIndex].thetaStep).c_str(), K, bs.seed, bs.seed + unsigned(K) - 1,
+      K * R);
+  for (const Object& ob : objects)
+    std::printf("object %s: depth %s, %zu triangles, image pixels x %d..%d, y %d..%d\n",
+                ob.name.c_str(), cgh::formatLength(ob.depth).c_str(), ob.triangles, ob.x0,
+                ob.x1 - 1, ob.y0, ob.y1 - 1);
+  for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
+  const bool perObject = objects.size() > 1 && objects.size() <= 4;
+  std::printf("image quality: through a pupil of radius %s at the centre, against the true image, "
+              "%s (correlation 1 = as sharp as that detail allows)\n",
+              cgh::formatLength(truth.pupil.radius).c_str(), detailText.c_str());
+  std::string header =
+      " stride  source  theta step  rays/axis  rays cast     s/frame  image corr   image err   recon err   shape err";
+  if (perObject)
+    for (const Object& ob : objects) header += "  " + padLeft(clipName(ob.name, 14), 14);
+  header += "   field err   numerical";
+  std::printf("\n%s\n", header.c_str());
+  for (const Density& d : densities) {
+    std::string line = padLeft(std::to_string(d.stride), 7) + padLeft(sourceName(d.source), 8) +
+                       padLeft(angleText(d.thetaStep), 12) +
+                       padLeft(std::to_string(d.raysPerAxis), 11) +
+                       padLeft(cgh::formatCount(double(d.raysCast)), 11) +
+                       padLeft(secondsText(d.medianSeconds), 12) +
+                       padLeft(std::isfinite(d.qualityMean) ? fmt("%.3f", d.qualityMean) : "-", 12) +
+                       padLeft(std::isfinite(d.qualityErrorMean) ? fmt("%.3f", d.qualityErrorMean) : "-", 12) +
+                       padLeft(errorText(d.reconMean), 12) + padLeft(errorText(d.shapeMean), 12);
+    if (perObject)
+      for (size_t ob = 0; ob < objects.size(); ++ob)
+        line += "  " + padLeft(ob < d.recon.size() ? errorText(d.recon[ob]) : "-", 14);
+    line += padLeft(errorText(d.fieldError), 12) + padLeft(errorText(d.numericalError), 12);
+    if (d.reference) line += "  (reference)";
+    std::printf("%s\n", line.c_str());
+  }
+  if (S > 0 && !curve.empty()) {
+    std::printf(
+        "\nprogressive accumulation at stride %d, --source %s (%d sub-frames, offsets in row-major "
+        "order; field error against stride 1 at %s; every k in %s):\n",
+        S, sourceName(progressiveModel), S * S, angleText(bs.thetaStep).c_str(), csvPath.c_str());
+    std::printf("      k  offset     s/frame     elapsed  image corr   field err   recon err   shape err\n");
+    for (const ProgressivePoint& p : curve) {
+      if (p.recon.empty() && p.k != int(curve.size())) continue;
+      std::printf("%7d  %-6s%12s%12s%12s%12s%12s%12s\n", p.k,
+                  (std::to_string(p.a) + "," + std::to_string(p.b)).c_str(),
+                  secondsText(p.seconds).c_str(), secondsText(p.elapsed).c_str(),
+                  std::isfinite(p.qualityMean) ? fmt("%.3f", p.qualityMean).c_str() : "-",
+                  errorText(p.fieldError).c_str(), errorText(p.reconMean).c_str(),
+                  errorText(p.shapeMean).c_str());
+    }
+  }
+  std::printf("\npick (the fastest density and model reaching each image correlation, then within "
+              "each budget of mean reconstruction error against the reference):\n");
+  for (const std::string& line : pickLines) std::printf("  %s\n", line.c_str());
+  if (S > 1 && !curve.empty())
+    std::printf(
+        "  or accumulate stride %d progressively: full quality after %d frames (%s in all), "
+        "field error %s\n",
+        S, S * S, secondsText(curve.back().elapsed).c_str(),
+        errorText(curve.back().fieldError).c_str());
+  if (noiseDominated) std::printf("note: %s\n", noiseNote.c_str());
+  std::printf("wrote %s, %s, %s\n", jsonPath.c_str(), csvPath.c_str(), pngPath.c_str());
+}
+
 }  // namespace
 
 CLI::App* addReportCommand(CLI::App& app, ReportOptions& o) {
@@ -864,68 +1348,8 @@ int runReportCommand(const ReportOptions& o) {
 
   // What to pick: the fastest density and model whose image reaches each correlation with the
   // true image (the main axis), then the fastest under each reconstruction-error budget.
-  nlohmann::json picks = nlohmann::json::array();
-  std::vector<std::string> pickLines;
-  for (double target : {0.8, 0.9, 0.95}) {
-    const Density* best = nullptr;
-    for (const Density& d : densities)
-      if (std::isfinite(d.qualityMean) && d.qualityMean >= target &&
-          (!best || d.medianSeconds < best->medianSeconds))
-        best = &d;
-    if (!best) {
-      pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": none of the sweep");
-      continue;
-    }
-    picks.push_back({{"min_image_correlation", target},
-                     {"stride", best->stride},
-                     {"source", sourceName(best->source)},
-                     {"theta_step_rad", best->thetaStep},
-                     {"seconds_per_frame", best->medianSeconds},
-                     {"image_correlation", number(best->qualityMean)}});
-    pickLines.push_back("image correlation >= " + fmt("%.2f", target) + ": stride " +
-                        std::to_string(best->stride) + ", --source " + sourceName(best->source) +
-                        " at " + angleText(best->thetaStep) + ", " +
-                        secondsText(best->medianSeconds) + " per frame (" +
-                        fmt("%.3f", best->qualityMean) + ")");
-  }
-  const double budgets[] = {0.3, 0.1, 0.03};
-  {
-    // Budgets that pick the same density share one line.
-    const Density* previous = nullptr;
-    std::string budgetsText;
-    auto flush = [&] {
-      if (!previous) return;
-      pickLines.push_back("reconstruction error <= " + budgetsText + ": stride " +
-                          std::to_string(previous->stride) + ", --source " +
-                          sourceName(previous->source) + " at " +
-                          angleText(previous->thetaStep) +
-                          (previous->reference ? " (full quality)" : "") + ", " +
-                          secondsText(previous->medianSeconds) + " per frame");
-    };
-    for (double budget : budgets) {
-      const Density* best = nullptr;
-      for (const Density& d : densities)
-        if (std::isfinite(d.reconMean) && d.reconMean <= budget &&
-            (!best || d.medianSeconds < best->medianSeconds))
-          best = &d;
-      if (!best) continue;
-      picks.push_back({{"max_reconstruction_error", budget},
-                       {"stride", best->stride},
-                       {"source", sourceName(best->source)},
-                       {"theta_step_rad", best->thetaStep},
-                       {"seconds_per_frame", best->medianSeconds},
-                       {"reconstruction_error", number(best->reconMean)}});
-      const std::string text = fmt("%.0f", budget * 100) + "%";
-      if (best == previous) {
-        budgetsText += ", " + text;
-      } else {
-        flush();
-        previous = best;
-        budgetsText = text;
-      }
-    }
-    flush();
-  }
+  const Picks chosen = pickDensities(densities);
+  const nlohmann::json& picks = chosen.picks;
   // Rays with independent random phases (a phase cell finer than the rays' spacing on the
   // surfaces) make a stride-s frame an unbiased but noisy estimate: ‖H_s − H‖/‖H‖ ≈ sqrt(s² − 1)
   // whatever the fan, and its intensity about s² too bright. Said when every strided density
@@ -961,238 +1385,20 @@ int runReportCommand(const ReportOptions& o) {
                 "for a quick measurement; --size 1920x1080 --theta-step 0.01deg runs the real one"
           : std::string();
 
-  // JSON.
-  nlohmann::json jobjects = nlohmann::json::array();
-  for (const Object& ob : objects)
-    jobjects.push_back(
-        {{"id", ob.id},
-         {"name", ob.name},
-         {"triangles", ob.triangles},
-         {"depth_m", ob.depth},
-         {"bounds_min_m", {ob.bounds.min.x, ob.bounds.min.y, ob.bounds.min.z}},
-         {"bounds_max_m", {ob.bounds.max.x, ob.bounds.max.y, ob.bounds.max.z}},
-         {"image_pixels", {{"x0", ob.x0}, {"y0", ob.y0}, {"x1", ob.x1}, {"y1", ob.y1}}}});
-  nlohmann::json jdens = nlohmann::json::array();
-  for (const Density& d : densities)
-    jdens.push_back({{"stride", d.stride},
-                     {"source", sourceName(d.source)},
-                     {"phase_cell_m", d.phaseCell},
-                     {"image_correlation", number(d.qualityMean)},
-                     {"image_correlation_per_object", numbers(d.quality)},
-                     {"image_error", number(d.qualityErrorMean)},
-                     {"image_error_per_object", numbers(d.qualityError)},
-                     {"theta_step_rad", d.thetaStep},
-                     {"fan_n", d.fanN},
-                     {"rays_per_axis", d.raysPerAxis},
-                     {"reference", d.reference},
-                     {"rays_cast", d.raysCast},
-                     {"rays_hit", d.raysHit},
-                     {"seconds_per_frame", d.medianSeconds},
-                     {"seconds_all", d.seconds},
-                     {"reconstruction_error", number(d.reconMean)},
-                     {"reconstruction_error_per_object", numbers(d.recon)},
-                     {"reconstruction_shape_error", number(d.shapeMean)},
-                     {"reconstruction_shape_error_per_object", numbers(d.shape)},
-                     {"field_error", number(d.fieldError)},
-                     {"numerical_error", number(d.numericalError)},
-                     {"cpu_reference_seconds", number(d.cpuSeconds)}});
-  nlohmann::json jprog = nullptr;
-  if (S > 0) {
-    nlohmann::json points = nlohmann::json::array();
-    for (const ProgressivePoint& p : curve)
-      points.push_back({{"k", p.k},
-                        {"offset", {p.a, p.b}},
-                        {"seconds", p.seconds},
-                        {"elapsed_s", p.elapsed},
-                        {"field_error", number(p.fieldError)},
-                        {"reconstruction_error", number(p.reconMean)},
-                        {"reconstruction_error_per_object",
-                         p.recon.empty() ? nlohmann::json(nullptr) : numbers(p.recon)},
-                        {"reconstruction_shape_error", number(p.shapeMean)},
-                        {"image_correlation", number(p.qualityMean)},
-                        {"reconstruction_shape_error_per_object",
-                         p.shape.empty() ? nlohmann::json(nullptr) : numbers(p.shape)}});
-    jprog = {{"stride", S},
-             {"source", sourceName(progressiveModel)},
-             {"theta_step_rad", bs.thetaStep},
-             {"sub_frames", S * S},
-             {"order", "row-major: k - 1 = a * stride + b, offset (a, b)"},
-             {"field_error_against", {{"stride", 1}, {"theta_step_rad", bs.thetaStep}}},
-             {"final_field_error",
-              curve.empty() ? nlohmann::json(nullptr) : number(curve.back().fieldError)},
-             {"points", points}};
-  }
-  nlohmann::json jseeds = nlohmann::json::array();
-  for (size_t k = 0; k < K; ++k) jseeds.push_back(bs.seed + unsigned(k));
   const std::string jsonPath = o.out + ".json", csvPath = o.out + ".csv", pngPath = o.out + ".png";
-  nlohmann::json j = {
-      {"scene", o.scene},
-      {"device", deviceName},
-      {"backend", backendName(base.backend)},
-      {"reconstruction", propagationDevice},
-      {"width", bs.width},
-      {"height", bs.height},
-      {"pitch_m", bs.pitch},
-      {"wavelength_m", bs.wavelength},
-      {"theta_max_rad", baseFan.thetaMax},
-      {"theta_step_rad", bs.thetaStep},
-      {"phase_field", bs.phaseField == cgh::PhaseField::Zero ? "zero" : "lattice"},
-      {"seeds", jseeds},
-      {"average", K},
-      {"repeat", R},
-      {"reduced", reduced},
-      {"note", reducedNote},
-      {"reference", {{"stride", 1}, {"theta_step_rad", densities[refIndex].thetaStep}}},
-      {"quality_pupil", {{"x_m", truth.pupil.x}, {"y_m", truth.pupil.y}, {"radius_m", truth.pupil.radius}}},
-      {"rating_detail", {{"mode", o.detail == "common" || o.detail == "density" ? o.detail : "length"},
-                         {"text", detailText}}},
-      {"metrics",
-       {{"seconds_per_frame", "median of the hologram computation's seconds over seeds x repeats"},
-        {"image_correlation",
-         "per object: Pearson correlation of the seed-averaged reconstruction through the quality "
-         "pupil at the object's depth with the scene's true image seen from the pupil, both "
-         "blurred to the rating detail (rating_detail: by default the sweep's coarsest density's, "
-         "max of depth*stride*theta_step, the pupil's diffraction limit, 2 pitches), inside the "
-         "object's image; the mean over objects"},
-        {"image_error", "||a*R - T|| / ||T|| over the same pixels, a the least-squares scale"},
-        {"reconstruction_error",
-         "per object: sqrt(sum (I - I_ref)^2 / sum I_ref^2) over the object's image, I the "
-         "seed-averaged intensity reconstructed at the object's depth; the mean over objects"},
-        {"reconstruction_shape_error",
-         "the same with each image divided by its mean over the object's image first (structure, "
-         "blind to overall brightness)"},
-        {"field_error", "||H - H_ref|| / ||H_ref||, pooled over the seeds"},
-        {"numerical_error",
-         "||H_backend - H_cpu|| / ||H_cpu|| (vulkan or fast-cpu against the double reference) at the same density, first seed; null with --backend "
-         "cpu or --no-numerical"}}},
-      {"objects", jobjects},
-      {"notes", notes},
-      {"densities", jdens},
-      {"progressive", jprog},
-      {"recommendation", picks},
-      {"noise_dominated", noiseDominated},
-      {"field_error_over_sqrt_s2_minus_1", noiseRatios},
-      {"files", {{"json", jsonPath}, {"csv", csvPath}, {"png", pngPath}}}};
+  const Sweep sweep{o, bs, baseFan, densities, refIndex, objects, curve, S, progressiveModel,
+                    models, K, R, numerical, reduced, deviceName, backendName(base.backend),
+                    propagationDevice, detailText, reducedNote, truth, notes};
+  const nlohmann::json j = reportJson(sweep, picks, noiseDominated, noiseRatios,
+                                      {{"json", jsonPath}, {"csv", csvPath}, {"png", pngPath}});
   const std::string jsonText =
       j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 
-  // CSV.
-  std::ostringstream csv;
-  csv << "kind,stride,theta_step_rad,rays_per_axis,rays_cast,k,offset_a,offset_b,seconds_per_frame,"
-         "elapsed_s,reconstruction_error,reconstruction_shape_error,field_error,numerical_error,"
-         "source,image_correlation,image_error";
-  for (const Object& ob : objects) csv << ",reconstruction_error_" << csvName(ob.name);
-  csv << "\n";
-  for (const Density& d : densities) {
-    csv << (d.reference ? "reference" : "density") << ',' << d.stride << ','
-        << csvNumber(d.thetaStep) << ',' << d.raysPerAxis << ',' << d.raysCast << ",,,,"
-        << csvNumber(d.medianSeconds) << ",," << csvNumber(d.reconMean) << ','
-        << csvNumber(d.shapeMean) << ',' << csvNumber(d.fieldError) << ','
-        << csvNumber(d.numericalError) << ',' << sourceName(d.source) << ','
-        << csvNumber(d.qualityMean) << ',' << csvNumber(d.qualityErrorMean);
-    for (size_t ob = 0; ob < objects.size(); ++ob)
-      csv << ',' << (ob < d.recon.size() ? csvNumber(d.recon[ob]) : std::string());
-    csv << "\n";
-  }
-  for (const ProgressivePoint& p : curve) {
-    csv << "progressive," << S << ',' << csvNumber(bs.thetaStep) << ',' << raysPerAxis(baseFan.n, S)
-        << ",," << p.k << ',' << p.a << ',' << p.b << ',' << csvNumber(p.seconds) << ','
-        << csvNumber(p.elapsed) << ',' << csvNumber(p.reconMean) << ',' << csvNumber(p.shapeMean)
-        << ',' << csvNumber(p.fieldError) << ",," << sourceName(progressiveModel) << ','
-        << csvNumber(p.qualityMean) << ',';
-    for (size_t ob = 0; ob < objects.size(); ++ob)
-      csv << ',' << (ob < p.recon.size() ? csvNumber(p.recon[ob]) : std::string());
-    csv << "\n";
-  }
-
-  // PNG: error against time per frame.
-  cgh::LogLogChart chart;
-  chart.title = "holocast report: " + std::filesystem::path(o.scene).filename().string() + ", " +
-                std::to_string(bs.width) + "x" + std::to_string(bs.height) + ", " + deviceName;
-  chart.xLabel = "time per frame (s); progressive: elapsed time (s)";
-  chart.yLabel = "relative error";
-  {
-    // Densities in order of time, so the polylines run left to right.
-    std::vector<const Density*> byTime;
-    for (const Density& d : densities) byTime.push_back(&d);
-    std::stable_sort(byTime.begin(), byTime.end(), [](const Density* a, const Density* b) {
-      return a->medianSeconds < b->medianSeconds;
-    });
-    cgh::PlotSeries recon{"reconstruction", {}, {}, {200, 40, 40}, cgh::Marker::Circle};
-    cgh::PlotSeries shape{
-        "reconstruction, shape", {}, {}, {240, 110, 150}, cgh::Marker::Circle};
-    cgh::PlotSeries field{"field", {}, {}, {30, 90, 200}, cgh::Marker::Square};
-    cgh::PlotSeries numericalSeries{
-        "numerical (vs CPU)", {}, {}, {30, 150, 60}, cgh::Marker::Triangle};
-    for (const Density* d : byTime) {
-      if (d->source != cgh::SourceModel::Hit) continue;  // the errors: the hit model's
-      recon.x.push_back(d->medianSeconds);
-      recon.y.push_back(d->reconMean);
-      shape.x.push_back(d->medianSeconds);
-      shape.y.push_back(d->shapeMean);
-      field.x.push_back(d->medianSeconds);
-      field.y.push_back(d->fieldError);
-      numericalSeries.x.push_back(d->medianSeconds);
-      numericalSeries.y.push_back(d->numericalError);
-    }
-    // The main axis: 1 − image correlation, one polyline per model.
-    for (cgh::SourceModel model : models) {
-      cgh::PlotSeries q{std::string("image: 1 - correlation, --source ") + sourceName(model),
-                            {}, {},
-                            model == cgh::SourceModel::Cell ? cgh::Rgb{0, 0, 0}
-                                                                : cgh::Rgb{120, 120, 120},
-                            cgh::Marker::Diamond};
-      for (const Density* d : byTime)
-        if (d->source == model) {
-          q.x.push_back(d->medianSeconds);
-          q.y.push_back(1.0 - d->qualityMean);
-        }
-      chart.series.push_back(q);
-    }
-    chart.series.push_back(recon);
-    chart.series.push_back(shape);
-    chart.series.push_back(field);
-    if (numerical) chart.series.push_back(numericalSeries);
-    if (S > 0) {
-      cgh::PlotSeries pf{
-          "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": field",
-          {},
-          {},
-          {150, 60, 180},
-          cgh::Marker::Diamond};
-      cgh::PlotSeries pr{
-          "progressive " + std::to_string(S) + "x" + std::to_string(S) + ": reconstruction",
-          {},
-          {},
-          {230, 140, 20},
-          cgh::Marker::Cross};
-      pf.dash = 4;
-      pr.dash = 4;
-      for (const ProgressivePoint& p : curve) {
-        pf.x.push_back(p.elapsed);
-        pf.y.push_back(p.fieldError);
-        if (!p.recon.empty()) {
-          pr.x.push_back(p.elapsed);
-          pr.y.push_back(p.reconMean);
-        }
-      }
-      chart.series.push_back(pf);
-      chart.series.push_back(pr);
-    }
-    chart.notes.push_back("reference: stride 1 at " + angleText(densities[refIndex].thetaStep) +
-                          " (error 0, not drawn); mean of objects, K = " + std::to_string(K) +
-                          " seeds");
-    if (reduced)
-      chart.notes.push_back("reduced sweep: " + std::to_string(bs.width) + "x" +
-                            std::to_string(bs.height) + " at " + angleText(bs.thetaStep) +
-                            " (HEO 1080P: 1920x1080; paper: 0.01 deg)");
-  }
-  const cgh::Canvas canvas = cgh::renderLogLogChart(chart);
-  const std::vector<uint8_t> png = cgh::rgbPng(canvas);
+  const std::string csvText = reportCsv(sweep);
+  const std::vector<uint8_t> png = reportPng(sweep);
 
   // The three files: all encoded first; a failure removes what was written.
   {
-    const std::string csvText = csv.str();
     std::vector<std::string> written;
     try {
       cgh::writeFileAtomically(csvPath, csvText);
@@ -1215,78 +1421,7 @@ int runReportCommand(const ReportOptions& o) {
     return 0;
   }
 
-  // The table.
-  std::printf("holocast report: %s on %s (%s); reconstruction on %s\n", o.scene.c_str(),
-              deviceName.c_str(), backendName(base.backend), propagationDevice.c_str());
-  std::printf(
-      "hologram: %dx%d samples, pitch %s, wavelength %s, theta_max %s, base theta step %s\n",
-      bs.width, bs.height, cgh::formatLength(bs.pitch).c_str(),
-      cgh::formatLength(bs.wavelength).c_str(), angleText(baseFan.thetaMax).c_str(),
-      angleText(bs.thetaStep).c_str());
-  if (reduced) std::printf("note: %s\n", reducedNote.c_str());
-  std::printf(
-      "reference: stride 1 at %s; speckle: K = %zu seeds (%u..%u); time: median of %zu render(s) "
-      "per density (hologram computation only)\n",
-      angleText(densities[refIndex].thetaStep).c_str(), K, bs.seed, bs.seed + unsigned(K) - 1,
-      K * R);
-  for (const Object& ob : objects)
-    std::printf("object %s: depth %s, %zu triangles, image pixels x %d..%d, y %d..%d\n",
-                ob.name.c_str(), cgh::formatLength(ob.depth).c_str(), ob.triangles, ob.x0,
-                ob.x1 - 1, ob.y0, ob.y1 - 1);
-  for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
-  const bool perObject = objects.size() > 1 && objects.size() <= 4;
-  std::printf("image quality: through a pupil of radius %s at the centre, against the true image, "
-              "%s (correlation 1 = as sharp as that detail allows)\n",
-              cgh::formatLength(truth.pupil.radius).c_str(), detailText.c_str());
-  std::string header =
-      " stride  source  theta step  rays/axis  rays cast     s/frame  image corr   image err   recon err   shape err";
-  if (perObject)
-    for (const Object& ob : objects) header += "  " + padLeft(clipName(ob.name, 14), 14);
-  header += "   field err   numerical";
-  std::printf("\n%s\n", header.c_str());
-  for (const Density& d : densities) {
-    std::string line = padLeft(std::to_string(d.stride), 7) + padLeft(sourceName(d.source), 8) +
-                       padLeft(angleText(d.thetaStep), 12) +
-                       padLeft(std::to_string(d.raysPerAxis), 11) +
-                       padLeft(cgh::formatCount(double(d.raysCast)), 11) +
-                       padLeft(secondsText(d.medianSeconds), 12) +
-                       padLeft(std::isfinite(d.qualityMean) ? fmt("%.3f", d.qualityMean) : "-", 12) +
-                       padLeft(std::isfinite(d.qualityErrorMean) ? fmt("%.3f", d.qualityErrorMean) : "-", 12) +
-                       padLeft(errorText(d.reconMean), 12) + padLeft(errorText(d.shapeMean), 12);
-    if (perObject)
-      for (size_t ob = 0; ob < objects.size(); ++ob)
-        line += "  " + padLeft(ob < d.recon.size() ? errorText(d.recon[ob]) : "-", 14);
-    line += padLeft(errorText(d.fieldError), 12) + padLeft(errorText(d.numericalError), 12);
-    if (d.reference) line += "  (reference)";
-    std::printf("%s\n", line.c_str());
-  }
-  if (S > 0 && !curve.empty()) {
-    std::printf(
-        "\nprogressive accumulation at stride %d, --source %s (%d sub-frames, offsets in row-major "
-        "order; field error against stride 1 at %s; every k in %s):\n",
-        S, sourceName(progressiveModel), S * S, angleText(bs.thetaStep).c_str(), csvPath.c_str());
-    std::printf("      k  offset     s/frame     elapsed  image corr   field err   recon err   shape err\n");
-    for (const ProgressivePoint& p : curve) {
-      if (p.recon.empty() && p.k != int(curve.size())) continue;
-      std::printf("%7d  %-6s%12s%12s%12s%12s%12s%12s\n", p.k,
-                  (std::to_string(p.a) + "," + std::to_string(p.b)).c_str(),
-                  secondsText(p.seconds).c_str(), secondsText(p.elapsed).c_str(),
-                  std::isfinite(p.qualityMean) ? fmt("%.3f", p.qualityMean).c_str() : "-",
-                  errorText(p.fieldError).c_str(), errorText(p.reconMean).c_str(),
-                  errorText(p.shapeMean).c_str());
-    }
-  }
-  std::printf("\npick (the fastest density and model reaching each image correlation, then within "
-              "each budget of mean reconstruction error against the reference):\n");
-  for (const std::string& line : pickLines) std::printf("  %s\n", line.c_str());
-  if (S > 1 && !curve.empty())
-    std::printf(
-        "  or accumulate stride %d progressively: full quality after %d frames (%s in all), "
-        "field error %s\n",
-        S, S * S, secondsText(curve.back().elapsed).c_str(),
-        errorText(curve.back().fieldError).c_str());
-  if (noiseDominated) std::printf("note: %s\n", noiseNote.c_str());
-  std::printf("wrote %s, %s, %s\n", jsonPath.c_str(), csvPath.c_str(), pngPath.c_str());
+  printReportTable(sweep, chosen, noiseDominated, noiseNote, jsonPath, csvPath, pngPath);
   return 0;
 }
 
