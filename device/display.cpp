@@ -13,6 +13,7 @@
 #include <GLFW/glfw3.h>
 
 #include "holocast/cgh/error.h"
+#include "holocast/gpu/vulkan_context.h"
 
 namespace holocast::device {
 namespace {
@@ -249,35 +250,11 @@ void DisplaySink::Impl::createVulkan(bool validation) {
   const char** required = glfwGetRequiredInstanceExtensions(&count);
   if (!required)
     throw Error(ErrorKind::Device, "display: Vulkan cannot present to this window system (no surface extension)");
-  std::vector<const char*> extensions(required, required + count);
-  std::vector<const char*> layers;
-  if (validation) {
-    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-    layers.push_back("VK_LAYER_KHRONOS_validation");
-  }
-  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
-  app.pApplicationName = "holocast display";
-  app.apiVersion = VK_API_VERSION_1_1;
-  VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-  ici.pApplicationInfo = &app;
-  ici.enabledExtensionCount = uint32_t(extensions.size());
-  ici.ppEnabledExtensionNames = extensions.data();
-  ici.enabledLayerCount = uint32_t(layers.size());
-  ici.ppEnabledLayerNames = layers.data();
-  check(vkCreateInstance(&ici, nullptr, &instance), "vkCreateInstance");
-  if (validation) {
-    VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
-                          VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                      VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    mci.pfnUserCallback = onMessage;
-    mci.pUserData = this;
-    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
-    if (create) check(create(instance, &mci, nullptr, &messenger), "vkCreateDebugUtilsMessengerEXT");
-  }
+  // The instance and its validation messenger as the compute context makes them (gpu/), with
+  // the window system's surface extensions.
+  instance = gpu::createInstance("holocast display", std::vector<const char*>(required, required + count),
+                                 validation);
+  if (validation) messenger = gpu::createMessenger(instance, onMessage, this);
   check(glfwCreateWindowSurface(instance, window, nullptr, &surface), "glfwCreateWindowSurface");
 
   // A device with a queue that can copy (any queue can) and present to this surface.
@@ -338,16 +315,10 @@ void DisplaySink::Impl::createVulkan(bool validation) {
   check(vkCreateBuffer(device, &bci, nullptr, &staging), "vkCreateBuffer");
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device, staging, &req);
-  VkPhysicalDeviceMemoryProperties mem;
-  vkGetPhysicalDeviceMemoryProperties(physical, &mem);
-  uint32_t type = UINT32_MAX;
-  const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  for (uint32_t t = 0; t < mem.memoryTypeCount && type == UINT32_MAX; ++t)
-    if ((req.memoryTypeBits & (1u << t)) && (mem.memoryTypes[t].propertyFlags & want) == want) type = t;
-  if (type == UINT32_MAX) throw Error(ErrorKind::Device, "display: no host-visible memory for the frame");
   VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   mai.allocationSize = req.size;
-  mai.memoryTypeIndex = type;
+  mai.memoryTypeIndex = gpu::findMemoryType(
+      physical, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
   check(vkAllocateMemory(device, &mai, nullptr, &stagingMemory), "vkAllocateMemory");
   check(vkBindBufferMemory(device, staging, stagingMemory, 0), "vkBindBufferMemory");
   void* p = nullptr;
@@ -460,11 +431,7 @@ void DisplaySink::Impl::destroy() {
   device = VK_NULL_HANDLE;
   if (instance) {
     if (surface) vkDestroySurfaceKHR(instance, surface, nullptr);
-    if (messenger) {
-      auto destroyMessenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-          vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
-      if (destroyMessenger) destroyMessenger(instance, messenger, nullptr);
-    }
+    gpu::destroyMessenger(instance, messenger);
     vkDestroyInstance(instance, nullptr);
   }
   surface = VK_NULL_HANDLE;

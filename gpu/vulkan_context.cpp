@@ -91,37 +91,6 @@ bool layerAvailable(const char* name) {
   return false;
 }
 
-VkInstance createInstance(bool validation) {
-  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
-  app.pApplicationName = "holocast";
-  app.applicationVersion = VK_MAKE_VERSION(0, 1, 0);
-  app.pEngineName = "holocast";
-  app.apiVersion = VK_API_VERSION_1_2;
-  std::vector<const char*> layers, extensions;
-  if (validation) {
-    if (!layerAvailable(kValidationLayer))
-      throw Error(ErrorKind::Device,
-                  "validation requested (HOLOCAST_VALIDATION) but VK_LAYER_KHRONOS_validation is "
-                  "not installed (Debian: vulkan-validationlayers)");
-    layers.push_back(kValidationLayer);
-    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-  }
-  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-  ci.pApplicationInfo = &app;
-  ci.enabledLayerCount = uint32_t(layers.size());
-  ci.ppEnabledLayerNames = layers.data();
-  ci.enabledExtensionCount = uint32_t(extensions.size());
-  ci.ppEnabledExtensionNames = extensions.data();
-  VkInstance instance = VK_NULL_HANDLE;
-  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
-  if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
-    throw Error(ErrorKind::Device,
-                std::string("Vulkan: no usable driver (vkCreateInstance: ") + vkResultName(r) +
-                    "); install mesa-vulkan-drivers for the CPU device (lavapipe)");
-  HC_VK_CHECK(r);
-  return instance;
-}
-
 DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(pd, &props);
@@ -171,6 +140,79 @@ std::string lower(std::string s) {
 
 }  // namespace
 
+VkInstance createInstance(const char* application, std::vector<const char*> extensions,
+                          bool validation) {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = application;
+  app.applicationVersion = VK_MAKE_VERSION(0, 1, 0);
+  app.pEngineName = "holocast";
+  app.apiVersion = VK_API_VERSION_1_2;
+  std::vector<const char*> layers;
+  if (validation) {
+    if (!layerAvailable(kValidationLayer))
+      throw Error(ErrorKind::Device,
+                  "validation requested (HOLOCAST_VALIDATION) but VK_LAYER_KHRONOS_validation is "
+                  "not installed (Debian: vulkan-validationlayers)");
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  }
+  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ci.pApplicationInfo = &app;
+  ci.enabledLayerCount = uint32_t(layers.size());
+  ci.ppEnabledLayerNames = layers.data();
+  ci.enabledExtensionCount = uint32_t(extensions.size());
+  ci.ppEnabledExtensionNames = extensions.data();
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
+    throw Error(ErrorKind::Device,
+                std::string("Vulkan: no usable driver (vkCreateInstance: ") + vkResultName(r) +
+                    "); install mesa-vulkan-drivers for the CPU device (lavapipe)");
+  if (r == VK_ERROR_EXTENSION_NOT_PRESENT)
+    throw Error(ErrorKind::Device, "Vulkan: the driver lacks an instance extension " + std::string(application) +
+                                       " needs (vkCreateInstance: VK_ERROR_EXTENSION_NOT_PRESENT)");
+  HC_VK_CHECK(r);
+  return instance;
+}
+
+VkDebugUtilsMessengerEXT createMessenger(VkInstance instance,
+                                         PFN_vkDebugUtilsMessengerCallbackEXT callback, void* user) {
+  VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                        VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  mci.pfnUserCallback = callback;
+  mci.pUserData = user;
+  auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+      vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+  if (!create) throw Error(ErrorKind::Device, "Vulkan: vkCreateDebugUtilsMessengerEXT missing");
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  HC_VK_CHECK(create(instance, &mci, nullptr, &messenger));
+  return messenger;
+}
+
+void destroyMessenger(VkInstance instance, VkDebugUtilsMessengerEXT messenger) {
+  if (!instance || !messenger) return;
+  auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+      vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
+  if (destroy) destroy(instance, messenger, nullptr);
+}
+
+uint32_t findMemoryType(VkPhysicalDevice physical, uint32_t typeBits, VkMemoryPropertyFlags required,
+                        VkMemoryPropertyFlags preferred) {
+  VkPhysicalDeviceMemoryProperties memory;
+  vkGetPhysicalDeviceMemoryProperties(physical, &memory);
+  for (int pass = 0; pass < 2; ++pass) {
+    const VkMemoryPropertyFlags want = pass == 0 ? (required | preferred) : required;
+    for (uint32_t i = 0; i < memory.memoryTypeCount; ++i)
+      if ((typeBits & (1u << i)) && (memory.memoryTypes[i].propertyFlags & want) == want) return i;
+  }
+  throw Error(ErrorKind::Device, "Vulkan: no memory type with the required properties");
+}
+
+
 void requireFloat64(const VulkanContext& ctx, const std::string& what, const std::string& why) {
   if (ctx.info().float64) return;
   throw Error(ErrorKind::Device, what + " needs shaderFloat64, which device '" + ctx.info().name +
@@ -185,7 +227,7 @@ bool float64Disabled() {
 }
 
 std::vector<DeviceInfo> listDevices() {
-  VkInstance instance = createInstance(false);
+  VkInstance instance = createInstance("holocast", {}, false);
   std::vector<DeviceInfo> out;
   try {
     auto devices = physicalDevices(instance);
@@ -219,22 +261,9 @@ VulkanContext::VulkanContext(const std::string& selectorArgument, bool validatio
   const std::string selector = !selectorArgument.empty() ? selectorArgument
                                : fromEnvironment        ? std::string(fromEnvironment)
                                                         : std::string();
-  instance_ = createInstance(validation);
+  instance_ = createInstance("holocast", {}, validation);
   try {
-    if (validation) {
-      VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-      mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
-                            VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-      mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                        VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-      mci.pfnUserCallback = &VulkanContext::onMessage;
-      mci.pUserData = this;
-      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-          vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
-      if (!create) throw Error(ErrorKind::Device, "Vulkan: vkCreateDebugUtilsMessengerEXT missing");
-      HC_VK_CHECK(create(instance_, &mci, nullptr, &messenger_));
-    }
+    if (validation) messenger_ = createMessenger(instance_, &VulkanContext::onMessage, this);
 
     auto devices = physicalDevices(instance_);
     if (devices.empty())
@@ -283,7 +312,6 @@ VulkanContext::VulkanContext(const std::string& selectorArgument, bool validatio
     }
     physical_ = devices[chosen];
     info_ = infos[chosen];
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 
     uint32_t qcount = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical_, &qcount, nullptr);
@@ -341,12 +369,8 @@ void VulkanContext::destroy() {
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
   }
-  if (messenger_) {
-    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
-    if (destroy) destroy(instance_, messenger_, nullptr);
-    messenger_ = VK_NULL_HANDLE;
-  }
+  destroyMessenger(instance_, messenger_);
+  messenger_ = VK_NULL_HANDLE;
   if (instance_) {
     vkDestroyInstance(instance_, nullptr);
     instance_ = VK_NULL_HANDLE;
@@ -355,12 +379,7 @@ void VulkanContext::destroy() {
 
 uint32_t VulkanContext::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
                                        VkMemoryPropertyFlags preferred) const {
-  for (int pass = 0; pass < 2; ++pass) {
-    VkMemoryPropertyFlags want = pass == 0 ? (required | preferred) : required;
-    for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i)
-      if ((typeBits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & want) == want) return i;
-  }
-  throw Error(ErrorKind::Device, "Vulkan: no memory type with the required properties");
+  return gpu::findMemoryType(physical_, typeBits, required, preferred);
 }
 
 std::vector<std::string> VulkanContext::validationMessages() const {

@@ -55,6 +55,21 @@ class VulkanContext;
 // "<what> needs shaderFloat64: <why>". For the passes without a float-float variant.
 void requireFloat64(const VulkanContext& ctx, const std::string& what, const std::string& why);
 
+// The Vulkan bootstrap the compute context and the display sink (device/display.cpp) share.
+// An instance for `application` with `extensions`, and with validation the Khronos layer and
+// VK_EXT_debug_utils; Error(Device) naming what is missing (no driver, no layer).
+VkInstance createInstance(const char* application, std::vector<const char*> extensions,
+                          bool validation);
+// A messenger on `instance` that hands warning and error messages to `callback` with `user`;
+// destroyMessenger undoes it (VK_NULL_HANDLE: nothing).
+VkDebugUtilsMessengerEXT createMessenger(VkInstance instance,
+                                         PFN_vkDebugUtilsMessengerCallbackEXT callback, void* user);
+void destroyMessenger(VkInstance instance, VkDebugUtilsMessengerEXT messenger);
+// The first memory type of `physical` among typeBits with the `required` properties, one that
+// also has `preferred` first; Error(Device) when there is none.
+uint32_t findMemoryType(VkPhysicalDevice physical, uint32_t typeBits, VkMemoryPropertyFlags required,
+                        VkMemoryPropertyFlags preferred = 0);
+
 // Lists the Vulkan devices (creates a short-lived instance). Throws if there is no loader/ICD.
 std::vector<DeviceInfo> listDevices();
 
@@ -103,7 +118,6 @@ class VulkanContext {
   uint32_t queueFamily_ = 0;
   VkCommandPool commandPool_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
-  VkPhysicalDeviceMemoryProperties memory_{};
   DeviceInfo info_;
   bool validation_ = false;
   mutable std::mutex messagesMutex_;
