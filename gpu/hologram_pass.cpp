@@ -622,8 +622,8 @@ GpuHologram HologramPass::run(const cgh::HologramSettings& s, const cgh::Fan& fa
     vkGetPhysicalDeviceProperties(ctx_.physicalDevice(), &props);
     alignment = std::max<VkDeviceSize>(16, props.limits.minStorageBufferOffsetAlignment);
   }
-  const size_t mCount = size_t((fan.n - 1 - s.offsetA) / s.stride + 1);
-  const size_t nCount = size_t((fan.n - 1 - s.offsetB) / s.stride + 1);
+  const size_t mCount = size_t(cgh::stridedRaysPerAxis(fan.n, s.offsetA, s.stride));
+  const size_t nCount = size_t(cgh::stridedRaysPerAxis(fan.n, s.offsetB, s.stride));
   // The resolve pass adds 64 samples' ray counts in 32 bits before carrying into 64.
   if (resident && double(mCount) * double(nCount) >= double(1u << 26))
     throw Error(ErrorKind::Usage, "--theta-step/--stride: " + std::to_string(mCount) + "x" +
