@@ -138,9 +138,11 @@ std::string_view asChars(const std::vector<uint8_t>& bytes) {
 
 }  // namespace
 
-std::vector<uint8_t> encodeKinoform(std::span<const std::complex<float>> field) {
+void encodeKinoform(std::span<const std::complex<float>> field, std::span<uint8_t> levels) {
+  if (levels.size() != field.size())
+    throw Error(ErrorKind::Internal, "encodeKinoform: " + std::to_string(levels.size()) + " levels for " +
+                                         std::to_string(field.size()) + " samples");
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  std::vector<uint8_t> levels(field.size());
   for (size_t i = 0; i < field.size(); ++i) {
     double re = field[i].real(), im = field[i].imag();
     if ((re == 0 && im == 0) || !std::isfinite(re) || !std::isfinite(im)) {
@@ -152,6 +154,11 @@ std::vector<uint8_t> encodeKinoform(std::span<const std::complex<float>> field) 
     double level = std::round(256.0 * phase / kTwoPi);  // which the mod 256 below maps to 0
     levels[i] = static_cast<uint8_t>(static_cast<int>(level) % 256);
   }
+}
+
+std::vector<uint8_t> encodeKinoform(std::span<const std::complex<float>> field) {
+  std::vector<uint8_t> levels(field.size());
+  encodeKinoform(field, levels);
   return levels;
 }
 

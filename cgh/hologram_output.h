@@ -25,6 +25,8 @@ namespace holocast::cgh {
 // arg is taken in double; a sample with a NaN or infinite component also gives 0 (a field the
 // engine should never make, but the encoder must not turn it into undefined behaviour).
 std::vector<uint8_t> encodeKinoform(std::span<const std::complex<float>> field);
+// The same into `levels` (field.size() bytes: else Error(Internal)).
+void encodeKinoform(std::span<const std::complex<float>> field, std::span<uint8_t> levels);
 
 // XXH3-64 of the field's bytes (complex64, little-endian, row-major), as 16 hex digits.
 std::string fieldHash(std::span<const std::complex<float>> field);

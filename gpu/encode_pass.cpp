@@ -64,6 +64,12 @@ std::vector<uint8_t> KinoformEncoder::encode(const std::vector<std::complex<floa
 }
 
 std::vector<uint8_t> KinoformEncoder::encode(const Buffer& field) {
+  std::vector<uint8_t> levels;
+  encode(field, levels);
+  return levels;
+}
+
+void KinoformEncoder::encode(const Buffer& field, std::vector<uint8_t>& levels) {
   if (!field.handle() || field.size() < samples_ * sizeof(std::complex<float>))
     throw Error(ErrorKind::Internal, "KinoformEncoder: field buffer has " +
                                          std::to_string(field.size()) + " bytes, expected " +
@@ -72,7 +78,7 @@ std::vector<uint8_t> KinoformEncoder::encode(const Buffer& field) {
                                          std::to_string(height_) + " complex64)");
   dispatch(field.handle());
   const auto* bytes = static_cast<const uint8_t*>(output_.mapped());
-  return std::vector<uint8_t>(bytes, bytes + samples_);
+  levels.assign(bytes, bytes + samples_);
 }
 
 void KinoformEncoder::dispatch(VkBuffer field) {

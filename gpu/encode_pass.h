@@ -31,6 +31,8 @@ class KinoformEncoder {
   // The field already on the device: a storage buffer holding width·height complex64 samples
   // (re, im floats) from byte 0, written by earlier, finished submissions. Smaller: Error(Internal).
   std::vector<uint8_t> encode(const Buffer& field);
+  // The same into `levels` (resized to width·height: a stream's buffer, no allocation once sized).
+  void encode(const Buffer& field, std::vector<uint8_t>& levels);
 
   int width() const { return width_; }
   int height() const { return height_; }

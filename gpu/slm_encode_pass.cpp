@@ -107,6 +107,12 @@ std::vector<uint8_t> SlmEncoder::encode(const std::vector<std::complex<float>>& 
 }
 
 std::vector<uint8_t> SlmEncoder::encode(const Buffer& field, int slot) {
+  std::vector<uint8_t> frame;
+  encode(field, slot, frame);
+  return frame;
+}
+
+void SlmEncoder::encode(const Buffer& field, int slot, std::vector<uint8_t>& frame) {
   if (!field.handle() || field.size() < samples_ * sizeof(std::complex<float>))
     throw Error(ErrorKind::Internal,
                 concat("SlmEncoder: field buffer has ", std::to_string(field.size()),
@@ -114,7 +120,8 @@ std::vector<uint8_t> SlmEncoder::encode(const Buffer& field, int slot) {
                        " (", std::to_string(encoding_.width), "x", std::to_string(encoding_.height),
                        " complex64)"));
   dispatch(field.handle(), slot);
-  return frameCopy();
+  const auto* bytes = static_cast<const uint8_t*>(frame_.mapped());
+  frame.assign(bytes, bytes + encoding_.frameBytes());
 }
 
 void SlmEncoder::dispatch(VkBuffer field, int slot) {

@@ -50,6 +50,8 @@ class SlmEncoder {
   // The field already on the device: width·height complex64 samples from byte 0, written by
   // earlier, finished submissions. Smaller: Error(Internal).
   std::vector<uint8_t> encode(const Buffer& field, int slot = 0);
+  // The same into `frame` (resized to frameBytes(): a stream's buffer, no allocation once sized).
+  void encode(const Buffer& field, int slot, std::vector<uint8_t>& frame);
 
   void clearFrame();
   const cgh::SlmEncoding& encoding() const { return encoding_; }

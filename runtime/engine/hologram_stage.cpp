@@ -43,7 +43,8 @@ class GpuStage : public HologramStage {
     pass_->accumulate(s, fan, field_, restart);
   }
   void encode(int slot, std::vector<uint8_t>& frame) override {
-    frame = slm_ ? slm_->encode(field_.mean(), slot) : kinoform_->encode(field_.mean());
+    if (slm_) slm_->encode(field_.mean(), slot, frame);
+    else kinoform_->encode(field_.mean(), frame);
   }
   std::string device() const override { return ctx_.info().name; }
   std::string kernel() const override { return gpu::kernelName(kernel_); }
@@ -97,7 +98,8 @@ class FastCpuStage : public HologramStage {
   }
   void encode(int slot, std::vector<uint8_t>& frame) override {
     if (!encoding_) {
-      frame = cgh::encodeKinoform(mean_);
+      frame.resize(mean_.size());
+      cgh::encodeKinoform(mean_, frame);
       return;
     }
     cgh::encodeLevels(*encoding_, mean_, levels_);
