@@ -439,6 +439,105 @@ std::string clipName(const std::string& s, size_t width) {
   return s.size() <= width ? s : s.substr(0, width - 1) + "~";
 }
 
+// The options report refuses (it sweeps its own strides, offsets and models), and the models
+// of --sources, in order, once each.
+std::vector<cgh::SourceModel> checkedModels(const ReportOptions& o) {
+  if (!o.render.quality.empty())
+    throwUsage("--quality: report sweeps its own strides; give --strides");
+  if (o.render.stride != -1) throwUsage("--stride: report sweeps its own strides; give --strides");
+  if (o.render.offset != "0,0")
+    throwUsage("--offset: report casts offset 0,0 and, for the progressive curve, every offset");
+  if (o.out.empty()) throwUsage("--out: must not be empty");
+  if (o.strides.empty()) throwUsage("--strides: give at least one stride");
+  if (o.sources.empty()) throwUsage("--sources: give at least one of hit, cell");
+  if (o.render.source != "auto") throwUsage("--source: report sweeps its own models; give --sources");
+  std::vector<cgh::SourceModel> models;
+  for (const std::string& m : o.sources) {
+    const cgh::SourceModel model = m == "cell" ? cgh::SourceModel::Cell : cgh::SourceModel::Hit;
+    if (std::find(models.begin(), models.end(), model) == models.end()) models.push_back(model);
+  }
+  for (int s : o.strides)
+    if (s < 1) throwUsage("--strides: " + std::to_string(s) + " is not a stride (at least 1)");
+
+  return models;
+}
+
+// Every density of the sweep, coarse to fine: each stride of --strides at --theta-step and
+// stride 1 at each --theta-steps, for each model (the reference and stride 1 at --theta-step
+// for the hit model always). refIndex: the full fan at the finest step (the reference);
+// fullIndex: the full fan at --theta-step.
+std::vector<Density> sweepDensities(const ReportOptions& o, const cgh::HologramSettings& bs,
+                                    const std::vector<cgh::SourceModel>& models, size_t& refIndex,
+                                    size_t& fullIndex) {
+  std::vector<Density> densities;
+  auto addOne = [&](int stride, double thetaStep, cgh::SourceModel source) {
+    for (const Density& d : densities)
+      if (d.stride == stride && d.source == source &&
+          std::fabs(d.thetaStep - thetaStep) <= 1e-12 * thetaStep)
+        return;
+    cgh::HologramSettings s = bs;
+    s.stride = stride;
+    s.thetaStep = thetaStep;
+    Density d;
+    d.stride = stride;
+    d.thetaStep = thetaStep;
+    d.source = source;
+    d.fanN = cgh::makeFan(s).n;
+    d.raysPerAxis = raysPerAxis(d.fanN, stride);
+    densities.push_back(d);
+  };
+  auto addDensity = [&](int stride, double thetaStep) {
+    // The reference and stride 1 at --theta-step are the hit model's, whatever --sources says.
+    if (stride == 1 || std::find(models.begin(), models.end(), cgh::SourceModel::Hit) != models.end())
+      addOne(stride, thetaStep, cgh::SourceModel::Hit);
+    if (std::find(models.begin(), models.end(), cgh::SourceModel::Cell) != models.end())
+      addOne(stride, thetaStep, cgh::SourceModel::Cell);
+  };
+  for (int s : o.strides) addDensity(s, bs.thetaStep);
+  addDensity(1, bs.thetaStep);
+  double finest = bs.thetaStep;
+  for (const std::string& text : o.thetaSteps) {
+    const double step = cgh::parseAngle(text, "--theta-steps");
+    if (!(step > 0)) throwUsage("--theta-steps: '" + text + "' must be a positive angle");
+    addDensity(1, step);
+    finest = std::min(finest, step);
+  }
+  std::sort(densities.begin(), densities.end(), [](const Density& a, const Density& b) {
+    if (a.raysPerAxis != b.raysPerAxis) return a.raysPerAxis < b.raysPerAxis;
+    if (a.stride != b.stride) return a.stride > b.stride;
+    return a.source < b.source;
+  });
+  for (size_t k = 0; k < densities.size(); ++k) {
+    Density& d = densities[k];
+    if (d.source != cgh::SourceModel::Hit) continue;
+    if (d.stride == 1 && std::fabs(d.thetaStep - finest) <= 1e-12 * finest) {
+      d.reference = true;
+      refIndex = k;
+    }
+    if (d.stride == 1 && std::fabs(d.thetaStep - bs.thetaStep) <= 1e-12 * bs.thetaStep) {
+      d.full = true;
+      fullIndex = k;
+    }
+  }
+  return densities;
+}
+
+// Rays with independent random phases (a phase cell finer than the rays' spacing on the
+// surfaces) make a stride-s frame an unbiased but noisy estimate: ‖H_s − H‖/‖H‖ ≈ sqrt(s² − 1)
+// whatever the fan, and its intensity about s² too bright. True when every strided density of
+// the hit model shows it (within 25%); `ratios` gets each one's ‖H_s − H‖/‖H‖ / sqrt(s² − 1).
+bool stridedFramesAreNoise(const std::vector<Density>& densities, nlohmann::json& ratios) {
+  int count = 0, matching = 0;
+  for (const Density& d : densities)
+    if (d.stride > 1 && d.source == cgh::SourceModel::Hit && std::isfinite(d.fieldError)) {
+      const double ratio = d.fieldError / std::sqrt(double(d.stride) * d.stride - 1.0);
+      ratios.push_back({{"stride", d.stride}, {"theta_step_rad", d.thetaStep}, {"ratio", ratio}});
+      ++count;
+      matching += ratio > 0.75 && ratio < 1.25;
+    }
+  return count > 0 && matching == count;
+}
+
 // What a finished sweep hands to its outputs (the table, the CSV, the chart, the JSON).
 struct Sweep {
   const ReportOptions& o;
@@ -986,23 +1085,7 @@ CLI::App* addReportCommand(CLI::App& app, ReportOptions& o) {
 }
 
 int runReportCommand(const ReportOptions& o) {
-  if (!o.render.quality.empty())
-    throwUsage("--quality: report sweeps its own strides; give --strides");
-  if (o.render.stride != -1) throwUsage("--stride: report sweeps its own strides; give --strides");
-  if (o.render.offset != "0,0")
-    throwUsage("--offset: report casts offset 0,0 and, for the progressive curve, every offset");
-  if (o.out.empty()) throwUsage("--out: must not be empty");
-  if (o.strides.empty()) throwUsage("--strides: give at least one stride");
-  if (o.sources.empty()) throwUsage("--sources: give at least one of hit, cell");
-  if (o.render.source != "auto") throwUsage("--source: report sweeps its own models; give --sources");
-  std::vector<cgh::SourceModel> models;
-  for (const std::string& m : o.sources) {
-    const cgh::SourceModel model = m == "cell" ? cgh::SourceModel::Cell : cgh::SourceModel::Hit;
-    if (std::find(models.begin(), models.end(), model) == models.end()) models.push_back(model);
-  }
-  for (int s : o.strides)
-    if (s < 1) throwUsage("--strides: " + std::to_string(s) + " is not a stride (at least 1)");
-
+  const std::vector<cgh::SourceModel> models = checkedModels(o);
   RenderRequest base = makeRequest(o.render, o.scene);
   base.progress = false;
   // The report times the backend a render would take (auto: Vulkan on a GPU, else fast-cpu)
@@ -1015,57 +1098,8 @@ int runReportCommand(const ReportOptions& o) {
   const bool numerical = !cpuBackend && !o.noNumerical;
 
   // The densities, validated before anything is rendered.
-  std::vector<Density> densities;
-  auto addOne = [&](int stride, double thetaStep, cgh::SourceModel source) {
-    for (const Density& d : densities)
-      if (d.stride == stride && d.source == source &&
-          std::fabs(d.thetaStep - thetaStep) <= 1e-12 * thetaStep)
-        return;
-    cgh::HologramSettings s = bs;
-    s.stride = stride;
-    s.thetaStep = thetaStep;
-    Density d;
-    d.stride = stride;
-    d.thetaStep = thetaStep;
-    d.source = source;
-    d.fanN = cgh::makeFan(s).n;
-    d.raysPerAxis = raysPerAxis(d.fanN, stride);
-    densities.push_back(d);
-  };
-  auto addDensity = [&](int stride, double thetaStep) {
-    // The reference and stride 1 at --theta-step are the hit model's, whatever --sources says.
-    if (stride == 1 || std::find(models.begin(), models.end(), cgh::SourceModel::Hit) != models.end())
-      addOne(stride, thetaStep, cgh::SourceModel::Hit);
-    if (std::find(models.begin(), models.end(), cgh::SourceModel::Cell) != models.end())
-      addOne(stride, thetaStep, cgh::SourceModel::Cell);
-  };
-  for (int s : o.strides) addDensity(s, bs.thetaStep);
-  addDensity(1, bs.thetaStep);
-  double finest = bs.thetaStep;
-  for (const std::string& text : o.thetaSteps) {
-    const double step = cgh::parseAngle(text, "--theta-steps");
-    if (!(step > 0)) throwUsage("--theta-steps: '" + text + "' must be a positive angle");
-    addDensity(1, step);
-    finest = std::min(finest, step);
-  }
-  std::sort(densities.begin(), densities.end(), [](const Density& a, const Density& b) {
-    if (a.raysPerAxis != b.raysPerAxis) return a.raysPerAxis < b.raysPerAxis;
-    if (a.stride != b.stride) return a.stride > b.stride;
-    return a.source < b.source;
-  });
   size_t refIndex = 0, fullIndex = 0;
-  for (size_t k = 0; k < densities.size(); ++k) {
-    Density& d = densities[k];
-    if (d.source != cgh::SourceModel::Hit) continue;
-    if (d.stride == 1 && std::fabs(d.thetaStep - finest) <= 1e-12 * finest) {
-      d.reference = true;
-      refIndex = k;
-    }
-    if (d.stride == 1 && std::fabs(d.thetaStep - bs.thetaStep) <= 1e-12 * bs.thetaStep) {
-      d.full = true;
-      fullIndex = k;
-    }
-  }
+  std::vector<Density> densities = sweepDensities(o, bs, models, refIndex, fullIndex);
   int progressiveStride = o.progressive;
   if (progressiveStride < 0) {
     progressiveStride = 1;
@@ -1350,24 +1384,8 @@ int runReportCommand(const ReportOptions& o) {
   // true image (the main axis), then the fastest under each reconstruction-error budget.
   const Picks chosen = pickDensities(densities);
   const nlohmann::json& picks = chosen.picks;
-  // Rays with independent random phases (a phase cell finer than the rays' spacing on the
-  // surfaces) make a stride-s frame an unbiased but noisy estimate: ‖H_s − H‖/‖H‖ ≈ sqrt(s² − 1)
-  // whatever the fan, and its intensity about s² too bright. Said when every strided density
-  // at --theta-step shows it (within 25%).
   nlohmann::json noiseRatios = nlohmann::json::array();
-  bool noiseDominated = false;
-  {
-    int count = 0, matching = 0;
-    for (const Density& d : densities)
-      if (d.stride > 1 && d.source == cgh::SourceModel::Hit && std::isfinite(d.fieldError)) {
-        const double ratio = d.fieldError / std::sqrt(double(d.stride) * d.stride - 1.0);
-        noiseRatios.push_back(
-            {{"stride", d.stride}, {"theta_step_rad", d.thetaStep}, {"ratio", ratio}});
-        ++count;
-        matching += ratio > 0.75 && ratio < 1.25;
-      }
-    noiseDominated = count > 0 && matching == count;
-  }
+  const bool noiseDominated = stridedFramesAreNoise(densities, noiseRatios);
   const std::string noiseNote =
       "strided frames are noise-dominated here: the field error at stride s is about sqrt(s^2 - "
       "1), "
