@@ -538,6 +538,12 @@ bool stridedFramesAreNoise(const std::vector<Density>& densities, nlohmann::json
   return count > 0 && matching == count;
 }
 
+// What to pick, for the JSON and for the table's lines.
+struct Picks {
+  nlohmann::json picks = nlohmann::json::array();
+  std::vector<std::string> pickLines;
+};
+
 // What a finished sweep hands to its outputs (the table, the CSV, the chart, the JSON).
 struct Sweep {
   const ReportOptions& o;
@@ -555,29 +561,21 @@ struct Sweep {
   std::string deviceName, backend, propagationDevice, detailText, reducedNote;
   const Truth& truth;
   const std::vector<std::string>& notes;
+
+  // PREFIX.json: the sweep, its densities, the progressive curve and the picks.
+  nlohmann::json toJson(const nlohmann::json& picks, bool noiseDominated,
+                        const nlohmann::json& noiseRatios, const nlohmann::json& files) const;
+  std::string csvText() const;          // PREFIX.csv: a row per density and progressive point
+  std::vector<uint8_t> chartPng() const;  // PREFIX.png: error against time per frame
+  // The table on stdout, with the picks and the notes.
+  void printTable(const Picks& chosen, bool noiseDominated, const std::string& noiseNote,
+                  const std::string& jsonPath, const std::string& csvPath,
+                  const std::string& pngPath) const;
 };
 
 // PREFIX.json: the sweep, its densities, the progressive curve and the picks.
-nlohmann::json reportJson(const Sweep& w, const nlohmann::json& picks, bool noiseDominated,
-                          const nlohmann::json& noiseRatios, const nlohmann::json& files) {
-  [[maybe_unused]] const ReportOptions& o = w.o;
-  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
-  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
-  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
-  [[maybe_unused]] const size_t refIndex = w.refIndex;
-  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
-  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
-  [[maybe_unused]] const int S = w.S;
-  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
-  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
-  [[maybe_unused]] const size_t K = w.K, R = w.R;
-  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
-  [[maybe_unused]] const std::string& deviceName = w.deviceName;
-  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
-  [[maybe_unused]] const std::string& detailText = w.detailText;
-  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
-  [[maybe_unused]] const Truth& truth = w.truth;
-  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+nlohmann::json Sweep::toJson(const nlohmann::json& picks, bool noiseDominated,
+                             const nlohmann::json& noiseRatios, const nlohmann::json& files) const {
   // CSV.
   // JSON.
   nlohmann::json jobjects = nlohmann::json::array();
@@ -645,7 +643,7 @@ nlohmann::json reportJson(const Sweep& w, const nlohmann::json& picks, bool nois
   return {
       {"scene", o.scene},
       {"device", deviceName},
-      {"backend", w.backend},
+      {"backend", backend},
       {"reconstruction", propagationDevice},
       {"width", bs.width},
       {"height", bs.height},
@@ -692,11 +690,6 @@ nlohmann::json reportJson(const Sweep& w, const nlohmann::json& picks, bool nois
       {"files", files}};
 }
 
-// What to pick, for the JSON and for the table's lines.
-struct Picks {
-  nlohmann::json picks = nlohmann::json::array();
-  std::vector<std::string> pickLines;
-};
 
 Picks pickDensities(const std::vector<Density>& densities) {
   Picks out;
@@ -767,25 +760,7 @@ Picks pickDensities(const std::vector<Density>& densities) {
   return out;
 }
 
-std::string reportCsv(const Sweep& w) {
-  [[maybe_unused]] const ReportOptions& o = w.o;
-  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
-  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
-  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
-  [[maybe_unused]] const size_t refIndex = w.refIndex;
-  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
-  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
-  [[maybe_unused]] const int S = w.S;
-  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
-  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
-  [[maybe_unused]] const size_t K = w.K, R = w.R;
-  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
-  [[maybe_unused]] const std::string& deviceName = w.deviceName;
-  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
-  [[maybe_unused]] const std::string& detailText = w.detailText;
-  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
-  [[maybe_unused]] const Truth& truth = w.truth;
-  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+std::string Sweep::csvText() const {
   // CSV.
   std::ostringstream csv;
   csv << "kind,stride,theta_step_rad,rays_per_axis,rays_cast,k,offset_a,offset_b,seconds_per_frame,"
@@ -818,25 +793,7 @@ std::string reportCsv(const Sweep& w) {
   return csv.str();
 }
 
-std::vector<uint8_t> reportPng(const Sweep& w) {
-  [[maybe_unused]] const ReportOptions& o = w.o;
-  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
-  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
-  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
-  [[maybe_unused]] const size_t refIndex = w.refIndex;
-  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
-  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
-  [[maybe_unused]] const int S = w.S;
-  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
-  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
-  [[maybe_unused]] const size_t K = w.K, R = w.R;
-  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
-  [[maybe_unused]] const std::string& deviceName = w.deviceName;
-  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
-  [[maybe_unused]] const std::string& detailText = w.detailText;
-  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
-  [[maybe_unused]] const Truth& truth = w.truth;
-  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
+std::vector<uint8_t> Sweep::chartPng() const {
   // PNG: error against time per frame.
   cgh::LogLogChart chart;
   chart.title = "holocast report: " + std::filesystem::path(o.scene).filename().string() + ", " +
@@ -925,29 +882,10 @@ std::vector<uint8_t> reportPng(const Sweep& w) {
   return png;
 }
 
-void printReportTable(const Sweep& w, const Picks& chosen, bool noiseDominated,
-                      const std::string& noiseNote, const std::string& jsonPath,
-                      const std::string& csvPath, const std::string& pngPath) {
+void Sweep::printTable(const Picks& chosen, bool noiseDominated, const std::string& noiseNote,
+                       const std::string& jsonPath, const std::string& csvPath,
+                       const std::string& pngPath) const {
   const std::vector<std::string>& pickLines = chosen.pickLines;
-  const std::string backend = w.backend;
-  [[maybe_unused]] const ReportOptions& o = w.o;
-  [[maybe_unused]] const cgh::HologramSettings& bs = w.bs;
-  [[maybe_unused]] const cgh::Fan& baseFan = w.baseFan;
-  [[maybe_unused]] const std::vector<Density>& densities = w.densities;
-  [[maybe_unused]] const size_t refIndex = w.refIndex;
-  [[maybe_unused]] const std::vector<Object>& objects = w.objects;
-  [[maybe_unused]] const std::vector<ProgressivePoint>& curve = w.curve;
-  [[maybe_unused]] const int S = w.S;
-  [[maybe_unused]] const cgh::SourceModel progressiveModel = w.progressiveModel;
-  [[maybe_unused]] const std::vector<cgh::SourceModel>& models = w.models;
-  [[maybe_unused]] const size_t K = w.K, R = w.R;
-  [[maybe_unused]] const bool numerical = w.numerical, reduced = w.reduced;
-  [[maybe_unused]] const std::string& deviceName = w.deviceName;
-  [[maybe_unused]] const std::string& propagationDevice = w.propagationDevice;
-  [[maybe_unused]] const std::string& detailText = w.detailText;
-  [[maybe_unused]] const std::string& reducedNote = w.reducedNote;
-  [[maybe_unused]] const Truth& truth = w.truth;
-  [[maybe_unused]] const std::vector<std::string>& notes = w.notes;
   // The table.
   std::printf("holocast report: %s on %s (%s); reconstruction on %s\n", o.scene.c_str(),
               deviceName.c_str(), backend.c_str(), propagationDevice.c_str());
@@ -1407,13 +1345,13 @@ int runReportCommand(const ReportOptions& o) {
   const Sweep sweep{o, bs, baseFan, densities, refIndex, objects, curve, S, progressiveModel,
                     models, K, R, numerical, reduced, deviceName, backendName(base.backend),
                     propagationDevice, detailText, reducedNote, truth, notes};
-  const nlohmann::json j = reportJson(sweep, picks, noiseDominated, noiseRatios,
+  const nlohmann::json j = sweep.toJson(picks, noiseDominated, noiseRatios,
                                       {{"json", jsonPath}, {"csv", csvPath}, {"png", pngPath}});
   const std::string jsonText =
       j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 
-  const std::string csvText = reportCsv(sweep);
-  const std::vector<uint8_t> png = reportPng(sweep);
+  const std::string csvText = sweep.csvText();
+  const std::vector<uint8_t> png = sweep.chartPng();
 
   // The three files: all encoded first; a failure removes what was written.
   {
@@ -1439,7 +1377,7 @@ int runReportCommand(const ReportOptions& o) {
     return 0;
   }
 
-  printReportTable(sweep, chosen, noiseDominated, noiseNote, jsonPath, csvPath, pngPath);
+  sweep.printTable(chosen, noiseDominated, noiseNote, jsonPath, csvPath, pngPath);
   return 0;
 }
 
