@@ -338,13 +338,7 @@ void printKeys(bool autoPath) {
 
 int run(const DemoOptions& o) {
   cli::RenderRequest q = cli::makeRequest(o.render, o.scene);
-  // auto: a Vulkan device that is not a CPU one, else the CPU fast path (as holocast stream).
-  q.backend = cli::resolveBackend(
-      q.backend == cli::Backend::Auto && q.kernel != cli::Kernel::Auto ? cli::Backend::Vulkan : q.backend,
-      q.device);
-  if (q.backend == cli::Backend::Cpu)
-    throwUsage("--backend cpu: the double reference is for checks; the demo streams on vulkan or fast-cpu");
-  if (q.kernel == cli::Kernel::Plain) throwUsage("--kernel plain: a bench baseline; the demo runs the exact kernels");
+  cli::resolveStreamBackend(q, "the demo");  // auto: a GPU through Vulkan, else the CPU fast path
   const double step = cgh::parseLength(o.step, "--step");
   if (!(step > 0)) throwUsage("--step: must be a positive length, got '" + o.step + "'");
   const double hold = cgh::parseDuration(o.hold, "--hold");

@@ -49,6 +49,16 @@ Backend resolveBackend(Backend backend, const std::string& device) {
   return Backend::FastCpu;
 }
 
+void resolveStreamBackend(RenderRequest& q, const std::string& who) {
+  q.backend = resolveBackend(q.backend == Backend::Auto && q.kernel != Kernel::Auto ? Backend::Vulkan
+                                                                                    : q.backend,
+                             q.device);
+  if (q.backend == Backend::Cpu)
+    throwUsage("--backend cpu: the double reference is for checks; " + who + " runs on vulkan or fast-cpu");
+  if (q.kernel == Kernel::Plain)
+    throwUsage("--kernel plain: a bench baseline; " + who + " runs the exact kernels");
+}
+
 const char* backendName(Backend backend) {
   switch (backend) {
     case Backend::Vulkan: return "vulkan";

@@ -138,6 +138,11 @@ bool validationRequested();
 // Other backends are returned unchanged.
 Backend resolveBackend(Backend backend, const std::string& device);
 
+// The backend a stream runs on (holocast stream, record, replay, the demo): resolveBackend of
+// the request's, a Vulkan kernel named on the command line meaning Vulkan as for render; the
+// CPU reference and the plain kernel are refused (Error(Usage), naming `who`).
+void resolveStreamBackend(RenderRequest& request, const std::string& who);
+
 // "vulkan", "cpu", "fast-cpu", "auto": the names of --backend and of the JSON's "backend".
 const char* backendName(Backend backend);
 

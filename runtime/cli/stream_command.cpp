@@ -78,14 +78,7 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
                    const engine::FrameCallback& onFrame = {},
                    const engine::ControlCallback& control = {}) {
   RenderRequest q = makeRequest(options, scenePath);
-  // auto: a Vulkan device that is not a CPU one, else the CPU fast path (a Vulkan kernel named
-  // on the command line means Vulkan, as for render).
-  q.backend = resolveBackend(q.backend == Backend::Auto && q.kernel != Kernel::Auto ? Backend::Vulkan
-                                                                                    : q.backend,
-                             q.device);
-  if (q.backend == Backend::Cpu)
-    throwUsage("--backend cpu: the double reference is for checks; stream on vulkan or fast-cpu");
-  if (q.kernel == Kernel::Plain) throwUsage("--kernel plain: a bench baseline; streaming runs the exact kernels");
+  resolveStreamBackend(q, "streaming");  // auto: a GPU through Vulkan, else the CPU fast path
   engine::StreamSettings st;
   st.hologram = q.settings;
   const cgh::Fan fan = cgh::makeFan(st.hologram);

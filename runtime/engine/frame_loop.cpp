@@ -130,8 +130,7 @@ FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext* ctx, cons
     : scene(scene_),
       st(checked(st_)),
       sinks(std::move(sinks_)),
-      slm(st.encoding && !(st.encoding->plainKinoform() &&
-                           st.encoding->packing.kind == cgh::PackingKind::Gray8)),
+      slm(slmEncoded(st.encoding)),
       channels(slm ? st.encoding->packing.channels() : 1),
       slots(slm ? st.encoding->packing.slots() : 1),
       frameWidth(slm ? st.encoding->frameWidth() : st.hologram.width),

@@ -14,12 +14,12 @@
 #include "holocast/gpu/slm_encode_pass.h"
 
 namespace holocast::engine {
-namespace {
 
-// The plain kinoform keeps its exact encoder; an SLM's LUT, carriers or packing take the SLM's.
 bool slmEncoded(const std::optional<cgh::SlmEncoding>& e) {
   return e && !(e->plainKinoform() && e->packing.kind == cgh::PackingKind::Gray8);
 }
+
+namespace {
 
 class GpuStage : public HologramStage {
  public:

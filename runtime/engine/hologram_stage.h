@@ -45,6 +45,10 @@ class HologramStage {
   virtual void newRun() = 0;
 };
 
+// Whether frames take the SLM's encoding (its LUT, carriers or packing); false: the plain
+// kinoform of spec §7, which keeps its exact encoder.
+bool slmEncoded(const std::optional<cgh::SlmEncoding>& encoding);
+
 // On a Vulkan device, with the hologram kernel given.
 std::unique_ptr<HologramStage> makeGpuStage(gpu::VulkanContext& ctx, gpu::HologramKernel kernel,
                                             int width, int height,
