@@ -25,6 +25,9 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# Compressed glTF meshes: EXT_meshopt_compression and KHR_draco_mesh_compression.
+find_package(meshoptimizer CONFIG REQUIRED)
+find_package(draco CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
@@ -108,7 +111,7 @@ holocast_layer(holocast_cgh cgh)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/cgh/hologram_fast_cpu.cpp PROPERTIES
                             COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_link_libraries(holocast_cgh PUBLIC glm::glm nlohmann_json::nlohmann_json
-  PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH PkgConfig::KISSFFT Threads::Threads)
+  PRIVATE TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer draco::draco PkgConfig::STB PkgConfig::XXHASH PkgConfig::KISSFFT Threads::Threads)
 # The built-in SLM profiles (cgh/slm_profiles/*.json), embedded in the library.
 file(GLOB HOLOCAST_SLM_PROFILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cgh/slm_profiles/*.json)
 set(HOLOCAST_SLM_PROFILES_HEADER ${PROJECT_BINARY_DIR}/generated/slm_profiles_embedded.h)

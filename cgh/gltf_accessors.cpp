@@ -109,21 +109,78 @@ std::string componentName(int componentType, bool normalized) {
   }
 }
 
-const AccessorRequirement kPositionRequirement{
-    TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
+const AccessorRequirement kPositionRequirement{TINYGLTF_TYPE_VEC3,
+                                               {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}},
+                                               "VEC3 float", &kQuantizedPositionRequirement};
 
-const AccessorRequirement kNormalRequirement{
-    TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
+const AccessorRequirement kNormalRequirement{TINYGLTF_TYPE_VEC3,
+                                             {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}},
+                                             "VEC3 float", &kQuantizedNormalRequirement};
 
 const AccessorRequirement kTexcoordRequirement{
     TINYGLTF_TYPE_VEC2,
     {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
      {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
      {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
-    "VEC2 float, normalized unsigned byte or normalized unsigned short"};
+    "VEC2 float, normalized unsigned byte or normalized unsigned short",
+    &kQuantizedTexcoordRequirement};
 
-const AccessorRequirement kMorphDeltaRequirement{
-    TINYGLTF_TYPE_VEC3, {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}}, "VEC3 float"};
+const AccessorRequirement kMorphDeltaRequirement{TINYGLTF_TYPE_VEC3,
+                                                 {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}},
+                                                 "VEC3 float", &kQuantizedMorphPositionRequirement};
+
+const AccessorRequirement kMorphNormalDeltaRequirement{TINYGLTF_TYPE_VEC3,
+                                                       {{TINYGLTF_COMPONENT_TYPE_FLOAT, false}},
+                                                       "VEC3 float", &kQuantizedMorphNormalRequirement};
+
+const AccessorRequirement kQuantizedPositionRequirement{
+    TINYGLTF_TYPE_VEC3,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, false},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "VEC3 float, byte, unsigned byte, short or unsigned short (KHR_mesh_quantization)"};
+
+const AccessorRequirement kQuantizedNormalRequirement{
+    TINYGLTF_TYPE_VEC3,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true}},
+    "VEC3 float, normalized byte or normalized short (KHR_mesh_quantization)"};
+
+const AccessorRequirement kQuantizedTexcoordRequirement{
+    TINYGLTF_TYPE_VEC2,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, false},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false},
+     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true}},
+    "VEC2 float, byte, unsigned byte, short or unsigned short (KHR_mesh_quantization)"};
+
+const AccessorRequirement kQuantizedMorphPositionRequirement{
+    TINYGLTF_TYPE_VEC3,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, false},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true}},
+    "VEC3 float, byte or short (KHR_mesh_quantization)"};
+
+const AccessorRequirement kQuantizedMorphNormalRequirement{
+    TINYGLTF_TYPE_VEC3,
+    {{TINYGLTF_COMPONENT_TYPE_FLOAT, false},
+     {TINYGLTF_COMPONENT_TYPE_BYTE, true},
+     {TINYGLTF_COMPONENT_TYPE_SHORT, true}},
+    "VEC3 float, normalized byte or normalized short (KHR_mesh_quantization)"};
 
 const AccessorRequirement kJointsRequirement{TINYGLTF_TYPE_VEC4,
                                              {{TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false},
@@ -184,7 +241,7 @@ uint32_t readUnsigned(const unsigned char* p, int componentType) {
   }
 }
 
-float readFloatComponent(const unsigned char* p, int componentType) {
+float readFloatComponent(const unsigned char* p, int componentType, bool normalized) {
   switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {
       uint32_t bits = readLe32(p);
@@ -193,14 +250,19 @@ float readFloatComponent(const unsigned char* p, int componentType) {
       return v;
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      return float(double(p[0]) / 255.0);
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-      return float(double(readUnsigned(p, componentType)) / 65535.0);
-    case TINYGLTF_COMPONENT_TYPE_BYTE:  // max(c / 127, -1)
-      return float(std::max(double(static_cast<int8_t>(p[0])) / 127.0, -1.0));
-    case TINYGLTF_COMPONENT_TYPE_SHORT:  // max(c / 32767, -1)
-      return float(std::max(
-          double(static_cast<int16_t>(uint16_t(readUnsigned(p, componentType)))) / 32767.0, -1.0));
+      return normalized ? float(double(p[0]) / 255.0) : float(p[0]);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      const uint32_t v = readUnsigned(p, componentType);
+      return normalized ? float(double(v) / 65535.0) : float(v);
+    }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {  // max(c / 127, -1)
+      const int8_t v = static_cast<int8_t>(p[0]);
+      return normalized ? float(std::max(double(v) / 127.0, -1.0)) : float(v);
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {  // max(c / 32767, -1)
+      const int16_t v = static_cast<int16_t>(uint16_t(readUnsigned(p, componentType)));
+      return normalized ? float(std::max(double(v) / 32767.0, -1.0)) : float(v);
+    }
     default:
       return 0.0f;  // excluded by AccessorRequirement
   }

@@ -410,7 +410,9 @@ void checkAssetAndExtensions(const std::string& file, const json& doc,
     fail("asset.minVersion", "the asset needs glTF " + std::to_string(major) + "." +
                                  std::to_string(minor) + "; holocast implements glTF 2.0");
 
-  static const std::array<std::string_view, 1> kImplemented = {"KHR_lights_punctual"};
+  static const std::array<std::string_view, 4> kImplemented = {
+      "KHR_lights_punctual", "KHR_mesh_quantization", "EXT_meshopt_compression",
+      "KHR_draco_mesh_compression"};
   auto names = [&](const char* field) {
     std::vector<std::string> list;
     auto found = doc.find(field);
@@ -531,6 +533,32 @@ std::vector<SourceImage> collectImages(const std::string& file, const json& doc)
     images.push_back(std::move(image));
   }
   return images;
+}
+
+DetachedIndices detachViewlessIndices(json& doc) {
+  DetachedIndices detached;
+  auto meshes = doc.find("meshes");
+  auto accessors = doc.find("accessors");
+  if (meshes == doc.end() || !meshes->is_array() || accessors == doc.end() || !accessors->is_array())
+    return detached;  // tinygltf and the importer report what is wrong
+  for (size_t m = 0; m < meshes->size(); ++m) {
+    json& mesh = (*meshes)[m];
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    json& primitives = mesh["primitives"];
+    for (size_t p = 0; p < primitives.size(); ++p) {
+      json& primitive = primitives[p];
+      if (!primitive.is_object()) continue;
+      auto indices = primitive.find("indices");
+      if (indices == primitive.end() || !indices->is_number_integer()) continue;
+      const int64_t a = indices->get<int64_t>();
+      if (a < 0 || size_t(a) >= accessors->size() || !(*accessors)[size_t(a)].is_object() ||
+          (*accessors)[size_t(a)].contains("bufferView"))
+        continue;
+      detached[{m, p}] = int(a);
+      primitive.erase(indices);
+    }
+  }
+  return detached;
 }
 
 double srgbToLinear(double encoded) {

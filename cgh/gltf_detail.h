@@ -1,6 +1,7 @@
-// The glTF importer's parts, shared by its three files (internal to cgh/, not an interface):
+// The glTF importer's parts, shared by its four files (internal to cgh/, not an interface):
 // cgh/gltf_container.cpp reads the file, the .glb container, the buffers and the images with
-// their URIs; cgh/gltf_accessors.cpp checks and decodes accessors; cgh/gltf_import.cpp turns the
+// their URIs; cgh/gltf_accessors.cpp checks and decodes accessors; cgh/gltf_compression.cpp
+// decodes meshopt buffer views and Draco primitives; cgh/gltf_import.cpp turns the
 // objects (nodes, meshes, materials, textures, skins, animations, lights, cameras) into a Scene.
 // Every message is one line that names the file and the object at fault (spec §10).
 #pragma once
@@ -11,10 +12,13 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <map>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "holocast/cgh/tiny_gltf_include.h"
 
 namespace holocast::cgh::gltf_detail {
 
@@ -177,6 +181,12 @@ std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc,
 
 std::vector<SourceImage> collectImages(const std::string& file, const json& doc);
 
+// Primitives whose indices accessor has no bufferView (valid glTF: zeros or sparse, and every
+// Draco primitive's), keyed by (mesh, primitive), with that accessor; their "indices" are taken
+// out of doc, since tinygltf 2.7 refuses such files whole.
+using DetachedIndices = std::map<std::pair<size_t, size_t>, int>;
+DetachedIndices detachViewlessIndices(json& doc);
+
 // --- images -------------------------------------------------------------------------------------
 
 // The sRGB EOTF (IEC 61966-2-1), exact in double.
@@ -197,6 +207,8 @@ struct AccessorRequirement {
   int type;                                      // TINYGLTF_TYPE_*
   std::vector<std::pair<int, bool>> components;  // allowed (componentType, normalized)
   const char* description;                       // for messages: "VEC3 float"
+  // What the use allows where the file declares KHR_mesh_quantization; null: the same.
+  const AccessorRequirement* withQuantization = nullptr;
 };
 
 extern const AccessorRequirement kPositionRequirement;
@@ -205,9 +217,18 @@ extern const AccessorRequirement kNormalRequirement;
 
 extern const AccessorRequirement kTexcoordRequirement;
 
-// Morph target displacements (spec §3.7.2.2; normalized integers only with
-// KHR_mesh_quantization, which holocast does not support).
+// Morph target displacements (spec §3.7.2.2): of POSITION, and of NORMAL.
 extern const AccessorRequirement kMorphDeltaRequirement;
+extern const AccessorRequirement kMorphNormalDeltaRequirement;
+
+// What KHR_mesh_quantization allows besides, where a file declares it: integer positions
+// (normalized or not, dequantized by the node transforms), normalized byte and short normals,
+// and integer texture coordinates; morph target deltas likewise (signed only).
+extern const AccessorRequirement kQuantizedPositionRequirement;
+extern const AccessorRequirement kQuantizedNormalRequirement;
+extern const AccessorRequirement kQuantizedTexcoordRequirement;
+extern const AccessorRequirement kQuantizedMorphPositionRequirement;
+extern const AccessorRequirement kQuantizedMorphNormalRequirement;
 
 // Skinning (spec §3.7.3.1): joint numbers are unsigned byte or short, weights float or
 // normalized unsigned byte or short; inverse bind matrices MAT4 float.
@@ -232,13 +253,14 @@ extern const AccessorRequirement kAnimationWeightsRequirement;
 
 uint32_t readUnsigned(const unsigned char* p, int componentType);
 
-// One component as float: float as stored, or a normalized integer by spec §3.11's rules.
-float readFloatComponent(const unsigned char* p, int componentType);
+// One component as float: float as stored, a normalized integer by spec §3.11's rules, or an
+// unnormalized integer as its value (KHR_mesh_quantization).
+float readFloatComponent(const unsigned char* p, int componentType, bool normalized);
 
 template <typename T>
-T readComponent(const unsigned char* p, int componentType) {
+T readComponent(const unsigned char* p, int componentType, bool normalized) {
   if constexpr (std::is_same_v<T, float>) {
-    return readFloatComponent(p, componentType);
+    return readFloatComponent(p, componentType, normalized);
   } else {
     return readUnsigned(p, componentType);
   }
@@ -249,5 +271,21 @@ struct ViewBytes {
   const unsigned char* data = nullptr;
   size_t size = 0;
 };
+
+// --- compressed meshes (cgh/gltf_compression.cpp) ---------------------------------------------
+
+// The decoded bytes of an EXT_meshopt_compression buffer view (its byteLength of them), or
+// Error(Input) naming what is wrong. decodedLimit bounds what may be allocated.
+std::vector<unsigned char> decodeMeshoptView(const std::string& file, size_t viewIndex,
+                                             const tinygltf::BufferView& view,
+                                             const std::vector<SourceBuffer>& buffers,
+                                             uint64_t decodedLimit);
+
+// The accessors a KHR_draco_mesh_compression primitive decodes to (its attributes' and its
+// indices'), each as tightly packed bytes of the accessor's type and count.
+std::map<int, std::vector<unsigned char>> decodeDracoPrimitive(
+    const std::string& file, const std::string& primitiveAt, const tinygltf::Model& model,
+    const tinygltf::Primitive& primitive, int indicesAccessor, ViewBytes compressed,
+    uint64_t decodedLimit);
 
 }  // namespace holocast::cgh::gltf_detail

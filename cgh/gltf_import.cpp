@@ -44,12 +44,16 @@ using namespace gltf_detail;
 class Importer {
  public:
   Importer(std::string file, std::string baseDir, const tinygltf::Model& model,
-           std::vector<SourceBuffer> buffers, std::vector<SourceImage> images)
+           std::vector<SourceBuffer> buffers, std::vector<SourceImage> images,
+           DetachedIndices detachedIndices)
       : file_(std::move(file)),
         baseDir_(std::move(baseDir)),
         model_(model),
         buffers_(std::move(buffers)),
-        images_(std::move(images)) {}
+        images_(std::move(images)),
+        detachedIndices_(std::move(detachedIndices)),
+        quantized_(std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
+                             "KHR_mesh_quantization") != model.extensionsUsed.end()) {}
 
   Scene run();
 
@@ -93,6 +97,8 @@ class Importer {
   void importAnimations();
   void importSampler(size_t animationIndex, size_t samplerIndex, AnimationPath path, int components,
                      const std::string& at);
+  void decodeMeshoptViews();
+  void decodeDraco(const tinygltf::Primitive& source, int indicesAccessor, const std::string& at);
   std::optional<Primitive> importPrimitive(size_t meshIndex, size_t primitiveIndex);
   ViewBytes viewBytes(int viewIndex, const std::string& where) const;
   template <typename T>
@@ -104,10 +110,16 @@ class Importer {
   const tinygltf::Model& model_;
   std::vector<SourceBuffer> buffers_;  // the file's buffers, by index (tinygltf's are empty)
   std::vector<SourceImage> images_;    // the file's images, by index (tinygltf's are empty)
+  DetachedIndices detachedIndices_;   // indices that tinygltf was not shown
   Scene scene_;
   std::vector<int> lightSlot_;  // file light -> Scene::lights index; -1: skipped
   uint64_t decodedBytes_ = 0;   // vertex and index data decoded so far (kMaxDecodedBytes)
   uint64_t texturePixels_ = 0;  // texels decoded so far (kMaxTotalTexturePixels)
+  bool quantized_ = false;      // the file declares KHR_mesh_quantization
+  // EXT_meshopt_compression views, decoded (by view index), and accessors that a Draco
+  // primitive decoded (by accessor index): they stand in for the file's bytes.
+  std::map<size_t, std::vector<unsigned char>> decodedViews_;
+  std::map<int, std::vector<unsigned char>> decodedAccessors_;
 };
 
 Scene Importer::run() {
@@ -116,6 +128,7 @@ Scene Importer::run() {
   for (const tinygltf::Camera& camera : model_.cameras)
     scene_.cameras.push_back(Camera{camera.name, camera.type != "orthographic"});
   // Every material, light and mesh is read and checked, whether the scene uses it or not.
+  decodeMeshoptViews();
   importMaterials();
   importLights();
   scene_.meshes.resize(model_.meshes.size());
@@ -726,6 +739,13 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
     auto found = source.attributes.find(semantic);
     return found == source.attributes.end() ? -1 : found->second;
   };
+  int indicesAccessor = source.indices;
+  if (auto detached = detachedIndices_.find({meshIndex, primitiveIndex});
+      detached != detachedIndices_.end())
+    indicesAccessor = detached->second;
+  if (source.extensions.count("KHR_draco_mesh_compression") != 0)
+    decodeDraco(source, indicesAccessor, at);
+
   // Spec §3.7.2.1: without POSITION the primitive is not rendered.
   int positionAccessor = attribute("POSITION");
   if (positionAccessor == -1) {
@@ -776,7 +796,9 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
       const std::string targetAt =
           at + ".targets[" + std::to_string(t) + "]." + semantic;
       if (semantic != "POSITION" && semantic != "NORMAL") continue;
-      std::vector<float> deltas = readAccessor<float>(accessor, targetAt, kMorphDeltaRequirement);
+      std::vector<float> deltas = readAccessor<float>(
+          accessor, targetAt,
+          semantic == "POSITION" ? kMorphDeltaRequirement : kMorphNormalDeltaRequirement);
       sameCount(deltas.size() / 3, targetAt);
       std::vector<glm::vec3>& out = semantic == "POSITION" ? target.positions : target.normals;
       out.resize(vertexCount);
@@ -850,8 +872,8 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
 
   std::vector<uint32_t> indices;
   const std::string indicesAt = at + ".indices";
-  if (source.indices != -1) {
-    indices = readAccessor<uint32_t>(source.indices, indicesAt, kIndexRequirement);
+  if (indicesAccessor != -1) {
+    indices = readAccessor<uint32_t>(indicesAccessor, indicesAt, kIndexRequirement);
     for (size_t i = 0; i < indices.size(); ++i)
       if (indices[i] >= vertexCount)
         fail(indicesAt, "index " + std::to_string(indices[i]) + " at element " + std::to_string(i) +
@@ -891,9 +913,42 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
   return primitive;
 }
 
-// The bytes of a buffer view, checked to lie inside its buffer.
+// Every EXT_meshopt_compression buffer view, decoded once before anything reads it.
+void Importer::decodeMeshoptViews() {
+  for (size_t v = 0; v < model_.bufferViews.size(); ++v) {
+    const tinygltf::BufferView& view = model_.bufferViews[v];
+    if (view.extensions.count("EXT_meshopt_compression") == 0) continue;
+    std::vector<unsigned char> bytes =
+        decodeMeshoptView(file_, v, view, buffers_, kMaxDecodedBytes - decodedBytes_);
+    spend(bytes.size(), pointer("bufferViews", v));
+    decodedViews_[v] = std::move(bytes);
+  }
+}
+
+// A KHR_draco_mesh_compression primitive: its accessors decoded, for readAccessor.
+void Importer::decodeDraco(const tinygltf::Primitive& source, int indicesAccessor,
+                           const std::string& at) {
+  const tinygltf::Value& ext = source.extensions.at("KHR_draco_mesh_compression");
+  const std::string where = at + ".extensions.KHR_draco_mesh_compression.bufferView";
+  if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsNumber())
+    fail(where, "is missing or not a number");
+  const double view = ext.Get("bufferView").GetNumberAsDouble();
+  if (!(view >= 0 && view < double(INT_MAX)) || view != std::floor(view))
+    fail(where, formatNumber(view) + " is not a buffer view index");
+  const ViewBytes compressed = viewBytes(int(view), where);
+  for (auto& [accessor, bytes] : decodeDracoPrimitive(file_, at, model_, source, indicesAccessor,
+                                                      compressed, kMaxDecodedBytes - decodedBytes_)) {
+    spend(bytes.size(), at);
+    decodedAccessors_[accessor] = std::move(bytes);
+  }
+}
+
+// The bytes of a buffer view, checked to lie inside its buffer (or decoded, for a compressed
+// one).
 ViewBytes Importer::viewBytes(int viewIndex, const std::string& where) const {
   size_t v = checkIndex(viewIndex, model_.bufferViews, "bufferViews", where + ".bufferView");
+  if (auto decoded = decodedViews_.find(v); decoded != decodedViews_.end())
+    return {decoded->second.data(), decoded->second.size()};
   const tinygltf::BufferView& view = model_.bufferViews[v];
   const std::string viewAt = where + ": " + pointer("bufferViews", v);
   size_t b = checkIndex(view.buffer, buffers_, "buffers", viewAt + ".buffer");
@@ -919,14 +974,24 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
   size_t index = checkIndex(accessorIndex, model_.accessors, "accessors", where);
   const tinygltf::Accessor& accessor = model_.accessors[index];
   const std::string at = where + ": " + pointer("accessors", index);
-  bool allowed = accessor.type == requirement.type;
-  bool componentAllowed = false;
-  for (auto [componentType, normalized] : requirement.components)
-    componentAllowed |=
-        accessor.componentType == componentType && accessor.normalized == normalized;
-  if (!allowed || !componentAllowed)
-    fail(at, "must be " + std::string(requirement.description) + ", is " + typeName(accessor.type) +
-                 " " + componentName(accessor.componentType, accessor.normalized));
+  auto allows = [&](const AccessorRequirement& r) {
+    bool componentAllowed = false;
+    for (auto [componentType, normalized] : r.components)
+      componentAllowed |=
+          accessor.componentType == componentType && accessor.normalized == normalized;
+    return accessor.type == r.type && componentAllowed;
+  };
+  const AccessorRequirement& allowed =
+      quantized_ && requirement.withQuantization ? *requirement.withQuantization : requirement;
+  if (!allows(allowed)) {
+    const bool hint = !quantized_ && requirement.withQuantization &&
+                      allows(*requirement.withQuantization);
+    fail(at, "must be " + std::string(allowed.description) + ", is " + typeName(accessor.type) +
+                 " " + componentName(accessor.componentType, accessor.normalized) +
+                 (hint ? " (allowed by KHR_mesh_quantization, which the file does not declare in "
+                         "extensionsUsed)"
+                       : ""));
+  }
   const size_t components = size_t(typeComponents(accessor.type));
   const size_t bytesPerComponent = size_t(componentBytes(accessor.componentType));
   const size_t elementBytes = components * bytesPerComponent;
@@ -934,7 +999,20 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
   if (count < 1) fail(at + ".count", "must be at least 1");
 
   std::vector<T> values;
-  if (accessor.bufferView == -1) {
+  if (auto decoded = decodedAccessors_.find(int(index)); decoded != decodedAccessors_.end()) {
+    // Decoded from a Draco primitive, tightly packed, count elements (decodeDracoPrimitive).
+    const std::vector<unsigned char>& bytes = decoded->second;
+    if (bytes.size() != count * elementBytes)
+      fail(at, "decodes to " + std::to_string(bytes.size()) + " bytes, not " +
+                   std::to_string(count) + " elements of " + std::to_string(elementBytes));
+    spend(count * components * sizeof(T), at);
+    values.resize(count * components);
+    for (size_t e = 0; e < count; ++e)
+      for (size_t c = 0; c < components; ++c)
+        values[e * components + c] =
+            readComponent<T>(bytes.data() + e * elementBytes + c * bytesPerComponent,
+                             accessor.componentType, accessor.normalized);
+  } else if (accessor.bufferView == -1) {
     if (count > kMaxZeroAccessorElements)
       fail(at + ".count", std::to_string(count) +
                               " elements without a bufferView exceed holocast's limit of " +
@@ -975,7 +1053,8 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
     for (size_t e = 0; e < count; ++e)
       for (size_t c = 0; c < components; ++c)
         values[e * components + c] =
-            readComponent<T>(base + e * stride + c * bytesPerComponent, accessor.componentType);
+            readComponent<T>(base + e * stride + c * bytesPerComponent, accessor.componentType,
+                            accessor.normalized);
   }
 
   if (accessor.sparse.isSparse) {
@@ -1015,8 +1094,9 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
                                         std::to_string(k) + " is out of range (count " +
                                         std::to_string(count) + ")");
       for (size_t c = 0; c < components; ++c)
-        values[size_t(target) * components + c] = readComponent<T>(
-            sparseValues + k * elementBytes + c * bytesPerComponent, accessor.componentType);
+        values[size_t(target) * components + c] =
+            readComponent<T>(sparseValues + k * elementBytes + c * bytesPerComponent,
+                             accessor.componentType, accessor.normalized);
     }
   }
 
@@ -1055,6 +1135,7 @@ Scene importGltf(const std::string& path) {
   tinygltf::Model model;
   std::vector<SourceBuffer> buffers;
   std::vector<SourceImage> images;
+  DetachedIndices detached;
   std::vector<std::string> warnings;  // of the checks before tinygltf parses
   std::string err, warn;
   bool loaded = false;
@@ -1071,6 +1152,7 @@ Scene importGltf(const std::string& path) {
     checkAssetAndExtensions(path, doc, &warnings);
     buffers = loadBuffers(path, doc, binary ? &glb : nullptr, baseDir);
     images = collectImages(path, doc);
+    detached = detachViewlessIndices(doc);
     doc.erase("buffers");
     doc.erase("images");
     integralFloatsToIntegers(doc);
@@ -1099,7 +1181,9 @@ Scene importGltf(const std::string& path) {
   // On success tinygltf's messages (err, warn) are left out: they complain of properties that
   // it wants and glTF makes optional (a skin without inverseBindMatrices, ...), in objects that
   // holocast does not read.
-  Scene scene = Importer(path, baseDir, model, std::move(buffers), std::move(images)).run();
+  Scene scene = Importer(path, baseDir, model, std::move(buffers), std::move(images),
+                         std::move(detached))
+                    .run();
   scene.warnings.insert(scene.warnings.begin(), warnings.begin(), warnings.end());
   return scene;
 }

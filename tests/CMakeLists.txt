@@ -6,7 +6,7 @@ file(GLOB HOLOCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 list(FILTER HOLOCAST_TEST_SOURCES EXCLUDE REGEX ".*/test_usb_mock\\.cpp$")
 # The CPU layers' tests (cgh/ and anim/ only, no Vulkan, no display, no CLI): their own binary,
 # which links no Vulkan and runs where there is no Vulkan driver at all (ctest -L cpu).
-set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_gltf_import test_hologram_fast_cpu
+set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_gltf_compression test_gltf_import test_hologram_fast_cpu
     test_image_quality test_outputs test_propagation test_scene_builder test_units
     test_validator_corpus test_watertight)
 list(TRANSFORM HOLOCAST_CPU_TESTS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
@@ -14,8 +14,9 @@ list(TRANSFORM HOLOCAST_CPU_TESTS APPEND .cpp)
 list(REMOVE_ITEM HOLOCAST_TEST_SOURCES ${HOLOCAST_CPU_TESTS})
 add_executable(holocast_cpu_tests ${HOLOCAST_CPU_TESTS})
 target_include_directories(holocast_cpu_tests PRIVATE ${PROJECT_SOURCE_DIR})
+# meshoptimizer and Draco: the compression tests encode their files with them.
 target_link_libraries(holocast_cpu_tests PRIVATE holocast_anim holocast_cgh GTest::gtest_main
-  TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH)
+  TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::XXHASH meshoptimizer::meshoptimizer draco::draco)
 target_compile_definitions(holocast_cpu_tests PRIVATE
   HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data" HOLOCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

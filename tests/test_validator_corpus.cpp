@@ -36,9 +36,6 @@ const std::filesystem::path kCorpus = std::filesystem::path(HOLOCAST_TEST_DATA) 
 const std::map<std::string, std::string> kRefusedValidFiles = {
     // glTF 2.0 §3.2: an asset whose minVersion is newer than the client's must not be loaded.
     {"base/data/asset/min_version_valid.gltf", "asset.minVersion: the asset needs glTF 2.1"},
-    // glTF 2.0 §3.12: quantized positions need KHR_mesh_quantization, which the file requires.
-    {"ext/KHR_mesh_quantization/data/primitive/valid.gltf",
-     "extension 'KHR_mesh_quantization' is required but not supported"},
     // Their meshes read a .gltf buffer without uri: there is no geometry data to import (the
     // validator checks the JSON and skips the data it does not have).
     {"base/data/root/named_objects.gltf", "buffers[0]: has no uri"},
@@ -46,9 +43,6 @@ const std::map<std::string, std::string> kRefusedValidFiles = {
     // tinygltf 2.7 refuses the whole file over an accessor whose type is none of the seven glTF
     // types, even an unused one (the validator only warns).
     {"base/data/accessor/unknown_type.gltf", "Unsupported `type` for accessor object"},
-    // tinygltf 2.7 refuses an indices accessor without a bufferView (valid glTF: all zeros, or
-    // sparse).
-    {"base/data/mesh/valid.gltf", "accessor[0] invalid bufferView"},
 };
 
 struct Outcome {
