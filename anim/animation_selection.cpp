@@ -41,13 +41,54 @@ AnimationSelection AnimationSelection::parse(const std::string& text) {
   return selection;
 }
 
+namespace {
+
+// Do the scene's animations target pairwise disjoint sets of nodes?
+bool animationsDisjoint(const cgh::Scene& scene) {
+  std::vector<int> owner(scene.nodes.size(), -1);
+  for (size_t a = 0; a < scene.animations.size(); ++a)
+    for (const cgh::AnimationChannel& channel : scene.animations[a].channels) {
+      if (channel.node < 0 || size_t(channel.node) >= owner.size()) continue;
+      int& o = owner[size_t(channel.node)];
+      if (o >= 0 && o != int(a)) return false;
+      o = int(a);
+    }
+  return true;
+}
+
+std::string animationNames(const cgh::Scene& scene) {
+  std::string names;
+  for (size_t a = 0; a < scene.animations.size(); ++a) {
+    const std::string& name = scene.animations[a].name;
+    names += (a ? ", " : "") + (name.empty() ? std::to_string(a) : "'" + name + "'");
+  }
+  return names;
+}
+
+}  // namespace
+
+std::string defaultSelectionNote(const cgh::Scene& scene, const AnimationSelection& selection) {
+  const size_t count = scene.animations.size();
+  if (selection.kind != AnimationSelection::Kind::Default || count < 2) return {};
+  if (animationsDisjoint(scene))
+    return "playing all " + std::to_string(count) + " animations (" + animationNames(scene) +
+           "): they move different nodes";
+  return "playing animation 0 of " + std::to_string(count) + " (" + animationNames(scene) +
+         "), which move some of the same nodes; --animation all plays them all, a later one "
+         "winning where two drive the same target";
+}
+
 std::vector<int> selectAnimations(const cgh::Scene& scene,
                                   const AnimationSelection& selection) {
   const int count = int(scene.animations.size());
   std::vector<int> chosen;
   switch (selection.kind) {
     case AnimationSelection::Kind::Default:
-      if (count > 0) chosen.push_back(0);
+      // One action per object (Blender's export): they can only all be meant to play.
+      if (count > 1 && animationsDisjoint(scene))
+        for (int i = 0; i < count; ++i) chosen.push_back(i);
+      else if (count > 0)
+        chosen.push_back(0);
       break;
     case AnimationSelection::Kind::All:
       for (int i = 0; i < count; ++i) chosen.push_back(i);

@@ -1,5 +1,6 @@
-// Which animations of a scene play: all, one by name or index, or (by default) animation 0,
-// as glTF viewers do.
+// Which animations of a scene play: all, one by name or index, or by default every animation
+// when they move different nodes (as Blender exports one action per object) and otherwise
+// animation 0, as glTF viewers do.
 //
 // Contract: parse() reads the text of `--animation`: "" -> the default, "all", a decimal index,
 // a comma-separated list of indices and names (several at once, applied in that order; a
@@ -28,5 +29,10 @@ struct AnimationSelection {
 };
 
 std::vector<int> selectAnimations(const cgh::Scene& scene, const AnimationSelection& selection);
+
+// For the default selection of a scene with several animations, one line that says what plays
+// and why: all of them (they target disjoint nodes), or animation 0 with the names of the others
+// and the option that plays them all. Empty for any other selection or scene.
+std::string defaultSelectionNote(const cgh::Scene& scene, const AnimationSelection& selection);
 
 }  // namespace holocast::anim

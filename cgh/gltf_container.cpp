@@ -430,8 +430,48 @@ void checkAssetAndExtensions(const std::string& file, const json& doc,
   for (const std::string& name : names("extensionsRequired"))
     throwInput(oneLine(file + ": extension " + quoted(name) + " is required but not supported"));
   for (const std::string& name : names("extensionsUsed"))
-    warnings->push_back(
-        oneLine("extension " + quoted(name) + " is used but not supported; ignored"));
+    warnings->push_back(oneLine("extension " + quoted(name) + " is not supported: " +
+                                ignoredExtensionEffect(name)));
+}
+
+std::string ignoredExtensionEffect(const std::string& name) {
+  // What the hologram would have shown with the extension, for those a user is likely to meet.
+  static const std::map<std::string, std::string, std::less<>> kEffects = {
+      {"KHR_materials_unlit", "the material would be unlit; holocast shades it by spec §3"},
+      {"KHR_materials_pbrSpecularGlossiness",
+       "the diffuse factor and texture would be the base colour; the material's own "
+       "baseColorFactor is used"},
+      {"KHR_materials_transmission", "light would pass through the surface; it is shaded opaque"},
+      {"KHR_materials_volume", "the volume's attenuation would tint what lies behind; it is shaded opaque"},
+      {"KHR_materials_ior", "the index of refraction only matters for specular and transmitted "
+                            "light, which spec §3's diffuse model has none of"},
+      {"KHR_materials_clearcoat", "a specular coat would add glints; shading is diffuse only"},
+      {"KHR_materials_sheen", "a sheen would brighten grazing angles; shading is diffuse only"},
+      {"KHR_materials_specular", "the specular strength only matters for glints; shading is diffuse only"},
+      {"KHR_materials_iridescence", "thin-film colours only matter for glints; shading is diffuse only"},
+      {"KHR_materials_anisotropy", "anisotropic glints; shading is diffuse only"},
+      {"KHR_materials_dispersion", "dispersion only matters for transmitted light; it is shaded opaque"},
+      {"KHR_materials_variants", "other material variants could be chosen; the default materials are used"},
+      {"KHR_texture_basisu", "its KTX2 textures would be used; holocast decodes PNG and JPEG, so "
+                             "materials whose only image is KTX2 are untextured"},
+      {"EXT_texture_webp", "its WebP textures would be used; holocast decodes PNG and JPEG, so "
+                           "materials whose only image is WebP are untextured"},
+      {"EXT_texture_avif", "its AVIF textures would be used; holocast decodes PNG and JPEG, so "
+                           "materials whose only image is AVIF are untextured"},
+      {"KHR_animation_pointer", "animations of material, light and camera properties would play; "
+                                "only node transforms and morph weights play"},
+      {"KHR_node_visibility", "hidden nodes would not be rendered; every node is"},
+      {"EXT_mesh_gpu_instancing", "the mesh would appear once per instance transform; it appears "
+                                  "once, at its node"},
+      {"MSFT_lod", "coarser levels of detail would be available; the finest is used"},
+      {"KHR_xmp_json_ld", "metadata only: the hologram is the same"},
+      {"KHR_materials_emissive_strength", "emissive surfaces would glow; holocast has no emission term"},
+      {"KHR_texture_transform", "texture coordinates would be offset, rotated or scaled; they are "
+                                "used as stored"},
+  };
+  auto found = kEffects.find(name);
+  return found != kEffects.end() ? found->second
+                                 : "unknown to holocast: what it adds to the file is left out";
 }
 
 std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc,

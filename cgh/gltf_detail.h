@@ -171,6 +171,9 @@ void integralFloatsToIntegers(json& value);
 // Spec §3.12: a required extension that holocast does not implement means the asset cannot be
 // shown as meant, so it is refused; an unknown used one is ignored with a warning. Checked before
 // anything else is read: a glTF 1.0 or an extension may give the other properties another form.
+// What the hologram would show with an extension holocast does not implement (for warnings).
+std::string ignoredExtensionEffect(const std::string& name);
+
 void checkAssetAndExtensions(const std::string& file, const json& doc,
                              std::vector<std::string>* warnings);
 

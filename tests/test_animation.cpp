@@ -18,6 +18,7 @@
 
 #include "holocast/anim/scene_posing.h"
 #include "holocast/anim/animation_sampler.h"
+#include "holocast/anim/animation_selection.h"
 #include "holocast/anim/pose.h"
 #include "holocast/cgh/error.h"
 #include "holocast/runtime/cli/render_job.h"
@@ -549,7 +550,8 @@ TEST(AnimationSelection, UnknownNameOrIndexIsAUsageError) {
   auto select = [&](const std::string& text) {
     return anim::selectAnimations(scene, anim::AnimationSelection::parse(text));
   };
-  EXPECT_EQ(select(""), std::vector<int>{0});
+  // Its nine animations move nine different cubes: by default they all play.
+  EXPECT_EQ(select("").size(), 9u);
   EXPECT_EQ(select("all").size(), 9u);
   EXPECT_EQ(select("Linear Rotation"), std::vector<int>{5});
   EXPECT_EQ(select("4"), std::vector<int>{4});
@@ -562,6 +564,78 @@ TEST(AnimationSelection, UnknownNameOrIndexIsAUsageError) {
     EXPECT_NE(std::string(e.what()).find("Step Scale"), std::string::npos) << e.what();
   }
   EXPECT_THROW(select("9"), Error);
+}
+
+// Two objects, each with its own action (what Blender's exporter writes for two animated
+// objects): "Cube" slides along x, "Sphere" along y; `shared` makes the second action also move
+// the cube (overlapping targets).
+std::string twoActionsGltf(bool shared) {
+  std::vector<uint8_t> bytes;
+  for (float t : {0.0f, 1.0f}) append(bytes, t);
+  for (float v : {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f}) append(bytes, v);  // x: 0 -> 10 mm
+  for (float v : {0.0f, 0.0f, 0.0f, 0.0f, 0.02f, 0.0f}) append(bytes, v);  // y: 0 -> 20 mm
+  json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0, 1}}}}},
+      {"nodes", {{{"name", "Cube"}}, {{"name", "Sphere"}}}},
+      {"animations",
+       {{{"name", "CubeAction"},
+         {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}},
+         {"samplers", {{{"input", 0}, {"output", 1}}}}},
+        {{"name", "SphereAction"},
+         {"channels", {{{"sampler", 0}, {"target", {{"node", shared ? 0 : 1}, {"path", "translation"}}}},
+                       {{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}}},
+         {"samplers", {{{"input", 0}, {"output", 2}}}}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"},
+         {"min", {0.0}}, {"max", {1.0}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}},
+        {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 8}},
+        {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 24}},
+        {{"buffer", 0}, {"byteOffset", 32}, {"byteLength", 24}}}},
+      {"buffers",
+       {{{"byteLength", bytes.size()},
+         {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}}};
+  return doc.dump();
+}
+
+TEST(AnimationSelection, OneActionPerObjectPlaysEveryActionByDefault) {
+  TempDir dir;
+  const std::string path = dir.file("two-actions.gltf");
+  std::ofstream(path) << twoActionsGltf(false);
+  cgh::Scene scene = cgh::importGltf(path);
+  const anim::AnimationSelection byDefault = anim::AnimationSelection::parse("");
+  EXPECT_EQ(anim::selectAnimations(scene, byDefault), (std::vector<int>{0, 1}));
+  const std::string note = anim::defaultSelectionNote(scene, byDefault);
+  EXPECT_NE(note.find("playing all 2 animations ('CubeAction', 'SphereAction')"), std::string::npos)
+      << note;
+  anim::poseScene(scene, 0.5, byDefault);
+  EXPECT_NEAR(scene.nodes[0].world[3][0], 0.005, 1e-9);  // the cube moved along x
+  EXPECT_NEAR(scene.nodes[1].world[3][1], 0.010, 1e-9);  // and the sphere along y
+  // An explicit choice is kept, and says nothing.
+  EXPECT_EQ(anim::selectAnimations(scene, anim::AnimationSelection::parse("1")), std::vector<int>{1});
+  EXPECT_EQ(anim::defaultSelectionNote(scene, anim::AnimationSelection::parse("1")), "");
+  // `holocast scene` marks both as playing and prints the line.
+  const CliRun r = runCli(dir, "scene '" + path + "' --time 0.5s");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("playing all 2 animations"), std::string::npos) << r.err;
+}
+
+TEST(AnimationSelection, OverlappingActionsPlayTheFirstWithAHint) {
+  TempDir dir;
+  const std::string path = dir.file("overlap.gltf");
+  std::ofstream(path) << twoActionsGltf(true);
+  const cgh::Scene scene = cgh::importGltf(path);
+  const anim::AnimationSelection byDefault = anim::AnimationSelection::parse("");
+  EXPECT_EQ(anim::selectAnimations(scene, byDefault), std::vector<int>{0});
+  const std::string note = anim::defaultSelectionNote(scene, byDefault);
+  EXPECT_NE(note.find("playing animation 0 of 2"), std::string::npos) << note;
+  EXPECT_NE(note.find("--animation all"), std::string::npos) << note;
+  EXPECT_NE(note.find("'SphereAction'"), std::string::npos) << note;
+  EXPECT_EQ(note.find('\n'), std::string::npos);
 }
 
 // --- synthetic files: normalized keys and malformed data

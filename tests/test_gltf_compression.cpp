@@ -404,8 +404,10 @@ TEST(GltfCompression, DracoLosslessMeshGivesThePlainMeshsHologram) {
   EXPECT_EQ(h.raysHit, plain.raysHit);
   // Draco reorders vertices and triangles: the same surface, but a ray on a shared edge may
   // take the other triangle of the pair (the tie goes to the lower index), which shades the
-  // same point from its own vertices. Measured 0 here; allowed: float rounding of the shading.
-  EXPECT_LE(relativeError(h.field, plain.field), 1e-6);
+  // same point from its own vertices. Allowed: float rounding of the shading.
+  const double error = relativeError(h.field, plain.field);
+  std::printf("[ draco    ] lossless: |dH|/|H| = %.2e\n", error);
+  EXPECT_LE(error, 1e-6);
 }
 
 TEST(GltfCompression, DracoQuantizedPositionsDecodeWithinTheQuantizationStep) {

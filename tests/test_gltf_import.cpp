@@ -690,7 +690,16 @@ TEST(GltfImport, RefusesUnknownRequiredExtensionsAndWarnsOfUnknownUsedOnes) {
   g.doc["extensionsRequired"] = {"KHR_lights_punctual"};
   Scene scene = importGltf(g.write());
   ASSERT_EQ(scene.warnings.size(), 1u);
-  EXPECT_EQ(scene.warnings[0], "extension 'EXT_foo' is used but not supported; ignored");
+  EXPECT_EQ(scene.warnings[0], "extension 'EXT_foo' is not supported: unknown to holocast: what "
+                               "it adds to the file is left out");
+  // A known one says what the hologram would have shown with it, once however often it is used.
+  g.doc["extensionsUsed"] = {"KHR_materials_unlit", "KHR_mesh_quantization"};
+  g.doc["materials"] = {{{"extensions", {{"KHR_materials_unlit", json::object()}}}},
+                        {{"extensions", {{"KHR_materials_unlit", json::object()}}}}};
+  scene = importGltf(g.write());
+  ASSERT_EQ(scene.warnings.size(), 1u);
+  EXPECT_EQ(scene.warnings[0], "extension 'KHR_materials_unlit' is not supported: the material "
+                               "would be unlit; holocast shades it by spec §3");
 }
 
 TEST(GltfImport, RefusesGltfVersionsOtherThan2) {

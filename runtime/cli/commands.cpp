@@ -102,7 +102,7 @@ void addHologramOptions(CLI::App* cmd, RenderOptions& o) {
                   "Scale and move the scene so its bounds sit centred at this distance, a length, "
                   "and fit the fan's view");
   cmd->add_option("--time", o.time, "Pose the scene at this time, a duration (e.g. 1.5s, 250ms)");
-  cmd->add_option("--animation", o.animation, "Animation to play: name, index or all (default 0)");
+  cmd->add_option("--animation", o.animation, "Animation to play: name, index, list or all (default: all when they move different nodes, else 0)");
   cmd->add_flag("--loop", o.loop, "Wrap --time into the animation's duration");
   cmd->add_flag("--force", o.force, "Start even when the estimate says the render takes over an hour");
   cmd->add_option("--t-min", o.tMin, "Ignore hits nearer than this length (default 0)")

@@ -173,7 +173,11 @@ cgh::SceneGeometry loadRenderGeometry(const RenderRequest& request,
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, request.timeSeconds, request.animation);
-  if (warnings) *warnings = scene.warnings;
+  if (warnings) {
+    *warnings = scene.warnings;
+    if (std::string note = anim::defaultSelectionNote(scene, request.animation); !note.empty())
+      warnings->push_back(note);
+  }
   cgh::SceneGeometry geometry = anim::buildSceneGeometry(scene, placement);
   const size_t behind = cgh::removeTrianglesBehindPlane(geometry);
   if (trianglesBehindPlane) *trianglesBehindPlane = behind;

@@ -236,7 +236,7 @@ CLI::App* addSceneCommand(CLI::App& app, SceneOptions& o) {
   cmd->add_option("scene", o.scene, "Scene file (.gltf or .glb)")->required();
   cmd->add_option("--time", o.time, "Time to pose the scene at, a duration (default 0s)");
   cmd->add_option("--animation", o.animation,
-                  "Animation to play: a name, an index or all (default: animation 0)");
+                  "Animation to play: a name, an index, a list or all (default: all when they move different nodes, else animation 0)");
   cmd->add_flag("--loop", o.loop, "Wrap the time into each animation's duration");
   cmd->add_option("--camera", o.camera,
                   "Camera node that sets the hologram frame (for the stage flags), as render takes it");
@@ -258,7 +258,9 @@ int runSceneCommand(const SceneOptions& o) {
   anim::PlacementOptions placement;
   placement.cameraName = o.camera;
   const int frameCamera = anim::buildSceneGeometry(scene, placement).frameCamera;
-  const json j = sceneJson(scene, time, playing, o.loop, anim::sceneStages(scene, playing, frameCamera));
+  json j = sceneJson(scene, time, playing, o.loop, anim::sceneStages(scene, playing, frameCamera));
+  const std::string note = anim::defaultSelectionNote(scene, selection);
+  if (!note.empty()) j["animation_note"] = note;
   if (!o.bake.empty()) {
     cgh::GltfBuilder builder;
     anim::bakePose(scene, builder);
@@ -269,6 +271,8 @@ int runSceneCommand(const SceneOptions& o) {
   } else {
     for (const std::string& w : scene.warnings)
       std::fprintf(stderr, "holocast: warning: %s: %s\n", o.scene.c_str(), w.c_str());
+    if (!note.empty())
+      std::fprintf(stderr, "holocast: %s: %s\n", o.scene.c_str(), note.c_str());
     printSummary(j);
   }
   return 0;

@@ -86,7 +86,10 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
   sceneOptions.selection = q.animation;
   sceneOptions.placement = q.placement;
   sceneOptions.placement.fitHalfAngle = fan.thetaMax;
-  anim::AnimatedScene scene(cgh::importGltf(scenePath), sceneOptions);
+  cgh::Scene imported = cgh::importGltf(scenePath);
+  if (std::string note = anim::defaultSelectionNote(imported, q.animation); !note.empty())
+    std::fprintf(stderr, "holocast: %s: %s\n", scenePath.c_str(), note.c_str());
+  anim::AnimatedScene scene(std::move(imported), sceneOptions);
   st.t0 = q.timeSeconds;
   st.fps = lo.fps;
   st.frames = lo.frames > 0 ? uint64_t(lo.frames) : 0;
