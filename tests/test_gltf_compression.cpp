@@ -14,6 +14,7 @@
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -437,6 +438,99 @@ TEST(GltfCompression, DracoQuantizedPositionsDecodeWithinTheQuantizationStep) {
         found = all;
       }
     EXPECT_TRUE(found) << "decoded triangle " << t << " matches no original triangle";
+  }
+}
+
+// Texture coordinates, joints and weights through Draco: the attribute ids of the extension map
+// them, and each decoded vertex carries its own values (matched by its unique position).
+TEST(GltfCompression, DracoTexcoordsJointsAndWeightsFollowTheirVertices) {
+  const GridMesh m = makeGrid();
+  const std::vector<float> positions = dequantized(m.positions, false);
+  const size_t faces = m.indices.size() / 3;
+  auto uvOf = [&](uint32_t v) { return std::array<float, 2>{0.125f * float(v % 7), 0.0625f * float(v / 7)}; };
+  auto jointsOf = [&](uint32_t v) {
+    return std::array<uint16_t, 4>{uint16_t(v % 3), uint16_t(v % 5), 7, uint16_t(300 + v)};
+  };
+  auto weightsOf = [&](uint32_t v) {
+    const float w = float(v % 4) * 0.25f;
+    return std::array<float, 4>{w, 1.0f - w, 0.0f, 0.0f};
+  };
+  draco::TriangleSoupMeshBuilder builder;
+  builder.Start(int(faces));
+  const int pos = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int uv = builder.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32);
+  const int joints = builder.AddAttribute(draco::GeometryAttribute::GENERIC, 4, draco::DT_UINT16);
+  const int weights = builder.AddAttribute(draco::GeometryAttribute::GENERIC, 4, draco::DT_FLOAT32);
+  for (size_t f = 0; f < faces; ++f) {
+    const uint32_t* v = &m.indices[3 * f];
+    const draco::FaceIndex face{uint32_t(f)};
+    builder.SetAttributeValuesForFace(pos, face, &positions[3 * v[0]], &positions[3 * v[1]],
+                                      &positions[3 * v[2]]);
+    const auto u0 = uvOf(v[0]), u1 = uvOf(v[1]), u2 = uvOf(v[2]);
+    builder.SetAttributeValuesForFace(uv, face, u0.data(), u1.data(), u2.data());
+    const auto j0 = jointsOf(v[0]), j1 = jointsOf(v[1]), j2 = jointsOf(v[2]);
+    builder.SetAttributeValuesForFace(joints, face, j0.data(), j1.data(), j2.data());
+    const auto w0 = weightsOf(v[0]), w1 = weightsOf(v[1]), w2 = weightsOf(v[2]);
+    builder.SetAttributeValuesForFace(weights, face, w0.data(), w1.data(), w2.data());
+  }
+  std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+  ASSERT_TRUE(mesh);
+  draco::Encoder encoder;
+  draco::EncoderBuffer encoded;
+  ASSERT_TRUE(encoder.EncodeMeshToBuffer(*mesh, &encoded).ok());
+  draco::DecoderBuffer input;
+  input.Init(encoded.data(), encoded.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&input);
+  ASSERT_TRUE(decoded.ok());
+  const size_t points = std::move(decoded).value()->num_points();
+
+  json doc = document({"KHR_draco_mesh_compression"}, true);
+  std::vector<uint8_t> bytes(encoded.data(), encoded.data() + encoded.size());
+  addBuffer(doc, bytes);
+  const int view = addView(doc, 0, 0, bytes.size());
+  json attributes = {{"POSITION", addAccessor(doc, -1, kFloat, false, points, "VEC3")},
+                     {"TEXCOORD_0", addAccessor(doc, -1, kFloat, false, points, "VEC2")},
+                     {"JOINTS_0", addAccessor(doc, -1, 5123, false, points, "VEC4")},
+                     {"WEIGHTS_0", addAccessor(doc, -1, kFloat, false, points, "VEC4")}};
+  const int indices = addAccessor(doc, -1, kUint, false, 3 * faces, "SCALAR");
+  // A base colour texture, so that TEXCOORD_0 is read (a 1 x 1 PNG).
+  const std::string png =
+      "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4z8AAAAMBAQDJ/pLvAAAAAElFTkSuQmCC";
+  doc["images"] = {{{"uri", "data:image/png;base64," + png}}};
+  doc["textures"] = {{{"source", 0}}};
+  doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+  doc["meshes"] = {{{"primitives",
+                     {{{"attributes", attributes},
+                       {"indices", indices},
+                       {"material", 0},
+                       {"extensions",
+                        {{"KHR_draco_mesh_compression",
+                          {{"bufferView", view},
+                           {"attributes", {{"POSITION", mesh->attribute(pos)->unique_id()},
+                                           {"TEXCOORD_0", mesh->attribute(uv)->unique_id()},
+                                           {"JOINTS_0", mesh->attribute(joints)->unique_id()},
+                                           {"WEIGHTS_0", mesh->attribute(weights)->unique_id()}}}}}}}}}}}};
+  TempDir dir;
+  const cgh::Scene scene = importDocument(doc, dir, "draco-skin.gltf");
+  const cgh::Primitive& p = scene.meshes.at(0).primitives.at(0);
+  ASSERT_EQ(p.positions.size(), points);
+  ASSERT_EQ(p.texcoords.size(), points);
+  ASSERT_EQ(p.influenceSets, 1);
+  for (size_t d = 0; d < points; ++d) {
+    // The original vertex with this position (the grid's positions are distinct).
+    uint32_t v = 0;
+    while (v < m.vertices() && !(positions[3 * v] == p.positions[d].x &&
+                                 positions[3 * v + 1] == p.positions[d].y &&
+                                 positions[3 * v + 2] == p.positions[d].z))
+      ++v;
+    ASSERT_LT(v, m.vertices()) << "decoded point " << d << " is no original vertex";
+    EXPECT_EQ(p.texcoords[d].x, uvOf(v)[0]);
+    EXPECT_EQ(p.texcoords[d].y, uvOf(v)[1]);
+    for (size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(p.joints[4 * d + k], jointsOf(v)[k]);
+      EXPECT_EQ(p.weights[4 * d + k], weightsOf(v)[k]);
+    }
   }
 }
 
