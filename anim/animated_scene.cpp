@@ -64,6 +64,7 @@ SceneStages sceneStages(const cgh::Scene& scene, const std::vector<int>& playing
     s.animation |= moving[i] != 0 || weighted[i] != 0;
     if (node.light >= 0) {
       s.pointLights |= scene.lights[size_t(node.light)].type == cgh::LightType::Point;
+      s.spotLights |= scene.lights[size_t(node.light)].type == cgh::LightType::Spot;
       s.movingLights |= moving[i] != 0;
     }
     if (node.mesh < 0) continue;

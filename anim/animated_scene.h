@@ -40,6 +40,7 @@ struct SceneStages {
   bool movingLights = false;    // a light's node moves
   bool textures = false;        // a textured material is used with texture coordinates
   bool pointLights = false;     // a point light is placed (otherwise lighting is directional)
+  bool spotLights = false;      // a spot light is placed
   bool refit = false;           // geometry moves, so the BVH is refitted per frame
 };
 

@@ -1,6 +1,7 @@
 // See anim/bake_pose.h.
 #include "holocast/anim/bake_pose.h"
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -17,13 +18,32 @@ void bakePose(const cgh::Scene& posed, cgh::GltfBuilder& builder) {
     const cgh::Material& source = posed.materials[m];
     if (source.baseColorTexture >= 0)
       throwUsage("bake: material '" + source.name + "' is textured; textures are not baked");
-    material[m] = builder.addMaterial(cgh::MaterialData{source.name, source.baseColorFactor, -1});
+    // glTF's emissiveFactor is at most 1 per channel; a larger one (which the importer lets
+    // through) goes into the strength, so that their product stays.
+    glm::dvec3 emissive = source.emissiveFactor;
+    double strength = source.emissiveStrength;
+    const double peak = std::max({emissive.r, emissive.g, emissive.b});
+    if (peak > 1) {
+      emissive /= peak;
+      strength *= peak;
+    }
+    material[m] = builder.addMaterial(cgh::MaterialData{.name = source.name,
+                                                        .baseColorFactor = source.baseColorFactor,
+                                                        .texture = -1,
+                                                        .emissiveFactor = emissive,
+                                                        .emissiveStrength = strength});
   }
   std::vector<int> light(posed.lights.size());
   for (size_t l = 0; l < posed.lights.size(); ++l) {
     const cgh::Light& source = posed.lights[l];
-    light[l] = builder.addLight(cgh::LightData{source.name, source.type == cgh::LightType::Point,
-                                          source.color, source.intensity, source.range});
+    light[l] = builder.addLight(cgh::LightData{.name = source.name,
+                                               .point = source.type == cgh::LightType::Point,
+                                               .color = source.color,
+                                               .intensity = source.intensity,
+                                               .range = source.range,
+                                               .spot = source.type == cgh::LightType::Spot,
+                                               .innerConeAngle = source.innerConeAngle,
+                                               .outerConeAngle = source.outerConeAngle});
   }
   std::vector<int> camera(posed.cameras.size());
   for (size_t c = 0; c < posed.cameras.size(); ++c) camera[c] = builder.addCamera(posed.cameras[c].name);

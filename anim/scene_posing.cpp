@@ -176,8 +176,9 @@ void boundAndCheck(const Scene& scene, SceneGeometry& g) {
   g.bounds = Aabb{};
   if (!g.position.empty()) g.bounds.min = lo, g.bounds.max = hi;
   for (const FrameLight& light : g.lights)
-    if (!finite(light.position) || !finite(light.towardLight) || !std::isfinite(light.intensity) ||
-        !std::isfinite(light.range))
+    if (!finite(light.position) || !finite(light.towardLight) || !finite(light.direction) ||
+        !std::isfinite(light.intensity) || !std::isfinite(light.range) ||
+        !std::isfinite(light.coneScale) || !std::isfinite(light.coneOffset))
       failInput(scene, "a light is not finite in the hologram frame");
 }
 
@@ -196,19 +197,28 @@ void computeLights(const Scene& scene, const glm::dmat4& toHologram, SceneGeomet
     frame.type = light.type;
     frame.intensity = light.intensity * luminance(light.color);
     frame.range = light.range;
-    if (light.type == LightType::Directional) {
-      // KHR_lights_punctual: the light shines along its node's -Z.
+    if (light.type != LightType::Point) {
+      // KHR_lights_punctual: a directional or spot light shines along its node's -Z.
       glm::dvec3 shines = glm::dmat3(m) * glm::dvec3(0, 0, -1);
       double length = glm::length(shines);
       if (!(length > 0) || !std::isfinite(length))
         failInput(scene, nodeLabel(node) + ": the light's direction is degenerate");
       frame.towardLight = -shines / length;
-    } else {
+      frame.direction = shines / length;
+    }
+    if (light.type == LightType::Spot) {
+      // spec §3: KHR_lights_punctual's smooth cone falloff.
+      const double cosOuter = std::cos(light.outerConeAngle);
+      frame.coneScale = 1.0 / std::max(0.001, std::cos(light.innerConeAngle) - cosOuter);
+      frame.coneOffset = -cosOuter * frame.coneScale;
+    }
+    if (light.type != LightType::Directional) {
       frame.position = glm::dvec3(m * glm::dvec4(0, 0, 0, 1));
       if (!finite(frame.position))
         failInput(scene, nodeLabel(node) + ": the light's position is not finite");
       if (g.fit.active) {
-        // The scene keeps its look: a point light moves with it and its 1/d² falloff is rescaled.
+        // The scene keeps its look: a point or spot light moves with it (a spot's direction is
+        // unchanged by the uniform scale) and its 1/d² falloff is rescaled.
         frame.position = applyFit(g.fit, frame.position);
         frame.intensity *= g.fit.scale * g.fit.scale;
         frame.range *= g.fit.scale;

@@ -51,16 +51,17 @@ struct PlacementOptions {
 // any vertex has none (kTriangleHasNormals clear, normals zero). Primitives with material -1 get
 // the default white material appended after the scene's.
 // Lights: each node with a light gives one FrameLight: a directional light shines along its
-// node's -Z (towardLight is the opposite), a point light sits at its node's origin; intensity =
-// Light::intensity × luminance(color). A scene with none gets spec §3's default light.
+// node's -Z (towardLight is the opposite), a point light sits at its node's origin, a spot light
+// sits there and shines along its node's -Z (direction) with its cone's scale and offset;
+// intensity = Light::intensity × luminance(color). A scene with none gets spec §3's default light.
 // --fit D (fitDistance > 0): the scene is scaled by s about its bounding-box centre c and moved,
 // p' = s (p - c) + (0, 0, -D), with s the smaller of
 //   s_lateral = D · tan(fitHalfAngle) · 0.9 / max(hx, hy)   (the box's lateral half-size fills
 //               90% of the fan's half-width at distance D) and
 //   s_depth   = (D / 2) / hz                                (the box's depth stays within D ± D/2),
 // hx, hy, hz the box's half-extents (a zero one imposes no constraint; a single point is only
-// moved). Point lights move with the scene, their range scales by s and their intensity by s²,
-// so every surface keeps its illumination. An empty scene is left as it is.
+// moved). Point and spot lights move with the scene, their range scales by s and their
+// intensity by s², so every surface keeps its illumination. An empty scene is left as it is.
 // Throws Error(Usage) for an unknown or ambiguous --camera name ("--camera: no camera named 'x'
 // in scene.gltf (cameras: a, b)") or bad --fit values, and Error(Input) for non-finite geometry or
 // coordinates beyond the float range in the hologram frame (the BVH is float), or more than 2^26

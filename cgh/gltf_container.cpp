@@ -410,7 +410,8 @@ void checkAssetAndExtensions(const std::string& file, const json& doc,
     fail("asset.minVersion", "the asset needs glTF " + std::to_string(major) + "." +
                                  std::to_string(minor) + "; holocast implements glTF 2.0");
 
-  static const std::array<std::string_view, 1> kImplemented = {"KHR_lights_punctual"};
+  static const std::array<std::string_view, 3> kImplemented = {
+      "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_texture_transform"};
   auto names = [&](const char* field) {
     std::vector<std::string> list;
     auto found = doc.find(field);

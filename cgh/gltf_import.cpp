@@ -88,6 +88,9 @@ class Importer {
   int nodeLight(const tinygltf::Node& node, const std::string& at) const;
   void importMaterials();
   bool importTexture(size_t textureIndex);  // false: unusable, with a warning
+  void readTextureTransform(size_t materialIndex, const tinygltf::TextureInfo& info,
+                            const std::string& at, Material& material);
+  void transformTexcoords(int materialIndex, std::vector<glm::vec2>& texcoords) const;
   void importMesh(size_t meshIndex);
   void importSkins(const std::vector<int>& sceneIndexOf);
   void importAnimations();
@@ -106,6 +109,9 @@ class Importer {
   std::vector<SourceImage> images_;    // the file's images, by index (tinygltf's are empty)
   Scene scene_;
   std::vector<int> lightSlot_;  // file light -> Scene::lights index; -1: skipped
+  // Per material, the KHR_texture_transform of its base colour texture as the affine map
+  // uv' = (m[0] u + m[1] v + m[2], m[3] u + m[4] v + m[5]); empty = none.
+  std::vector<std::vector<double>> uvTransform_;
   uint64_t decodedBytes_ = 0;   // vertex and index data decoded so far (kMaxDecodedBytes)
   uint64_t texturePixels_ = 0;  // texels decoded so far (kMaxTotalTexturePixels)
 };
@@ -476,7 +482,8 @@ void Importer::importSampler(size_t animationIndex, size_t samplerIndex, Animati
   sampler.values = std::move(values);
 }
 
-// KHR_lights_punctual lights (directional and point; others are skipped with a warning).
+// KHR_lights_punctual lights (directional, point and spot; other types are skipped with a
+// warning).
 void Importer::importLights() {
   lightSlot_.assign(model_.lights.size(), -1);
   for (size_t i = 0; i < model_.lights.size(); ++i) {
@@ -488,11 +495,22 @@ void Importer::importLights() {
       light.type = LightType::Directional;
     } else if (source.type == "point") {
       light.type = LightType::Point;
+    } else if (source.type == "spot") {
+      light.type = LightType::Spot;
+      // The extension: 0 <= innerConeAngle < outerConeAngle <= pi/2. An outer angle past pi/2
+      // by no more than a float's rounding of it (exporters that write floats) is pi/2.
+      constexpr double kHalfPi = 1.57079632679489661923;
+      const double inner = source.spot.innerConeAngle, outer = source.spot.outerConeAngle;
+      if (!std::isfinite(inner) || !std::isfinite(outer) || !(inner >= 0) || !(inner < outer) ||
+          !(outer <= kHalfPi + 1e-7))
+        fail(at + ".spot", "innerConeAngle " + formatNumber(inner) + " and outerConeAngle " +
+                               formatNumber(outer) +
+                               " are not 0 <= inner < outer <= pi/2 (radians)");
+      light.innerConeAngle = inner;
+      light.outerConeAngle = std::min(outer, kHalfPi);
     } else {
-      const std::string name = described("light", i, source.name);
-      warn(source.type == "spot"
-               ? name + ": spot lights not supported, skipped"
-               : name + ": type " + quoted(source.type) + " not supported, skipped");
+      warn(described("light", i, source.name) + ": type " + quoted(source.type) +
+           " not supported, skipped");
       continue;
     }
     if (!source.color.empty()) {
@@ -558,9 +576,105 @@ void Importer::importMaterials() {
       if (textureUsable[texture]) {
         material.baseColorTexture = int(texture);
         material.texCoord = info.texCoord;
+        readTextureTransform(i, info, at + ".baseColorTexture", material);
       }
     }
+
+    // spec §3's self-luminous term: emissiveFactor × KHR_materials_emissive_strength.
+    const std::string materialAt = pointer("materials", i);
+    const std::vector<double>& emissive = source.emissiveFactor;
+    if (emissive.size() != 3)
+      fail(materialAt + ".emissiveFactor",
+           "has " + std::to_string(emissive.size()) + " numbers, not 3");
+    checkFinite(emissive, materialAt + ".emissiveFactor");
+    if (emissive[0] < 0 || emissive[1] < 0 || emissive[2] < 0)
+      fail(materialAt + ".emissiveFactor", "has a negative component");
+    material.emissiveFactor = {emissive[0], emissive[1], emissive[2]};
+    if (auto found = source.extensions.find("KHR_materials_emissive_strength");
+        found != source.extensions.end()) {
+      const std::string where = materialAt + ".extensions.KHR_materials_emissive_strength";
+      if (!found->second.IsObject()) fail(where, "is not an object");
+      if (found->second.Has("emissiveStrength")) {
+        const tinygltf::Value& value = found->second.Get("emissiveStrength");
+        const double strength = value.IsNumber() ? value.GetNumberAsDouble() : -1.0;
+        if (!std::isfinite(strength) || strength < 0)
+          fail(where + ".emissiveStrength", "is not a non-negative number");
+        material.emissiveStrength = strength;
+      }
+    }
+    // An emissive texture would need its own texture coordinates and sampling on every
+    // backend; without it the factor alone would light the whole surface, so the material
+    // does not emit.
+    if (source.emissiveTexture.index != -1 && material.emissiveStrength > 0 &&
+        material.emissiveFactor != glm::dvec3(0.0)) {
+      warn(described("material", i, source.name) +
+           ": emissiveTexture not supported; the material's emission is left out");
+      material.emissiveFactor = glm::dvec3(0.0);
+    }
     scene_.materials.push_back(std::move(material));
+  }
+}
+
+// --- KHR_texture_transform ------------------------------------------------------------------------
+// The base colour texture is the only one holocast samples, so its transform is applied to the
+// primitives' texcoords once, at import (exact: the map is affine and the texture the only user).
+
+// The extension on a base colour texture: offset, rotation and scale as the affine map
+// T(offset) · R(rotation) · S(scale) with the rows R = [[cos, sin], [−sin, cos]], so that
+// u' = cos·su·u + sin·sv·v + ou and v' = −sin·su·u + cos·sv·v + ov: the rotation of the
+// extension's sample model (TextureTransformTest) and of its implementations (the extension's
+// GLSL listing, read column-major, is the transpose); and texCoord, which overrides the
+// TextureInfo's set.
+void Importer::readTextureTransform(size_t materialIndex, const tinygltf::TextureInfo& info,
+                                    const std::string& at, Material& material) {
+  auto found = info.extensions.find("KHR_texture_transform");
+  if (found == info.extensions.end()) return;
+  const std::string where = at + ".extensions.KHR_texture_transform";
+  const tinygltf::Value& ext = found->second;
+  if (!ext.IsObject()) fail(where, "is not an object");
+  auto pair = [&](const char* field, double fallback) {
+    std::array<double, 2> v{fallback, fallback};
+    if (!ext.Has(field)) return v;
+    const tinygltf::Value& array = ext.Get(field);
+    if (!array.IsArray() || array.ArrayLen() != 2)
+      fail(where + "." + field, "is not an array of 2 numbers");
+    for (int k = 0; k < 2; ++k) {
+      const tinygltf::Value& x = array.Get(k);
+      if (!x.IsNumber() || !std::isfinite(x.GetNumberAsDouble()))
+        fail(where + "." + field, "is not an array of 2 finite numbers");
+      v[size_t(k)] = x.GetNumberAsDouble();
+    }
+    return v;
+  };
+  const std::array<double, 2> offset = pair("offset", 0.0), scale = pair("scale", 1.0);
+  double rotation = 0.0;
+  if (ext.Has("rotation")) {
+    const tinygltf::Value& r = ext.Get("rotation");
+    if (!r.IsNumber() || !std::isfinite(r.GetNumberAsDouble()))
+      fail(where + ".rotation", "is not a finite number");
+    rotation = r.GetNumberAsDouble();
+  }
+  if (ext.Has("texCoord")) {
+    const tinygltf::Value& t = ext.Get("texCoord");
+    const double set = t.IsNumber() ? t.GetNumberAsDouble() : -1.0;
+    if (!(set >= 0 && set <= 255) || set != std::floor(set))
+      fail(where + ".texCoord", "is not a TEXCOORD set");
+    material.texCoord = int(set);
+  }
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  if (uvTransform_.size() <= materialIndex) uvTransform_.resize(materialIndex + 1);
+  uvTransform_[materialIndex] = {c * scale[0], s * scale[1], offset[0],
+                                 -s * scale[0], c * scale[1], offset[1]};
+}
+
+// The material's texture transform applied to a primitive's texcoords (in double, rounded once).
+void Importer::transformTexcoords(int materialIndex, std::vector<glm::vec2>& texcoords) const {
+  if (materialIndex < 0 || size_t(materialIndex) >= uvTransform_.size()) return;
+  const std::vector<double>& m = uvTransform_[size_t(materialIndex)];
+  if (m.empty()) return;
+  for (glm::vec2& uv : texcoords) {
+    const double u = uv.x, v = uv.y;
+    uv = glm::vec2(float(m[0] * u + m[1] * v + m[2]), float(m[3] * u + m[4] * v + m[5]));
   }
 }
 
@@ -840,6 +954,7 @@ std::optional<Primitive> Importer::importPrimitive(size_t meshIndex, size_t prim
         primitive.texcoords.resize(vertexCount);
         for (size_t v = 0; v < vertexCount; ++v)
           primitive.texcoords[v] = {texcoords[2 * v], texcoords[2 * v + 1]};
+        transformTexcoords(primitive.material, primitive.texcoords);  // KHR_texture_transform
       } else {
         warn(name + ": no " + semantic + " for the base colour texture of " +
              described("material", size_t(primitive.material), material.name) +

@@ -33,7 +33,12 @@ struct Material {
   std::string name;
   glm::dvec4 baseColorFactor{1.0, 1.0, 1.0, 1.0};  // linear RGBA
   int baseColorTexture = -1;                       // index into Scene::textures, -1 = none
-  int texCoord = 0;                                // TEXCOORD_n set the texture uses
+  // TEXCOORD_n set the texture uses (KHR_texture_transform's texCoord where it gives one). The
+  // texture's KHR_texture_transform is already applied to Primitive::texcoords by the importer.
+  int texCoord = 0;
+  // Self-luminous term of spec §3: emissiveFactor (linear RGB) times KHR_materials_emissive_strength.
+  glm::dvec3 emissiveFactor{0.0, 0.0, 0.0};
+  double emissiveStrength = 1.0;
 };
 
 // glTF 2.0 §3.7.2.2 morph target: per-vertex displacements (deltas) of the primitive's
@@ -80,16 +85,20 @@ struct Skin {
   std::vector<glm::dmat4> inverseBind;   // one per joint (identity when the file gives none)
 };
 
-enum class LightType : uint32_t { Directional = 0, Point = 1 };
+enum class LightType : uint32_t { Directional = 0, Point = 1, Spot = 2 };
 
 // KHR_lights_punctual light. A directional light shines along -Z of its node; a point light
-// sits at its node's origin.
+// sits at its node's origin; a spot light sits there and shines along its node's -Z.
 struct Light {
   std::string name;
   LightType type = LightType::Directional;
   glm::dvec3 color{1.0, 1.0, 1.0};
   double intensity = 1.0;
   double range = 0.0;  // metres; 0 = unlimited
+  // Spot: the cone's half-angles from its axis, radians, 0 <= inner < outer <= pi/2
+  // (importer-checked); full intensity within inner, none beyond outer (spec §3).
+  double innerConeAngle = 0.0;
+  double outerConeAngle = 0.78539816339744830962;  // pi/4, the extension's default
 };
 
 struct Camera {
@@ -171,7 +180,7 @@ struct Scene {
   std::vector<Mesh> meshes;        // the file's, by index; skipped primitives left out
   std::vector<Material> materials;  // the file's, by index
   std::vector<Texture> textures;    // the file's, by index; only baseColor ones decoded (others 0x0)
-  std::vector<Light> lights;        // the file's directional and point lights (others skipped)
+  std::vector<Light> lights;        // the file's punctual lights (unknown types skipped)
   std::vector<Camera> cameras;      // the file's, by index
   std::vector<Skin> skins;          // the skins the scene's nodes use (Node::skin indexes these)
   std::vector<Animation> animations;  // the file's, by index; channels that holocast cannot apply

@@ -236,6 +236,7 @@ void GltfBuilder::write(const std::string& path) const {
     model.bufferViews.clear();
   }
 
+  bool usesEmissiveStrength = false, usesTextureTransform = false;
   for (const MaterialData& material : materials_) {
     checkIndex(material.texture, textures_.size(), "material '" + material.name + "': texture");
     tinygltf::Material out;
@@ -246,8 +247,37 @@ void GltfBuilder::write(const std::string& path) const {
     out.pbrMetallicRoughness.metallicFactor = 0.0;
     out.pbrMetallicRoughness.roughnessFactor = 1.0;
     out.pbrMetallicRoughness.baseColorTexture.index = material.texture;
+    const glm::dvec3& emissive = material.emissiveFactor;
+    for (int c = 0; c < 3; ++c)
+      if (!(emissive[c] >= 0 && emissive[c] <= 1))
+        invalid("material '" + material.name + "': emissiveFactor outside [0, 1]");
+    out.emissiveFactor = {emissive.r, emissive.g, emissive.b};
+    if (material.emissiveStrength != 1) {
+      if (!(material.emissiveStrength >= 0) || !std::isfinite(material.emissiveStrength))
+        invalid("material '" + material.name + "': emissiveStrength is not a non-negative number");
+      tinygltf::Value::Object strength;
+      strength["emissiveStrength"] = tinygltf::Value(material.emissiveStrength);
+      out.extensions["KHR_materials_emissive_strength"] = tinygltf::Value(std::move(strength));
+      usesEmissiveStrength = true;
+    }
+    if (material.textureTransform) {
+      if (material.texture < 0)
+        invalid("material '" + material.name + "': a texture transform without a texture");
+      auto pair = [](const glm::dvec2& v) {
+        return tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(v.x), tinygltf::Value(v.y)});
+      };
+      tinygltf::Value::Object transform;
+      transform["offset"] = pair(material.uvOffset);
+      transform["rotation"] = tinygltf::Value(material.uvRotation);
+      transform["scale"] = pair(material.uvScale);
+      out.pbrMetallicRoughness.baseColorTexture.extensions["KHR_texture_transform"] =
+          tinygltf::Value(std::move(transform));
+      usesTextureTransform = true;
+    }
     model.materials.push_back(std::move(out));
   }
+  if (usesEmissiveStrength) model.extensionsUsed.push_back("KHR_materials_emissive_strength");
+  if (usesTextureTransform) model.extensionsUsed.push_back("KHR_texture_transform");
 
   for (size_t i = 0; i < textures_.size(); ++i) {
     const TextureData& texture = textures_[i];
@@ -282,10 +312,18 @@ void GltfBuilder::write(const std::string& path) const {
   for (const LightData& light : lights_) {
     tinygltf::Light out;
     out.name = light.name;
-    out.type = light.point ? "point" : "directional";
+    out.type = light.spot ? "spot" : light.point ? "point" : "directional";
     out.color = {light.color.r, light.color.g, light.color.b};
     out.intensity = light.intensity;
-    if (light.point && light.range > 0) out.range = light.range;  // directional: no range
+    // Directional: no range.
+    if ((light.point || light.spot) && light.range > 0) out.range = light.range;
+    if (light.spot) {
+      if (!(light.innerConeAngle >= 0 && light.innerConeAngle < light.outerConeAngle &&
+            light.outerConeAngle <= std::numbers::pi / 2))
+        invalid("light '" + light.name + "': cone angles are not 0 <= inner < outer <= pi/2");
+      out.spot.innerConeAngle = light.innerConeAngle;
+      out.spot.outerConeAngle = light.outerConeAngle;
+    }
     model.lights.push_back(std::move(out));
   }
   if (!lights_.empty()) model.extensionsUsed.push_back("KHR_lights_punctual");

@@ -40,6 +40,13 @@ struct MaterialData {
   std::string name{};
   glm::dvec4 baseColorFactor{1, 1, 1, 1};
   int texture = -1;  // index of a TextureData
+  glm::dvec3 emissiveFactor{0, 0, 0};  // linear RGB, each in [0, 1]
+  double emissiveStrength = 1;         // written as KHR_materials_emissive_strength unless 1
+  // KHR_texture_transform on the texture (written when textureTransform is set).
+  bool textureTransform = false;
+  glm::dvec2 uvOffset{0, 0};
+  double uvRotation = 0;  // radians
+  glm::dvec2 uvScale{1, 1};
 };
 
 struct TextureData {
@@ -52,10 +59,13 @@ struct TextureData {
 
 struct LightData {
   std::string name{};
-  bool point = false;  // false: directional
+  bool point = false;  // false: directional (unless spot)
   glm::dvec3 color{1, 1, 1};
   double intensity = 1;
   double range = 0;    // 0: not written (unlimited)
+  bool spot = false;   // a spot light (`point` is then not read)
+  double innerConeAngle = 0;                     // spot: radians, 0 <= inner < outer <= pi/2
+  double outerConeAngle = 0.78539816339744830962;  // pi/4
 };
 
 struct NodeData {

@@ -46,9 +46,14 @@ enum TriangleFlags : uint32_t {
 struct FrameLight {
   LightType type = LightType::Directional;
   glm::dvec3 towardLight{0, 0, 1};  // directional: unit vector from the surface toward the light
-  glm::dvec3 position{0, 0, 0};     // point: position in the hologram frame
+  glm::dvec3 position{0, 0, 0};     // point, spot: position in the hologram frame
+  glm::dvec3 direction{0, 0, -1};   // spot: unit vector it shines along
   double intensity = 1.0;           // I_l: intensity times the luminance of the light's colour
   double range = 0.0;               // 0 = unlimited
+  // Spot: the cone factor clamp(cd·coneScale + coneOffset, 0, 1)² of spec §3, cd the cosine
+  // between `direction` and the light-to-point direction.
+  double coneScale = 0.0;
+  double coneOffset = 0.0;
 };
 
 // The triangles of one node instance: [firstTriangle, firstTriangle + triangleCount).

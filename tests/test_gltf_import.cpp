@@ -797,15 +797,111 @@ TEST(GltfImport, KeepsMaterialFactorsAndWarnsOfAMissingTexcoordSet) {
       "the primitive has no texture coordinates");
 }
 
+TEST(GltfImport, AppliesTheBaseColourTextureTransformToTheTexcoords) {
+  TestGltf g = texturedTriangle(png(1, 1, 3, 8, {1, 2, 3}));
+  g.doc["extensionsUsed"] = {"KHR_texture_transform"};
+  g.doc["extensionsRequired"] = {"KHR_texture_transform"};
+  const double rotation = 0.3;
+  g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] = {
+      {"KHR_texture_transform",
+       {{"offset", {0.25, -0.5}}, {"rotation", rotation}, {"scale", {2, 3}}}}};
+  Scene scene = importGltf(g.write());
+  EXPECT_TRUE(scene.warnings.empty()) << scene.warnings[0];
+  // uv' = T(offset) · R(rotation) · S(scale) · uv with R's rows [cos, sin], [-sin, cos].
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  const std::vector<glm::vec2>& uv = scene.meshes[0].primitives[0].texcoords;
+  ASSERT_EQ(uv.size(), 3u);
+  EXPECT_EQ(uv[0], glm::vec2(0.25f, -0.5f));                                  // (0, 0)
+  EXPECT_EQ(uv[1], glm::vec2(float(2 * c + 0.25), float(-2 * s - 0.5)));  // (1, 0)
+  EXPECT_EQ(uv[2], glm::vec2(float(3 * s + 0.25), float(3 * c - 0.5)));   // (0, 1)
+
+  // A quarter turn takes (1, 0) to (0, -1): the rotation's sense, as the extension's sample model.
+  g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] = {
+      {"KHR_texture_transform", {{"rotation", std::acos(0.0)}}}};
+  Scene turned = importGltf(g.write());
+  EXPECT_NEAR(turned.meshes[0].primitives[0].texcoords[1].x, 0, 1e-7);
+  EXPECT_EQ(turned.meshes[0].primitives[0].texcoords[1].y, -1.0f);
+  EXPECT_EQ(turned.meshes[0].primitives[0].texcoords[2].x, 1.0f);
+}
+
+TEST(GltfImport, TextureTransformTexCoordChoosesTheSetAndBadValuesAreRefused) {
+  TestGltf g = texturedTriangle(png(1, 1, 3, 8, {1, 2, 3}));
+  std::vector<float> second = {0.5f, 0.5f, 0.75f, 0.5f, 0.5f, 0.25f};
+  g.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] =
+      g.accessor(g.view(bytesOf(second)), kFloat, 3, "VEC2");
+  json& info = g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"];
+  info["extensions"] = {{"KHR_texture_transform", {{"texCoord", 1}, {"offset", {1, 0}}}}};
+  Scene scene = importGltf(g.write());
+  EXPECT_EQ(scene.materials[0].texCoord, 1);
+  const std::vector<glm::vec2>& uv = scene.meshes[0].primitives[0].texcoords;
+  ASSERT_EQ(uv.size(), 3u);
+  EXPECT_EQ(uv[0], glm::vec2(1.5f, 0.5f));
+  EXPECT_EQ(uv[1], glm::vec2(1.75f, 0.5f));
+  EXPECT_EQ(uv[2], glm::vec2(1.5f, 0.25f));
+
+  const std::string at =
+      "materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform";
+  info["extensions"] = {{"KHR_texture_transform", {{"offset", {1}}}}};
+  EXPECT_TRUE(contains(importError(g.write()), at + ".offset: is not an array of 2 numbers"));
+  info["extensions"] = {{"KHR_texture_transform", {{"rotation", "left"}}}};
+  EXPECT_TRUE(contains(importError(g.write()), at + ".rotation: is not a finite number"));
+  info["extensions"] = {{"KHR_texture_transform", {{"texCoord", -1}}}};
+  EXPECT_TRUE(contains(importError(g.write()), at + ".texCoord: is not a TEXCOORD set"));
+}
+
+TEST(GltfImport, ReadsEmissiveFactorAndStrength) {
+  TestGltf g = oneTriangle();
+  g.doc["extensionsUsed"] = {"KHR_materials_emissive_strength"};
+  g.push("materials", {{"name", "Glow"},
+                       {"emissiveFactor", {0.5, 0.25, 1}},
+                       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}}});
+  g.push("materials", {{"name", "Matte"}});
+  Scene scene = importGltf(g.write());
+  EXPECT_TRUE(scene.warnings.empty()) << scene.warnings[0];
+  ASSERT_EQ(scene.materials.size(), 2u);
+  EXPECT_EQ(scene.materials[0].emissiveFactor, glm::dvec3(0.5, 0.25, 1));
+  EXPECT_EQ(scene.materials[0].emissiveStrength, 4);
+  EXPECT_EQ(scene.materials[1].emissiveFactor, glm::dvec3(0.0));
+  EXPECT_EQ(scene.materials[1].emissiveStrength, 1);
+
+  json& glow = g.doc["materials"][0];
+  glow["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = -1;
+  EXPECT_TRUE(contains(importError(g.write()),
+                       "materials[0].extensions.KHR_materials_emissive_strength.emissiveStrength: "
+                       "is not a non-negative number"));
+  glow["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = 4;
+  glow["emissiveFactor"] = {0.5, -0.25, 1};
+  EXPECT_TRUE(
+      contains(importError(g.write()), "materials[0].emissiveFactor: has a negative component"));
+}
+
+TEST(GltfImport, AnEmissiveTextureIsWarnedOfAndTheMaterialDoesNotEmit) {
+  TestGltf g = texturedTriangle(png(1, 1, 3, 8, {1, 2, 3}));
+  g.doc["materials"][0]["emissiveFactor"] = {1, 1, 1};
+  g.doc["materials"][0]["emissiveTexture"] = {{"index", 0}};
+  Scene scene = importGltf(g.write());
+  ASSERT_EQ(scene.warnings.size(), 1u);
+  EXPECT_EQ(scene.warnings[0],
+            "material 'Painted': emissiveTexture not supported; the material's emission is left out");
+  EXPECT_EQ(scene.materials[0].emissiveFactor, glm::dvec3(0.0));
+  EXPECT_EQ(scene.materials[0].baseColorTexture, 0);  // the base colour is still textured
+}
+
 // --- lights --------------------------------------------------------------------------------------
 
-TEST(GltfImport, AttachesDirectionalAndPointLightsAndSkipsSpotLights) {
+TEST(GltfImport, AttachesDirectionalPointAndSpotLightsAndSkipsUnknownTypes) {
   TestGltf g = oneTriangle();
   g.doc["extensionsUsed"] = {"KHR_lights_punctual"};
   g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {
       {{"name", "Sun"}, {"type", "directional"}, {"color", {1, 0.5, 0.25}}, {"intensity", 3}},
       {{"name", "Bulb"}, {"type", "point"}, {"intensity", 10}, {"range", 5}},
-      {{"name", "x"}, {"type", "spot"}, {"spot", json::object()}}};
+      {{"name", "Lamp"},
+       {"type", "spot"},
+       {"intensity", 2},
+       {"range", 4},
+       {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
+      {{"name", "Plain"}, {"type", "spot"}, {"spot", json::object()}},
+      {{"name", "x"}, {"type", "area"}}};
   const double h = std::sqrt(0.5);
   auto lightNode = [&](int light, json extra) {
     extra["extensions"] = {{"KHR_lights_punctual", {{"light", light}}}};
@@ -813,22 +909,34 @@ TEST(GltfImport, AttachesDirectionalAndPointLightsAndSkipsSpotLights) {
   };
   int sun = lightNode(0, {{"rotation", {-h, 0, 0, h}}});  // -90° about X: shines along -Y
   int bulb = lightNode(1, {{"translation", {0, 1, -2}}});
-  int spot = lightNode(2, json::object());
-  g.scene({0, sun, bulb, spot});
+  // -90° about X, at (1, 2, 3): the spot shines along -Y from there.
+  int lamp = lightNode(2, {{"translation", {1, 2, 3}}, {"rotation", {-h, 0, 0, h}}});
+  int plain = lightNode(3, json::object());
+  int area = lightNode(4, json::object());
+  g.scene({0, sun, bulb, lamp, plain, area});
   Scene scene = importGltf(g.write());
-  ASSERT_EQ(scene.lights.size(), 2u);
+  ASSERT_EQ(scene.lights.size(), 4u);
   EXPECT_EQ(scene.lights[0].name, "Sun");
   EXPECT_EQ(scene.lights[0].type, LightType::Directional);
   EXPECT_EQ(scene.lights[1].type, LightType::Point);
   EXPECT_EQ(scene.lights[1].range, 5);
+  EXPECT_EQ(scene.lights[2].type, LightType::Spot);
+  EXPECT_EQ(scene.lights[2].innerConeAngle, 0.2);
+  EXPECT_EQ(scene.lights[2].outerConeAngle, 0.5);
+  EXPECT_EQ(scene.lights[2].range, 4);
+  EXPECT_EQ(scene.lights[3].type, LightType::Spot);
+  EXPECT_EQ(scene.lights[3].innerConeAngle, 0.0);
+  EXPECT_NEAR(scene.lights[3].outerConeAngle, std::atan(1.0), 1e-9);  // the default, pi/4
   EXPECT_EQ(scene.nodes[1].light, 0);
   EXPECT_EQ(scene.nodes[2].light, 1);
-  EXPECT_EQ(scene.nodes[3].light, -1);
-  ASSERT_EQ(scene.warnings.size(), 1u);
-  EXPECT_EQ(scene.warnings[0], "light 'x': spot lights not supported, skipped");
+  EXPECT_EQ(scene.nodes[3].light, 2);
+  EXPECT_EQ(scene.nodes[4].light, 3);
+  EXPECT_EQ(scene.nodes[5].light, -1);
+  ASSERT_EQ(scene.warnings.size(), 1u);  // spot lights import without one
+  EXPECT_EQ(scene.warnings[0], "light 'x': type 'area' not supported, skipped");
 
   SceneGeometry geometry = buildSceneGeometry(scene, {});
-  ASSERT_EQ(geometry.lights.size(), 2u);
+  ASSERT_EQ(geometry.lights.size(), 4u);
   EXPECT_EQ(geometry.lights[0].type, LightType::Directional);
   expectNear(geometry.lights[0].towardLight, {0, 1, 0}, 1e-15);
   EXPECT_DOUBLE_EQ(geometry.lights[0].intensity, 3 * (0.2126 + 0.7152 * 0.5 + 0.0722 * 0.25));
@@ -836,6 +944,46 @@ TEST(GltfImport, AttachesDirectionalAndPointLightsAndSkipsSpotLights) {
   expectNear(geometry.lights[1].position, {0, 1, -2}, 0);
   EXPECT_DOUBLE_EQ(geometry.lights[1].intensity, 10 * (0.2126 + 0.7152 + 0.0722));
   EXPECT_EQ(geometry.lights[1].range, 5);
+  const FrameLight& spot = geometry.lights[2];
+  EXPECT_EQ(spot.type, LightType::Spot);
+  expectNear(spot.position, {1, 2, 3}, 1e-15);
+  expectNear(spot.direction, {0, -1, 0}, 1e-15);  // the node's -Z
+  EXPECT_DOUBLE_EQ(spot.intensity, 2 * (0.2126 + 0.7152 + 0.0722));
+  EXPECT_EQ(spot.range, 4);
+  // spec §3: a = 1 / (cos 0.2 - cos 0.5), b = -cos 0.5 · a.
+  EXPECT_DOUBLE_EQ(spot.coneScale, 1 / (std::cos(0.2) - std::cos(0.5)));
+  EXPECT_DOUBLE_EQ(spot.coneOffset, -std::cos(0.5) / (std::cos(0.2) - std::cos(0.5)));
+  expectNear(geometry.lights[3].direction, {0, 0, -1}, 0);
+}
+
+TEST(GltfImport, RefusesSpotConeAnglesOutsideTheExtensionsRange) {
+  struct Case {
+    json spot;
+    const char* numbers;
+  };
+  const Case cases[] = {
+      {{{"innerConeAngle", 0.5}, {"outerConeAngle", 0.5}}, "innerConeAngle 0.5 and outerConeAngle 0.5"},
+      {{{"innerConeAngle", 0.6}, {"outerConeAngle", 0.4}}, "innerConeAngle 0.59999999999999998 and"},
+      {{{"innerConeAngle", -0.1}}, "innerConeAngle -0.10000000000000001 and"},
+      {{{"outerConeAngle", 2}}, "and outerConeAngle 2 are"},
+      {{{"outerConeAngle", 0}}, "innerConeAngle 0 and outerConeAngle 0 are"},
+  };
+  for (const Case& c : cases) {
+    TestGltf g = oneTriangle();
+    g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "spot"}, {"spot", c.spot}}};
+    const std::string message = importError(g.write());
+    SCOPED_TRACE(message);
+    EXPECT_TRUE(contains(message, ": extensions.KHR_lights_punctual.lights[0].spot: "));
+    EXPECT_TRUE(contains(message, c.numbers));
+    EXPECT_TRUE(contains(message, "are not 0 <= inner < outer <= pi/2 (radians)"));
+  }
+  // pi/2 as a float (an exporter that writes floats) is pi/2.
+  TestGltf g = oneTriangle();
+  g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {
+      {{"type", "spot"}, {"spot", {{"outerConeAngle", double(float(std::acos(0.0)))}}}}};
+  Scene scene = importGltf(g.write());
+  ASSERT_EQ(scene.lights.size(), 1u);
+  EXPECT_EQ(scene.lights[0].outerConeAngle, std::acos(0.0));
 }
 
 TEST(SceneGeometry, GivesASceneWithoutLightsOneAlongMinusZ) {

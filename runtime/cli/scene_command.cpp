@@ -157,12 +157,20 @@ json sceneJson(const cgh::Scene& scene, double time, const std::vector<int>& pla
                         {"position", vecJson(glm::dvec3(node.world[3]))},
                         {"direction", vecJson(glm::normalize(-glm::dvec3(node.world[2])))}});
     }
-    lights.push_back({{"name", light.name},
-                      {"type", light.type == cgh::LightType::Point ? "point" : "directional"},
-                      {"color", vecJson(light.color)},
-                      {"intensity", light.intensity},
-                      {"range_m", light.range},
-                      {"nodes", std::move(placed)}});
+    const char* type = light.type == cgh::LightType::Point   ? "point"
+                       : light.type == cgh::LightType::Spot ? "spot"
+                                                            : "directional";
+    json entry = {{"name", light.name},
+                  {"type", type},
+                  {"color", vecJson(light.color)},
+                  {"intensity", light.intensity},
+                  {"range_m", light.range},
+                  {"nodes", std::move(placed)}};
+    if (light.type == cgh::LightType::Spot) {
+      entry["inner_cone_angle_rad"] = light.innerConeAngle;
+      entry["outer_cone_angle_rad"] = light.outerConeAngle;
+    }
+    lights.push_back(std::move(entry));
   }
 
   json cameras = json::array();
@@ -199,7 +207,8 @@ json sceneJson(const cgh::Scene& scene, double time, const std::vector<int>& pla
             {"moving_lights", s.movingLights},
             {"refit", s.refit},
             {"textures", s.textures},
-            {"point_lights", s.pointLights}}},
+            {"point_lights", s.pointLights},
+            {"spot_lights", s.spotLights}}},
           {"warnings", scene.warnings}};
 }
 
