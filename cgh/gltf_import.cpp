@@ -615,7 +615,7 @@ void Importer::importMaterials() {
   }
 }
 
-// --- KHR_texture_transform ------------------------------------------------------------------------
+// --- KHR_texture_transform -----------------------------------------------------------------------
 // The base colour texture is the only one holocast samples, so its transform is applied to the
 // primitives' texcoords once, at import (exact: the map is affine and the texture the only user).
 
@@ -663,7 +663,7 @@ void Importer::readTextureTransform(size_t materialIndex, const tinygltf::Textur
   }
   const double c = std::cos(rotation), s = std::sin(rotation);
   if (uvTransform_.size() <= materialIndex) uvTransform_.resize(materialIndex + 1);
-  uvTransform_[materialIndex] = {c * scale[0], s * scale[1], offset[0],
+  uvTransform_[materialIndex] = {c * scale[0],  s * scale[1], offset[0],
                                  -s * scale[0], c * scale[1], offset[1]};
 }
 

@@ -36,7 +36,8 @@ struct Material {
   // TEXCOORD_n set the texture uses (KHR_texture_transform's texCoord where it gives one). The
   // texture's KHR_texture_transform is already applied to Primitive::texcoords by the importer.
   int texCoord = 0;
-  // Self-luminous term of spec §3: emissiveFactor (linear RGB) times KHR_materials_emissive_strength.
+  // The self-luminous term of spec §3: emissiveFactor (linear RGB) times
+  // KHR_materials_emissive_strength's emissiveStrength.
   glm::dvec3 emissiveFactor{0.0, 0.0, 0.0};
   double emissiveStrength = 1.0;
 };

@@ -64,7 +64,7 @@ struct LightData {
   double intensity = 1;
   double range = 0;    // 0: not written (unlimited)
   bool spot = false;   // a spot light (`point` is then not read)
-  double innerConeAngle = 0;                     // spot: radians, 0 <= inner < outer <= pi/2
+  double innerConeAngle = 0;                       // spot: radians, 0 <= inner < outer <= pi/2
   double outerConeAngle = 0.78539816339744830962;  // pi/4
 };
 

@@ -811,7 +811,7 @@ TEST(GltfImport, AppliesTheBaseColourTextureTransformToTheTexcoords) {
   const double c = std::cos(rotation), s = std::sin(rotation);
   const std::vector<glm::vec2>& uv = scene.meshes[0].primitives[0].texcoords;
   ASSERT_EQ(uv.size(), 3u);
-  EXPECT_EQ(uv[0], glm::vec2(0.25f, -0.5f));                                  // (0, 0)
+  EXPECT_EQ(uv[0], glm::vec2(0.25f, -0.5f));                              // (0, 0)
   EXPECT_EQ(uv[1], glm::vec2(float(2 * c + 0.25), float(-2 * s - 0.5)));  // (1, 0)
   EXPECT_EQ(uv[2], glm::vec2(float(3 * s + 0.25), float(3 * c - 0.5)));   // (0, 1)
 
@@ -852,9 +852,10 @@ TEST(GltfImport, TextureTransformTexCoordChoosesTheSetAndBadValuesAreRefused) {
 TEST(GltfImport, ReadsEmissiveFactorAndStrength) {
   TestGltf g = oneTriangle();
   g.doc["extensionsUsed"] = {"KHR_materials_emissive_strength"};
-  g.push("materials", {{"name", "Glow"},
-                       {"emissiveFactor", {0.5, 0.25, 1}},
-                       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}}});
+  g.push("materials",
+         {{"name", "Glow"},
+          {"emissiveFactor", {0.5, 0.25, 1}},
+          {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}}});
   g.push("materials", {{"name", "Matte"}});
   Scene scene = importGltf(g.write());
   EXPECT_TRUE(scene.warnings.empty()) << scene.warnings[0];
@@ -881,8 +882,9 @@ TEST(GltfImport, AnEmissiveTextureIsWarnedOfAndTheMaterialDoesNotEmit) {
   g.doc["materials"][0]["emissiveTexture"] = {{"index", 0}};
   Scene scene = importGltf(g.write());
   ASSERT_EQ(scene.warnings.size(), 1u);
-  EXPECT_EQ(scene.warnings[0],
-            "material 'Painted': emissiveTexture not supported; the material's emission is left out");
+  EXPECT_EQ(
+      scene.warnings[0],
+      "material 'Painted': emissiveTexture not supported; the material's emission is left out");
   EXPECT_EQ(scene.materials[0].emissiveFactor, glm::dvec3(0.0));
   EXPECT_EQ(scene.materials[0].baseColorTexture, 0);  // the base colour is still textured
 }
@@ -962,8 +964,10 @@ TEST(GltfImport, RefusesSpotConeAnglesOutsideTheExtensionsRange) {
     const char* numbers;
   };
   const Case cases[] = {
-      {{{"innerConeAngle", 0.5}, {"outerConeAngle", 0.5}}, "innerConeAngle 0.5 and outerConeAngle 0.5"},
-      {{{"innerConeAngle", 0.6}, {"outerConeAngle", 0.4}}, "innerConeAngle 0.59999999999999998 and"},
+      {{{"innerConeAngle", 0.5}, {"outerConeAngle", 0.5}},
+       "innerConeAngle 0.5 and outerConeAngle 0.5"},
+      {{{"innerConeAngle", 0.6}, {"outerConeAngle", 0.4}},
+       "innerConeAngle 0.59999999999999998 and"},
       {{{"innerConeAngle", -0.1}}, "innerConeAngle -0.10000000000000001 and"},
       {{{"outerConeAngle", 2}}, "and outerConeAngle 2 are"},
       {{{"outerConeAngle", 0}}, "innerConeAngle 0 and outerConeAngle 0 are"},

@@ -157,7 +157,7 @@ json sceneJson(const cgh::Scene& scene, double time, const std::vector<int>& pla
                         {"position", vecJson(glm::dvec3(node.world[3]))},
                         {"direction", vecJson(glm::normalize(-glm::dvec3(node.world[2])))}});
     }
-    const char* type = light.type == cgh::LightType::Point   ? "point"
+    const char* type = light.type == cgh::LightType::Point  ? "point"
                        : light.type == cgh::LightType::Spot ? "spot"
                                                             : "directional";
     json entry = {{"name", light.name},
