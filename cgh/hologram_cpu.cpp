@@ -70,6 +70,11 @@ double materialLuminance(const SceneGeometry& g, uint32_t material, const glm::d
   return luminance(factor * colour);
 }
 
+double materialEmission(const SceneGeometry& g, uint32_t material) {
+  const Material& m = g.materials[material];
+  return m.emissiveStrength * luminance(m.emissiveFactor);
+}
+
 bool cellCentreWeights(const SceneGeometry& g, uint32_t tri, uint32_t cx, uint32_t cy, uint32_t cz,
                        double cell, double weights[3]) {
   const glm::dvec3 centre((double(int32_t(cx)) + 0.5) * cell, (double(int32_t(cy)) + 0.5) * cell,
@@ -146,11 +151,20 @@ double shadingAmplitude(const SceneGeometry& g, const HologramSettings& s, uint3
       glm::dvec3 toLight = light.position - point;
       double distance = glm::length(toLight);
       if (distance == 0 || (light.range > 0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) *
-                std::max(glm::dot(toLight / distance, normal), 0.0);
+      const glm::dvec3 unit = toLight / distance;
+      double received = light.intensity / (distance * distance);
+      if (light.type == LightType::Spot) {
+        // The cone factor of spec §3, cd the cosine from the spot's axis to the point.
+        const double cd = -glm::dot(light.direction, unit);
+        const double cone = std::clamp(cd * light.coneScale + light.coneOffset, 0.0, 1.0);
+        received *= cone * cone;
+      }
+      direct += received * std::max(glm::dot(unit, normal), 0.0);
     }
   }
-  const double intensity = rho * (s.ka * s.ambient + s.kd * direct);
+  // Emission (spec §3) adds to the lit intensity; it depends on neither the lights nor ka, kd.
+  const double intensity =
+      rho * (s.ka * s.ambient + s.kd * direct) + materialEmission(g, g.material[tri]);
   return std::sqrt(std::max(intensity, 0.0));
 }
 

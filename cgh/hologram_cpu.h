@@ -91,4 +91,8 @@ double shadingAmplitude(const SceneGeometry& geometry, const HologramSettings& s
 // texture sampled bilinearly (or nearest) with its wrap modes, in double.
 double materialLuminance(const SceneGeometry& geometry, uint32_t material, const glm::dvec2& uv);
 
+// The material's self-luminous term E of spec §3: emissiveStrength × the luminance of
+// emissiveFactor (0 for a material that does not emit).
+double materialEmission(const SceneGeometry& geometry, uint32_t material);
+
 }  // namespace holocast::cgh

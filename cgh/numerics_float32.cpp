@@ -131,11 +131,19 @@ Outcome castRay(const SceneGeometry& g, const Float32Scene& scene, const Hologra
       const glm::vec3 toLight = glm::vec3(light.position) - point;
       const float distance = glm::length(toLight);
       if (distance == 0.0f || (light.range > 0 && distance > float(light.range))) continue;
-      direct += float(light.intensity) / (distance * distance) *
-                std::max(glm::dot(toLight / distance, normal), 0.0f);
+      const glm::vec3 unit = toLight / distance;
+      float received = float(light.intensity) / (distance * distance);
+      if (light.type == LightType::Spot) {
+        const float cd = -glm::dot(glm::vec3(light.direction), unit);
+        const float cone =
+            std::clamp(cd * float(light.coneScale) + float(light.coneOffset), 0.0f, 1.0f);
+        received *= cone * cone;
+      }
+      direct += received * std::max(glm::dot(unit, normal), 0.0f);
     }
   }
-  const float intensity = rho * (float(s.ka) * float(s.ambient) + float(s.kd) * direct);
+  const float intensity = rho * (float(s.ka) * float(s.ambient) + float(s.kd) * direct) +
+                          float(materialEmission(g, g.material[tri]));
   const float amplitude = std::sqrt(std::max(intensity, 0.0f));
 
   float phi = 0.0f;

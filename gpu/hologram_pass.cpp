@@ -91,13 +91,21 @@ std::vector<LightGpu> gpuLights(const SceneGeometry& g) {
   std::vector<LightGpu> lights;
   for (const auto& l : g.lights) {
     LightGpu L{};
-    L.type = l.type == cgh::LightType::Point ? 1u : 0u;
+    L.type = uint32_t(l.type);
     L.intensity = float(l.intensity);
     L.range = float(l.range);
-    glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
+    glm::dvec3 v = l.type == cgh::LightType::Directional ? l.towardLight : l.position;
     L.x = float(v.x);
     L.y = float(v.y);
     L.z = float(v.z);
+    if (l.type == cgh::LightType::Spot) {
+      L.coneScale = float(l.coneScale);
+      // 1 − cos θo from b = −cos θo · a: cancels in double only, far below float's rounding.
+      L.coneOuter = float(1.0 + l.coneOffset / l.coneScale);
+      L.dx = float(l.direction.x);
+      L.dy = float(l.direction.y);
+      L.dz = float(l.direction.z);
+    }
     lights.push_back(L);
   }
   return lights;
@@ -137,11 +145,16 @@ const char* precisionName(KernelPrecision precision) {
 
 SceneFeatures sceneFeatures(const SceneGeometry& g) {
   SceneFeatures f;
-  for (const auto& l : g.lights) f.pointLights |= l.type == cgh::LightType::Point;
+  for (const auto& l : g.lights) {
+    f.pointLights |= l.type == cgh::LightType::Point;
+    f.spotLights |= l.type == cgh::LightType::Spot;
+  }
   std::vector<bool> textured(g.materials.size(), false);
   for (size_t m = 0; m < g.materials.size(); ++m) {
     int t = g.materials[m].baseColorTexture;
     textured[m] = t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0;
+    // Every material, used or not: the material table is uploaded once, with the pass.
+    f.emission |= cgh::materialEmission(g, uint32_t(m)) != 0.0;
   }
   for (size_t t = 0; t < g.triangleCount(); ++t) {
     f.vertexNormals |= (g.flags[t] & cgh::kTriangleHasNormals) != 0;
@@ -206,6 +219,7 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const cgh
     MaterialGpu& dst = materials[m];
     glm::dvec3 factor(src.baseColorFactor);
     dst.luminance = float(luminance(factor));
+    dst.emission = float(cgh::materialEmission(g, uint32_t(m)));
     dst.texelOffset = HC_NO_TEXTURE;
     int t = src.baseColorTexture;
     if (t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0) {
@@ -362,7 +376,10 @@ UploadStats HologramPass::update(const SceneGeometry& g, const cgh::Bvh& bvh,
     features.textures |= need.textures;
   }
   if (change.lights)
-    for (const auto& l : g.lights) features.pointLights |= l.type == cgh::LightType::Point;
+    for (const auto& l : g.lights) {
+      features.pointLights |= l.type == cgh::LightType::Point;
+      features.spotLights |= l.type == cgh::LightType::Spot;
+    }
 
   // The staging layout: each changed buffer's data at a 16-byte aligned offset.
   struct Part {
@@ -455,8 +472,7 @@ UploadStats HologramPass::update(const SceneGeometry& g, const cgh::Bvh& bvh,
   if (topology) primIndex_ = bvh.primIndex;
   if (nodes) nodeCount_ = uint32_t(bvh.nodes.size());
   if (change.lights) lightCount_ = uint32_t(lights.size());
-  if (features.textures != features_.textures || features.pointLights != features_.pointLights ||
-      features.vertexNormals != features_.vertexNormals) {
+  if (features != features_) {
     features_ = features;
     destroyPipelines();  // nothing is in flight: every submission was waited for
   }
@@ -469,11 +485,14 @@ VkPipeline HologramPass::pipeline(bool phaseLattice, bool rayDump, bool cellSour
                   (kernel_ == HologramKernel::Coherent ? 8 : 0);
   auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return it->second;
-  VkBool32 values[6] = {features_.textures, features_.pointLights, phaseLattice,
-                        features_.vertexNormals, rayDump, cellSource};
-  VkSpecializationMapEntry entries[6];
-  for (uint32_t k = 0; k < 6; ++k) entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
-  VkSpecializationInfo spec{6, entries, sizeof(values), values};
+  // The constant_ids of gpu/shaders/hologram_common.glsl, in order.
+  VkBool32 values[8] = {features_.textures, features_.pointLights, phaseLattice,
+                        features_.vertexNormals, rayDump, cellSource,
+                        features_.spotLights, features_.emission};
+  VkSpecializationMapEntry entries[8];
+  for (uint32_t k = 0; k < 8; ++k)
+    entries[k] = {k, uint32_t(k * sizeof(VkBool32)), sizeof(VkBool32)};
+  VkSpecializationInfo spec{8, entries, sizeof(values), values};
   VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cpci.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;

@@ -52,6 +52,9 @@ struct SceneFeatures {
   bool textures = false;
   bool pointLights = false;
   bool vertexNormals = false;
+  bool spotLights = false;
+  bool emission = false;  // a material has a self-luminous term (spec §3)
+  bool operator==(const SceneFeatures&) const = default;
 };
 SceneFeatures sceneFeatures(const cgh::SceneGeometry& geometry);
 
@@ -122,11 +125,11 @@ class HologramPass {
   // without `positions` keeps its old position on the device) and that bvh's boxes contain the
   // triangles (cgh::refitBvh / buildBvh over geometry.position make them so).
   // Features: a pass's shader variant (features()) is chosen at construction; an update whose
-  // geometry needs a feature the variant lacks (vertex normals or texcoords appear, a point light
-  // is added) widens features() and rebuilds the pipelines, so results stay right; a feature
-  // no longer used stays on (the variant handles every triangle per its own flags). So after any
-  // sequence of updates the field equals, bit for bit, that of a fresh pass built from the same
-  // geometry and bvh whenever both have the same features().
+  // geometry needs a feature the variant lacks (vertex normals or texcoords appear, a point or
+  // spot light is added) widens features() and rebuilds the pipelines, so results stay right; a
+  // feature no longer used stays on (the variant handles every triangle per its own flags). So
+  // after any sequence of updates the field equals, bit for bit, that of a fresh pass built from
+  // the same geometry and bvh whenever both have the same features().
   // A change with nothing set uploads nothing (0 bytes, no submission). Host staging memory is one
   // persistent buffer, grown when a frame needs more; a device buffer is reallocated only when
   // its data outgrows it. Returns what this call uploaded; waits for the copies to finish, so

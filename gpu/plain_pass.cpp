@@ -62,6 +62,7 @@ PlainPass::PlainPass(VulkanContext& ctx, const cgh::SceneGeometry& g) : ctx_(ctx
     MaterialGpu& dst = materials[m];
     const glm::dvec3 factor(src.baseColorFactor);
     dst.luminance = float(luminance(factor));
+    dst.emission = float(cgh::materialEmission(g, uint32_t(m)));
     dst.texelOffset = HC_NO_TEXTURE;
     const int t = src.baseColorTexture;
     if (t >= 0 && t < int(g.textures.size()) && g.textures[t].width > 0) {
@@ -81,13 +82,21 @@ PlainPass::PlainPass(VulkanContext& ctx, const cgh::SceneGeometry& g) : ctx_(ctx
   std::vector<LightGpu> lights;
   for (const auto& l : g.lights) {
     LightGpu L{};
-    L.type = l.type == cgh::LightType::Point ? 1u : 0u;
+    L.type = uint32_t(l.type);
     L.intensity = float(l.intensity);
     L.range = float(l.range);
-    const glm::dvec3 v = L.type == 1u ? l.position : l.towardLight;
+    const glm::dvec3 v = l.type == cgh::LightType::Directional ? l.towardLight : l.position;
     L.x = float(v.x);
     L.y = float(v.y);
     L.z = float(v.z);
+    if (l.type == cgh::LightType::Spot) {
+      L.coneScale = float(l.coneScale);
+      // 1 − cos θo from b = −cos θo · a: cancels in double only, far below float's rounding.
+      L.coneOuter = float(1.0 + l.coneOffset / l.coneScale);
+      L.dx = float(l.direction.x);
+      L.dy = float(l.direction.y);
+      L.dz = float(l.direction.z);
+    }
     lights.push_back(L);
   }
   lightCount_ = uint32_t(lights.size());

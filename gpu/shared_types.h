@@ -77,16 +77,21 @@ struct MaterialGpu {
   uint wrapS;   // cgh::TextureWrap
   uint wrapT;
   uint nearest; // 1 = nearest texel, 0 = bilinear
-  uint pad0;
+  float emission;  // E of spec §3: emissiveStrength × luminance of emissiveFactor
 };
 
 struct LightGpu {
-  uint type;        // 0 directional, 1 point
-  float intensity;  // I_l (spec §3)
-  float range;      // metres, 0 = unlimited
+  uint type;         // 0 directional, 1 point, 2 spot
+  float intensity;   // I_l (spec §3)
+  float range;       // metres, 0 = unlimited
+  // Spot: spec §3's cone factor clamp(cd·a + b, 0, 1)², evaluated as
+  // clamp(((1 − cos θo) − (1 − cd))·a, 0, 1)²: coneScale = a, coneOuter = 1 − cos θo (formed in
+  // double on the host).
+  float coneScale;
+  float x, y, z;     // directional: unit vector toward the light; point, spot: position
+  float coneOuter;
+  float dx, dy, dz;  // spot: unit vector it shines along
   float pad0;
-  float x, y, z;    // directional: unit vector toward the light; point: position
-  float pad1;
 };
 
 // Uniform parameters of one hologram dispatch (std140-compatible: scalars only, in order of
@@ -174,7 +179,7 @@ static_assert(sizeof(TriangleNormals) == 40);
 static_assert(sizeof(TriangleShading) == 72);
 static_assert(offsetof(TriangleShading, material) == 60);
 static_assert(sizeof(MaterialGpu) == 32);
-static_assert(sizeof(LightGpu) == 32);
+static_assert(sizeof(LightGpu) == 48);
 static_assert(offsetof(HologramParams, width) == 96);
 static_assert(offsetof(HologramParams, ka) == 144);
 static_assert(sizeof(HologramParams) == 160);

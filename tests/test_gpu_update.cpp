@@ -250,7 +250,7 @@ TEST(GpuUpdate, EachFlagUploadsItsBufferOnly) {
         {"positions", {.positions = true}, n * positionBytes, pass.floatFloat() ? 2u : 1u},
         {"normals", {.normals = true}, n * 40, 1u},
         {"nodes", {.nodes = true}, nodes * 32, 1u},
-        {"lights", {.lights = true}, lights * 32, 1u},
+        {"lights", {.lights = true}, lights * 48, 1u},
     };
     uint64_t total = pass.bytesUploaded();
     for (const Case& c : cases) {
@@ -352,6 +352,45 @@ TEST(GpuUpdate, PointLightAppearingWidensTheShaderVariant) {
     EXPECT_EQ(stats.bytes, lit.lights.size() * sizeof(gpu::LightGpu));
     EXPECT_TRUE(pass.features().pointLights);
     EXPECT_TRUE(sameBytes(pass.compute(s, fan), expected));
+  }
+  EXPECT_NO_VALIDATION(*ctx);
+}
+
+// A spot light that appears widens the variant, and one that turns (an animated spot's node)
+// is uploaded with the lights: both frames equal a fresh pass's bit for bit.
+TEST(GpuUpdate, SpotLightAppearingAndTurningMatchesAFreshPass) {
+  const SceneGeometry lit = sceneA();
+  SceneGeometry unlit = lit;
+  unlit.lights = {cgh::FrameLight{}};  // one directional light along -Z
+  SceneGeometry spot = lit;
+  ASSERT_EQ(spot.lights.size(), 1u);
+  cgh::FrameLight& lamp = spot.lights[0];
+  lamp.type = cgh::LightType::Spot;
+  lamp.direction = glm::normalize(glm::dvec3(0.0003, 0.0, -0.1) - lamp.position);  // at the ball
+  lamp.coneScale = 1 / (std::cos(0.01) - std::cos(0.04));
+  lamp.coneOffset = -std::cos(0.04) * lamp.coneScale;
+  SceneGeometry turned = spot;
+  turned.lights[0].direction = glm::normalize(glm::dvec3(-0.001, 0.0005, -0.11) - lamp.position);
+  const gpu::SceneFeatures features = gpu::sceneFeatures(spot);
+  ASSERT_TRUE(features.spotLights);
+  ASSERT_FALSE(features.pointLights);
+  const Bvh bvh = cgh::buildBvh(lit.position);
+  const HologramSettings s = updateSettings();
+  const auto fan = cgh::makeFan(s);
+  const gpu::GpuHologram expectedSpot = freshField(spot, bvh, s);
+  const gpu::GpuHologram expectedTurned = freshField(turned, bvh, s);
+  EXPECT_FALSE(sameBytes(expectedSpot, expectedTurned)) << "the turn must change the field";
+  auto ctx = makeValidatedContext();
+  {
+    HologramPass pass(*ctx, unlit, bvh);
+    EXPECT_FALSE(pass.features().spotLights);
+    pass.compute(s, fan);
+    pass.update(spot, bvh, {.lights = true});
+    EXPECT_TRUE(pass.features() == features);
+    EXPECT_TRUE(sameBytes(pass.compute(s, fan), expectedSpot));
+    const UploadStats stats = pass.update(turned, bvh, {.lights = true});
+    EXPECT_EQ(stats.bytes, sizeof(gpu::LightGpu));
+    EXPECT_TRUE(sameBytes(pass.compute(s, fan), expectedTurned));
   }
   EXPECT_NO_VALIDATION(*ctx);
 }

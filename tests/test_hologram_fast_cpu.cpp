@@ -189,6 +189,30 @@ TEST(HologramFastCpu, PointLitSphereWithNormalsMatchesReference) {
   expectBothPhaseFields(geometryOf(b), smallSettings());
 }
 
+// spec §3's spot light (its cone edge across a sphere with normals), emission and a transformed
+// texture: the fast path shades with the reference's shadingAmplitude.
+TEST(HologramFastCpu, SpotLitAndEmissiveSceneMatchesReference) {
+  SceneGeometry g = geometryOf(spotAndEmissionBuilder());
+  ASSERT_EQ(g.lights.size(), 1u);
+  ASSERT_EQ(g.lights[0].type, cgh::LightType::Spot);
+  expectBothPhaseFields(g, smallSettings());
+}
+
+// Flat triangles under directional light only: the fast path's constant amplitude per (triangle,
+// direction), which must carry the emission.
+TEST(HologramFastCpu, EmissiveFlatPyramidMatchesReference) {
+  cgh::GltfBuilder b;
+  auto pyramid = cgh::makePyramid("pyramid", 0.004, 0.002);
+  pyramid.material = b.addMaterial({.name = "ember",
+                                    .baseColorFactor = {0.2, 0.1, 0.05, 1},
+                                    .emissiveFactor = {1.0, 0.4, 0.1},
+                                    .emissiveStrength = 2});
+  cgh::NodeData node{"pyramid", b.addMesh(pyramid)};
+  node.translation = {0.0002, -0.0001, -0.05};
+  b.addNode(node);
+  expectBothPhaseFields(geometryOf(b), smallSettings());
+}
+
 TEST(HologramFastCpu, MeshCrossingThePlaneDropsTheSameNearHits) {
   cgh::GltfBuilder b;
   cgh::NodeData plane{"crossing", b.addMesh(cgh::makeQuad("crossing", 0.02, 0.02))};

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -235,6 +236,8 @@ TEST_P(HologramGpu, PointLitSphereWithNormalsMatchesReference) {
   EXPECT_TRUE(features.pointLights);
   EXPECT_TRUE(features.vertexNormals);
   EXPECT_FALSE(features.textures);
+  EXPECT_FALSE(features.spotLights);  // scenes without them pay for neither
+  EXPECT_FALSE(features.emission);
   expectWithinSpec(g, smallSettings());
 }
 
@@ -516,6 +519,53 @@ TEST_P(HologramGpu, FloatFloatWithoutFp64MatchesReference) {
       EXPECT_NO_VALIDATION(*ctx);
     }
   }
+}
+
+// spec §3's spot light (its cone edge across a sphere with normals), emission and a transformed
+// texture, on both precisions (fp64, and float-float without FP64) against the reference, for
+// both source models and phase fields; prints ‖ΔH‖/‖H‖ of each.
+TEST_P(HologramGpu, SpotLitAndEmissiveSceneMatchesReferenceInBothPrecisions) {
+  const SceneGeometry g = geometryOf(spotAndEmissionBuilder());
+  const gpu::SceneFeatures features = gpu::sceneFeatures(g);
+  EXPECT_TRUE(features.spotLights);
+  EXPECT_TRUE(features.emission);
+  EXPECT_FALSE(features.pointLights);
+  EXPECT_TRUE(features.textures);
+  HologramSettings s = smallSettings();
+  s.cellDistance = cgh::cellReferenceDistance(g.bounds);
+  const auto fan = cgh::makeFan(s);
+  const cgh::Bvh bvh = cgh::buildBvh(g.position);
+  for (cgh::SourceModel source : {cgh::SourceModel::Hit, cgh::SourceModel::Cell})
+    for (PhaseField field : {PhaseField::Lattice, PhaseField::Zero}) {
+      s.source = source;
+      s.phaseField = field;
+      const char* sourceName = source == cgh::SourceModel::Cell ? "cell" : "hit";
+      const char* fieldName = field == PhaseField::Zero ? "zero" : "lattice";
+      SCOPED_TRACE(std::string("source ") + sourceName + ", phase field " + fieldName);
+      const auto cpu = cgh::computeHologramCpu(g, bvh, s, fan);
+      EXPECT_GT(cpu.raysHit, 0u);
+      for (bool floatFloat : {false, true}) {
+        std::optional<NoFp64> off;
+        if (floatFloat) off.emplace();
+        auto ctx = makeValidatedContext();
+        {
+          gpu::HologramPass pass(*ctx, g, bvh, gKernel);
+          EXPECT_EQ(pass.floatFloat(), floatFloat);
+          const auto h = pass.compute(s, fan);
+          const double error = relativeError(h.field, cpu.field);
+          std::printf("  [spot+emission, %s, %s, source %s, phase %s] |dH|/|H| = %.3g\n",
+                      gpu::kernelName(gKernel), floatFloat ? "float-float" : "fp64", sourceName,
+                      fieldName, error);
+          EXPECT_LE(error, 1e-4);
+          // Tighter than spec §9: the cone of this spot is narrow (a ≈ 950), and cd·a + b in
+          // float would lose about 2e-5 here; the shader's form of it keeps the output's
+          // rounding (about 1e-7).
+          EXPECT_LE(error, 1e-6);
+          EXPECT_EQ(h.raysHit, cpu.raysHit);
+        }
+        EXPECT_NO_VALIDATION(*ctx);
+      }
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, HologramGpu,

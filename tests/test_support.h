@@ -65,6 +65,59 @@ inline cgh::GltfBuilder ballAndCardBuilder() {
   return b;
 }
 
+// spec §3's spot light and emission, and a texture through KHR_texture_transform, in the fan of
+// the backend tests (20 x 12 samples at 8 µm, Δθ = 0.1°: ±2 mm at 50 mm): a white 1.5 mm sphere
+// with normals at 50 mm, lit by a slightly tilted spot 10 mm in front of it whose cone edge (inner
+// 0.02, outer 0.05 rad) crosses the sphere and, 20 mm further back, an emissive grey card; and a
+// textured card, its texture turned, scaled and offset.
+inline cgh::GltfBuilder spotAndEmissionBuilder() {
+  cgh::GltfBuilder b;
+  auto sphere = cgh::makeIcosphere("sphere", 0.0015, 2);
+  sphere.normals.clear();
+  for (auto& p : sphere.positions) sphere.normals.push_back(glm::normalize(p));
+  cgh::NodeData ball{"sphere", b.addMesh(sphere)};
+  ball.translation = {0.0005, -0.0002, -0.05};
+  b.addNode(ball);
+
+  auto card = cgh::makeQuad("card", 0.006, 0.006);
+  card.material = b.addMaterial({.name = "glow",
+                                 .baseColorFactor = {0.5, 0.5, 0.5, 1},
+                                 .emissiveFactor = {0.3, 0.6, 0.9},
+                                 .emissiveStrength = 0.5});
+  cgh::NodeData back{"card", b.addMesh(card)};
+  back.translation = {0.0, 0.0, -0.06};
+  b.addNode(back);
+
+  cgh::TextureData texture{"noise", 8, 8, {}, false, false};
+  std::mt19937 rng(11);
+  for (int p = 0; p < 64; ++p) {
+    for (int c = 0; c < 3; ++c) texture.rgba.push_back(uint8_t(rng() % 256));
+    texture.rgba.push_back(255);
+  }
+  auto label = cgh::makeQuad("label", 0.0015, 0.0015);
+  label.material = b.addMaterial({.name = "label",
+                                  .texture = b.addTexture(texture),
+                                  .textureTransform = true,
+                                  .uvOffset = {0.3, -0.2},
+                                  .uvRotation = 0.4,
+                                  .uvScale = {1.5, 0.7}});
+  cgh::NodeData front{"label", b.addMesh(label)};
+  front.translation = {-0.0012, 0.0008, -0.045};
+  b.addNode(front);
+
+  cgh::NodeData lamp{"lamp"};
+  lamp.light = b.addLight({.name = "lamp",
+                           .color = {1.0, 0.9, 0.8},
+                           .intensity = 1e-4,
+                           .spot = true,
+                           .innerConeAngle = 0.02,
+                           .outerConeAngle = 0.05});
+  lamp.translation = {0.0006, -0.0001, -0.04};
+  lamp.rotation =
+      glm::angleAxis(0.01, glm::dvec3(0, 1, 0)) * glm::angleAxis(-0.005, glm::dvec3(1, 0, 0));
+  b.addNode(lamp);
+  return b;
+}
 
 // ‖a − b‖₂ / ‖b‖₂ over two fields of equal size.
 template <class A, class B>

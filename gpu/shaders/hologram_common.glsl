@@ -17,6 +17,8 @@ layout(constant_id = 2) const bool kPhaseLattice = true;  // false: --phase-fiel
 layout(constant_id = 3) const bool kVertexNormals = true; // any triangle has vertex normals
 layout(constant_id = 4) const bool kRayDump = false;      // record every ray of one column
 layout(constant_id = 5) const bool kCellSource = false;   // spec §5b --source cell
+layout(constant_id = 6) const bool kSpotLights = true;    // any light is a spot light
+layout(constant_id = 7) const bool kEmission = true;      // any material emits (spec §3)
 
 layout(std140, set = 0, binding = 0) uniform ParamsBlock { HologramParams P; };
 layout(std430, set = 0, binding = 1) readonly buffer NodesBlock { BvhNode nodes[]; };
@@ -440,7 +442,7 @@ float materialLuminance(uint material, vec2 uv) {
          ay * ((1.0 - ax) * texelAt(m, xa, yb) + ax * texelAt(m, xb, yb));
 }
 
-// spec §3's amplitude sqrt(ρ·(ka·ambient + kd·Σ lights)) at the point source (float: amplitude
+// spec §3's amplitude sqrt(ρ·(ka·ambient + kd·Σ lights) + E) at the point source (float: amplitude
 // errors add linearly, ~1e-7), for both precisions: `normal` is the interpolated vertex normal
 // or the face's (any length; zero turns it into −view), turned toward −fd (the view).
 float shadedAmplitude(TriangleNormals tn, TriangleShading s, vec3 fb, vec3 normal, vec3 fd,
@@ -458,16 +460,33 @@ float shadedAmplitude(TriangleNormals tn, TriangleShading s, vec3 fb, vec3 norma
   for (uint l = 0u; l < P.lightCount; ++l) {
     LightGpu light = lights[l];
     vec3 v = vec3(light.x, light.y, light.z);
-    if (kPointLights && light.type == 1u) {
+    if ((kPointLights && light.type == 1u) || (kSpotLights && light.type == 2u)) {
       vec3 toLight = v - point;
       float distance = length(toLight);
       if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
+      vec3 unit = toLight / distance;
+      float received = light.intensity / (distance * distance);
+      if (kSpotLights && light.type == 2u) {
+        // The cone factor of spec §3 as ((1 − cos θo) − (1 − cd))·a, with 1 − cd from the part
+        // of the light-to-point vector across the axis: cd − cos θo itself would cancel in float
+        // and lose a·10⁻⁷ (docs/precision.md). A point behind the spot (cd ≤ 0) is dark.
+        vec3 axis = vec3(light.dx, light.dy, light.dz);
+        float along = -dot(axis, toLight);
+        float cone = 0.0;
+        if (along > 0.0) {
+          vec3 across = -toLight - along * axis;
+          float oneMinusCd = dot(across, across) / (distance * (distance + along));
+          cone = clamp((light.coneOuter - oneMinusCd) * light.coneScale, 0.0, 1.0);
+        }
+        received *= cone * cone;
+      }
+      direct += received * max(dot(unit, normal), 0.0);
     } else if (light.type == 0u) {
       direct += light.intensity * max(dot(v, normal), 0.0);
     }
   }
   float intensity = rho * (P.ka * P.ambient + P.kd * direct);
+  if (kEmission) intensity += materials[s.material].emission;
   float amplitude = sqrt(max(intensity, 0.0));
   return amplitude;
 }

@@ -109,16 +109,23 @@ vec2 contribution(uint tri, vec3 origin, vec3 d, float t, float u, float v) {
   for (uint l = 0u; l < P.lightCount; ++l) {
     LightGpu light = lights[l];
     vec3 lv = vec3(light.x, light.y, light.z);
-    if (light.type == 1u) {
+    if (light.type != 0u) {
       vec3 toLight = lv - point;
       float distance = length(toLight);
       if (distance == 0.0 || (light.range > 0.0 && distance > light.range)) continue;
-      direct += light.intensity / (distance * distance) * max(dot(toLight / distance, normal), 0.0);
+      float received = light.intensity / (distance * distance);
+      if (light.type == 2u) {  // a spot's cone factor
+        float cd = -dot(vec3(light.dx, light.dy, light.dz), toLight / distance);
+        float cone = clamp((cd - (1.0 - light.coneOuter)) * light.coneScale, 0.0, 1.0);
+        received *= cone * cone;
+      }
+      direct += received * max(dot(toLight / distance, normal), 0.0);
     } else {
       direct += light.intensity * max(dot(lv, normal), 0.0);
     }
   }
-  float amplitude = sqrt(max(rho * (P.ka * P.ambient + P.kd * direct), 0.0));
+  float emission = materials[s.material].emission;
+  float amplitude = sqrt(max(rho * (P.ka * P.ambient + P.kd * direct) + emission, 0.0));
 
   float cycles = fract(t * P.invWavelength);
   if (P.phaseLattice != 0u) {
