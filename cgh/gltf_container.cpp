@@ -410,9 +410,9 @@ void checkAssetAndExtensions(const std::string& file, const json& doc,
     fail("asset.minVersion", "the asset needs glTF " + std::to_string(major) + "." +
                                  std::to_string(minor) + "; holocast implements glTF 2.0");
 
-  static const std::array<std::string_view, 4> kImplemented = {
-      "KHR_lights_punctual", "KHR_mesh_quantization", "EXT_meshopt_compression",
-      "KHR_draco_mesh_compression"};
+  static const std::array<std::string_view, 6> kImplemented = {
+      "KHR_lights_punctual",        "KHR_mesh_quantization",           "EXT_meshopt_compression",
+      "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform"};
   auto names = [&](const char* field) {
     std::vector<std::string> list;
     auto found = doc.find(field);
@@ -465,9 +465,6 @@ std::string ignoredExtensionEffect(const std::string& name) {
                                   "once, at its node"},
       {"MSFT_lod", "coarser levels of detail would be available; the finest is used"},
       {"KHR_xmp_json_ld", "metadata only: the hologram is the same"},
-      {"KHR_materials_emissive_strength", "emissive surfaces would glow; holocast has no emission term"},
-      {"KHR_texture_transform", "texture coordinates would be offset, rotated or scaled; they are "
-                                "used as stored"},
   };
   auto found = kEffects.find(name);
   return found != kEffects.end() ? found->second
