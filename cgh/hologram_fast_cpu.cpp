@@ -472,7 +472,7 @@ class FastPass {
  public:
   FastPass(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s, const Fan& fan,
            const FastCpuOptions& o)
-      : g_(g), bvh_(bvh), s_(s), fan_(fan), o_(o) {
+      : g_(g), bvh_(bvh), s_(s), fan_(fan) {
     for (int n = s.offsetB; n < fan.n; n += s.stride)
       for (int m = s.offsetA; m < fan.n; m += s.stride) {
         // The reference's direction (hologram_cpu.cpp forEachRay), operation for operation.
@@ -543,7 +543,6 @@ class FastPass {
   const Bvh& bvh_;
   const HologramSettings& s_;
   const Fan& fan_;
-  const FastCpuOptions& o_;
   std::vector<Direction> directions_;
   std::vector<double> pad_;
   std::vector<double> rest_;  // 9 per triangle: the rest-pose vertices in double
