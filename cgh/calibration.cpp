@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -358,49 +359,57 @@ CorrectionMap correctionFromLevels(std::span<const uint16_t> levels, int width, 
 }
 
 CorrectionMap loadCorrectionMap(const std::string& path, int width, int height, double twoPiLevel) {
-  std::string bytes = readWholeFile(path, "correction image");
+  const std::string bytes = readWholeFile(path, "correction image");
+  return decodeCorrectionMap(
+      std::span(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()), width, height,
+      twoPiLevel, path);
+}
+
+CorrectionMap decodeCorrectionMap(std::span<const uint8_t> bytes, int width, int height,
+                                  double twoPiLevel, const std::string& origin) {
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
-  if (bytes.size() > size_t(INT32_MAX)) throwInput(concat(path, ": correction image too large"));
+  if (bytes.size() > size_t(INT32_MAX)) throwInput(concat(origin, ": correction image too large"));
   const int size = int(bytes.size());
   int w = 0, h = 0, channels = 0;
   if (!stbi_info_from_memory(data, size, &w, &h, &channels))
-    throwInput(concat(path, ": cannot be decoded as an image: ", stbi_failure_reason()));
+    throwInput(concat(origin, ": cannot be decoded as an image: ", stbi_failure_reason()));
   if (w != width || h != height)
-    throwInput(concat(path, ": the correction is ", std::to_string(w), "x", std::to_string(h),
+    throwInput(concat(origin, ": the correction is ", std::to_string(w), "x", std::to_string(h),
                       ", the SLM is ", std::to_string(width), "x", std::to_string(height)));
   if (channels != 1 && channels != 3)
-    throwInput(concat(path, ": has ", std::to_string(channels),
+    throwInput(concat(origin, ": has ", std::to_string(channels),
                       " channels; a correction is gray (1 channel, or RGB with R = G = B)"));
   const bool sixteen = stbi_is_16_bit_from_memory(data, size);
-  if (sixteen && (bytes.size() < 8 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0))
-    throwInput(
-        concat(path, ": 16-bit corrections must be PNG (this stb reads 16-bit PNM byte-swapped)"));
+  static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (sixteen && (bytes.size() < 8 || std::memcmp(bytes.data(), kPng, 8) != 0))
+    throwInput(concat(origin,
+                      ": 16-bit corrections must be PNG (this stb reads 16-bit PNM byte-swapped)"));
   stbi_set_flip_vertically_on_load_thread(0);  // row 0 at the top
   std::vector<uint16_t> levels(size_t(w) * size_t(h));
   if (sixteen) {
     std::unique_ptr<stbi_us, void (*)(void*)> pixels(
         stbi_load_16_from_memory(data, size, &w, &h, &channels, 0), stbi_image_free);
-    if (!pixels) throwInput(concat(path, ": cannot be decoded: ", stbi_failure_reason()));
+    if (!pixels) throwInput(concat(origin, ": cannot be decoded: ", stbi_failure_reason()));
     for (size_t k = 0; k < levels.size(); ++k) {
       const stbi_us* p = pixels.get() + k * size_t(channels);
       if (channels == 3 && (p[0] != p[1] || p[0] != p[2]))
-        throwInput(concat(path, ": pixel (", std::to_string(k % size_t(w)), ", ",
+        throwInput(concat(origin, ": pixel (", std::to_string(k % size_t(w)), ", ",
                           std::to_string(k / size_t(w)), ") is not gray (R, G, B differ)"));
       levels[k] = p[0];
     }
   } else {
     std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
         stbi_load_from_memory(data, size, &w, &h, &channels, 0), stbi_image_free);
-    if (!pixels) throwInput(concat(path, ": cannot be decoded: ", stbi_failure_reason()));
+    if (!pixels) throwInput(concat(origin, ": cannot be decoded: ", stbi_failure_reason()));
     for (size_t k = 0; k < levels.size(); ++k) {
       const stbi_uc* p = pixels.get() + k * size_t(channels);
       if (channels == 3 && (p[0] != p[1] || p[0] != p[2]))
-        throwInput(concat(path, ": pixel (", std::to_string(k % size_t(w)), ", ",
+        throwInput(concat(origin, ": pixel (", std::to_string(k % size_t(w)), ", ",
                           std::to_string(k / size_t(w)), ") is not gray (R, G, B differ)"));
       levels[k] = p[0];
     }
   }
-  return correctionFromLevels(levels, width, height, sixteen ? 16 : 8, twoPiLevel, path);
+  return correctionFromLevels(levels, width, height, sixteen ? 16 : 8, twoPiLevel, origin);
 }
 
 }  // namespace holocast::cgh

@@ -81,6 +81,10 @@ struct CorrectionMap {
 CorrectionMap loadCorrectionMap(const std::string& path, int width, int height,
                                 double twoPiLevel = 0);
 
+// The same from the image file's bytes in memory; `origin` names it in messages.
+CorrectionMap decodeCorrectionMap(std::span<const uint8_t> bytes, int width, int height,
+                                  double twoPiLevel, const std::string& origin);
+
 // From image levels already in memory (bits: 8 or 16, for the twoPiLevel = 0 default).
 CorrectionMap correctionFromLevels(std::span<const uint16_t> levels, int width, int height,
                                    int bits, double twoPiLevel, const std::string& origin);

@@ -1035,7 +1035,14 @@ Scene importGltf(const std::string& path) {
   std::vector<unsigned char> bytes;
   std::string why;
   if (!readRegularFile(path, &bytes, &why)) throwInput(oneLine(path + ": cannot read: " + why));
+  return importGltfFromMemory(std::move(bytes), path);
+}
+
+Scene importGltfFromMemory(std::vector<unsigned char> bytes, const std::string& path) {
   if (bytes.empty()) throwInput(oneLine(path + ": the file is empty"));
+  if (bytes.size() > kMaxFileBytes)
+    throwInput(oneLine(path + ": larger than holocast's limit of " + std::to_string(kMaxFileBytes) +
+                       " bytes"));
   auto fail = [&](const std::string& what) { throwInput(oneLine(path + ": " + what)); };
 
   // The container is told by its first four bytes, not by the file name (spec §4.4.2).

@@ -44,11 +44,17 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "holocast/cgh/scene.h"
 
 namespace holocast::cgh {
 
 Scene importGltf(const std::string& path);
+
+// The same from the file's bytes already in memory: `path` names the file in messages, and
+// external URIs resolve relative to its directory (a directory that does not exist makes every
+// external URI unavailable).
+Scene importGltfFromMemory(std::vector<unsigned char> bytes, const std::string& path);
 
 }  // namespace holocast::cgh

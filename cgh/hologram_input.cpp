@@ -20,6 +20,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -98,15 +99,10 @@ std::optional<int64_t> optionalSide(const nlohmann::json& doc, const char* key,
   return it->get<int64_t>();
 }
 
-Sidecar readSidecar(const std::string& path, const std::string& imagePath) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) {
-    fail(path, "is missing: it gives the wavelength and pitch of '" + imagePath + "'");
-  }
-  std::vector<uint8_t> bytes = readWholeFile(path, uint64_t(1) << 26);
+Sidecar parseSidecar(std::string_view text, const std::string& path) {
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(bytes.begin(), bytes.end());
+    doc = nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     fail(path, "is not valid JSON (at byte " + std::to_string(e.byte) + ")");
   }
@@ -117,6 +113,16 @@ Sidecar readSidecar(const std::string& path, const std::string& imagePath) {
   sidecar.width = optionalSide(doc, "width", path);
   sidecar.height = optionalSide(doc, "height", path);
   return sidecar;
+}
+
+Sidecar readSidecar(const std::string& path, const std::string& imagePath) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    fail(path, "is missing: it gives the wavelength and pitch of '" + imagePath + "'");
+  }
+  const std::vector<uint8_t> bytes = readWholeFile(path, uint64_t(1) << 26);
+  return parseSidecar(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
 }
 
 void checkSizeAgainstSidecar(const Sidecar& sidecar, const std::string& sidecarPath,
@@ -261,9 +267,8 @@ T loadLittleOrBig(const uint8_t* p, bool bigEndian) {
   return value;
 }
 
-ComplexField readNpy(const std::string& path, const Sidecar& sidecar,
-                     const std::string& sidecarPath) {
-  std::vector<uint8_t> bytes = readWholeFile(path, kMaxFileBytes);
+ComplexField decodeNpy(std::span<const uint8_t> bytes, const std::string& path,
+                       const Sidecar& sidecar, const std::string& sidecarPath) {
   static const uint8_t kMagic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
   if (bytes.size() < 10 || std::memcmp(bytes.data(), kMagic, 6) != 0) {
     fail(path, "is not a .npy file (no \\x93NUMPY magic)");
@@ -353,9 +358,11 @@ ComplexField readNpy(const std::string& path, const Sidecar& sidecar,
 
 // --- .png --------------------------------------------------------------------------------------
 
-ComplexField readKinoform(const std::string& path, const Sidecar& sidecar,
-                          const std::string& sidecarPath) {
-  std::vector<uint8_t> bytes = readWholeFile(path, kMaxPngBytes);
+ComplexField decodeKinoform(std::span<const uint8_t> bytes, const std::string& path,
+                            const Sidecar& sidecar, const std::string& sidecarPath) {
+  if (bytes.size() > kMaxPngBytes) {
+    fail(path, "is larger than holocast's limit of " + std::to_string(kMaxPngBytes) + " bytes");
+  }
   static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kPng, 8) != 0) {
     fail(path, "is not a PNG file");
@@ -422,8 +429,21 @@ ComplexField loadHologram(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(imagePath, ec)) fail(imagePath, "cannot be read: no such file");
   const Sidecar sidecar = readSidecar(sidecarPath, imagePath);
-  return lowerExtension(imagePath) == ".npy" ? readNpy(imagePath, sidecar, sidecarPath)
-                                             : readKinoform(imagePath, sidecar, sidecarPath);
+  const bool npy = lowerExtension(imagePath) == ".npy";
+  const std::vector<uint8_t> bytes = readWholeFile(imagePath, npy ? kMaxFileBytes : kMaxPngBytes);
+  return npy ? decodeNpy(bytes, imagePath, sidecar, sidecarPath)
+             : decodeKinoform(bytes, imagePath, sidecar, sidecarPath);
+}
+
+ComplexField decodeHologram(std::span<const uint8_t> image, const std::string& imagePath,
+                            std::string_view sidecar, const std::string& sidecarPath) {
+  const std::string ext = lowerExtension(imagePath);
+  if (ext != ".npy" && ext != ".png") {
+    throwUsage("'" + imagePath + "' is neither a .npy field nor a .png kinoform");
+  }
+  const Sidecar parsed = parseSidecar(sidecar, sidecarPath);
+  return ext == ".npy" ? decodeNpy(image, imagePath, parsed, sidecarPath)
+                       : decodeKinoform(image, imagePath, parsed, sidecarPath);
 }
 
 }  // namespace holocast::cgh

@@ -19,12 +19,20 @@
 // Error(Usage).
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "holocast/cgh/propagation.h"
 
 namespace holocast::cgh {
 
 ComplexField loadHologram(const std::string& path);
+
+// The same from the bytes of the image and of its sidecar JSON: `imagePath`'s extension (.npy
+// or .png) picks the format, and the two paths name the files in messages.
+ComplexField decodeHologram(std::span<const uint8_t> image, const std::string& imagePath,
+                            std::string_view sidecar, const std::string& sidecarPath);
 
 }  // namespace holocast::cgh
