@@ -11,12 +11,24 @@ endif()
 
 option(HOLOCAST_WERROR "Treat warnings as errors (CI sets this)" OFF)
 option(HOLOCAST_TESTS "Build the tests" ON)
+option(HOLOCAST_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz)" OFF)
 
 # Reproducibility (SPEC §9): no fused multiply-add contraction anywhere, so the double reference
 # and the watertight edge functions round exactly as written.
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
 if(HOLOCAST_WERROR)
   add_compile_options(-Werror)
+endif()
+# The fuzz tree (tests/fuzz/CMakeLists.txt): every library it builds is instrumented for
+# libFuzzer's coverage and checked by ASan and UBSan, so a report anywhere below a parser is a
+# crash of its fuzz target.
+if(HOLOCAST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HOLOCAST_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # --- dependencies: all Debian 12 packages (README lists why each is here) -----------------------
@@ -202,6 +214,9 @@ install(FILES ${PROJECT_BINARY_DIR}/holocastConfig.cmake ${PROJECT_BINARY_DIR}/h
 if(HOLOCAST_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HOLOCAST_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 find_package(benchmark QUIET)
