@@ -105,6 +105,9 @@ Sidecar parseSidecar(std::string_view text, const std::string& path) {
     doc = nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     fail(path, "is not valid JSON (at byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond a double (1e400) is an out_of_range, not a parse_error.
+    fail(path, std::string("is not valid JSON: ") + e.what());
   }
   if (!doc.is_object()) fail(path, "is not a JSON object");
   Sidecar sidecar;

@@ -509,6 +509,9 @@ TEST(HologramInput, RefusesBrokenFiles) {
   EXPECT_TRUE(mentions(inputError(png), "holo.json"));
   writeBytes(json, "{not json");
   EXPECT_TRUE(mentions(inputError(npy), "not valid JSON")) << inputError(npy);
+  // A number no double holds (found by tests/fuzz: nlohmann throws out_of_range for it).
+  writeBytes(json, "{\"wavelength_m\": 5.33e707, \"pitch_m\": 3.74e-06}");
+  EXPECT_TRUE(mentions(inputError(npy), "holo.json")) << inputError(npy);
   writeSidecar(json, {{"pitch_m", kPitch}});
   EXPECT_TRUE(mentions(inputError(npy), "wavelength_m")) << inputError(npy);
   writeSidecar(json, {{"pitch_m", -1.0}, {"wavelength_m", kLambda}});
