@@ -263,6 +263,41 @@ std::string readWholeFile(const std::string& path, const char* what) {
   return bytes.str();
 }
 
+// The correction image formats: those vendors ship (PNG, BMP) and binary PGM/PPM. stb_image
+// decodes more, but no other of its decoders needs to see a file given as --correction.
+enum class CorrectionFormat { Png, Bmp, Pnm, Other };
+
+CorrectionFormat correctionFormat(std::span<const uint8_t> bytes) {
+  static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0) return CorrectionFormat::Png;
+  if (bytes.size() >= 2 && bytes[0] == 'B' && bytes[1] == 'M') return CorrectionFormat::Bmp;
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6'))
+    return CorrectionFormat::Pnm;
+  return CorrectionFormat::Other;
+}
+
+// stb_image 2.27 reads the width, height and maximum value of a PNM header into an int with no
+// overflow check: 10 digits or more overflow it (undefined behaviour). The header is scanned here
+// as stbi__pnm_info scans it (whitespace, '#' comments to the end of the line, digits), and such
+// a number refused before stb sees it.
+bool pnmNumbersFit(std::span<const uint8_t> bytes) {
+  auto space = [](uint8_t c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+  };
+  size_t at = 2;  // after "P5" or "P6"
+  for (int number = 0; number < 3; ++number) {
+    for (;;) {
+      while (at < bytes.size() && space(bytes[at])) ++at;
+      if (at >= bytes.size() || bytes[at] != '#') break;
+      while (at < bytes.size() && bytes[at] != '\n' && bytes[at] != '\r') ++at;
+    }
+    size_t digits = 0;
+    for (; at < bytes.size() && bytes[at] >= '0' && bytes[at] <= '9'; ++at) ++digits;
+    if (digits > 9) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 uint16_t PhaseLut::levelFor(double cycles) const {
@@ -370,6 +405,11 @@ CorrectionMap decodeCorrectionMap(std::span<const uint8_t> bytes, int width, int
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   if (bytes.size() > size_t(INT32_MAX)) throwInput(concat(origin, ": correction image too large"));
   const int size = int(bytes.size());
+  const CorrectionFormat format = correctionFormat(bytes);
+  if (format == CorrectionFormat::Other)
+    throwInput(concat(origin, ": cannot be decoded: not a PNG, BMP or binary PGM/PPM image"));
+  if (format == CorrectionFormat::Pnm && !pnmNumbersFit(bytes))
+    throwInput(concat(origin, ": cannot be decoded: a PNM header number has 10 digits or more"));
   int w = 0, h = 0, channels = 0;
   if (!stbi_info_from_memory(data, size, &w, &h, &channels))
     throwInput(concat(origin, ": cannot be decoded as an image: ", stbi_failure_reason()));
@@ -380,8 +420,7 @@ CorrectionMap decodeCorrectionMap(std::span<const uint8_t> bytes, int width, int
     throwInput(concat(origin, ": has ", std::to_string(channels),
                       " channels; a correction is gray (1 channel, or RGB with R = G = B)"));
   const bool sixteen = stbi_is_16_bit_from_memory(data, size);
-  static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (sixteen && (bytes.size() < 8 || std::memcmp(bytes.data(), kPng, 8) != 0))
+  if (sixteen && format != CorrectionFormat::Png)
     throwInput(concat(origin,
                       ": 16-bit corrections must be PNG (this stb reads 16-bit PNM byte-swapped)"));
   stbi_set_flip_vertically_on_load_thread(0);  // row 0 at the top

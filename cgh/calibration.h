@@ -29,8 +29,8 @@
 // and line: "lut.csv:7: level '2.5' is not an integer 0..65535". The vendor formats are read as
 // described here; holocast has not been checked against every vendor's files (none is in git).
 //
-// CorrectionMap: a W×H image (PNG, BMP, or anything stb_image decodes; 8-bit gray or RGB with
-// R = G = B, or 16-bit gray PNG; 16-bit PNM is refused: Debian's stb 2.27 byte-swaps it) whose
+// CorrectionMap: a W×H image (PNG, BMP, or binary PGM/PPM; 8-bit gray or RGB with R = G = B,
+// or 16-bit gray PNG; 16-bit PNM is refused: Debian's stb 2.27 byte-swaps it) whose
 // level v adds v / twoPiLevel cycles of phase (wrapped into [0, 1)) at its pixel; twoPiLevel 0
 // means the image's full range (256 for 8-bit, 65536 for 16-bit images).
 // Vendors ship flatness corrections this way (e.g. Hamamatsu's per-unit correction BMPs, with the

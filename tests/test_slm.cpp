@@ -390,6 +390,14 @@ TEST(SlmCorrection, ReadsGrayImagesOfTheSlmSizeOnly) {
   writeText(dir.file("junk.png"), "not an image");
   expectError([&] { cgh::loadCorrectionMap(dir.file("junk.png"), w, h); }, ErrorKind::Input,
               {"junk.png", "cannot be decoded"});
+  // Only PNG, BMP and PNM reach stb_image (a GIF is another decoder of it), and a PNM header
+  // number of 10 digits is refused before stb reads it into an int (found by tests/fuzz).
+  writeText(dir.file("c.gif"), "GIF89a\x06\x00\x04\x00\x00\x00\x00;");
+  expectError([&] { cgh::loadCorrectionMap(dir.file("c.gif"), w, h); }, ErrorKind::Input,
+              {"c.gif", "not a PNG, BMP or binary PGM/PPM image"});
+  writeText(dir.file("huge.pgm"), "P5\n3 33333333333\n255\n");
+  expectError([&] { cgh::loadCorrectionMap(dir.file("huge.pgm"), w, h); }, ErrorKind::Input,
+              {"huge.pgm", "10 digits"});
   // An encoding refuses a correction of another size.
   SlmEncoding e = plainEncoding(8, 4, 256);
   e.correction = cgh::loadCorrectionMap(dir.file("c8.png"), w, h);
