@@ -141,12 +141,13 @@ PlmLayout parsePlm(const json& plm, const std::string& origin) {
   if (!lut.is_array() || lut.size() != p.displacementRatios.size())
     fail(origin, "plm.memory_lut",
          concat("must have one value per displacement ratio (", std::to_string(p.displacementRatios.size()), ")"));
-  uint32_t used = 0;
+  // Up to 8 cells: values up to 255, more than a 32-bit mask holds.
+  std::vector<bool> used(size_t(1) << cells);
   for (size_t k = 0; k < lut.size(); ++k) {
     const int v = integerOf(lut[k], origin, concat("plm.memory_lut[", std::to_string(k), "]"), 0,
                             (1 << cells) - 1);
-    if (used & (1u << v)) fail(origin, "plm.memory_lut", concat("names the value ", std::to_string(v), " twice"));
-    used |= 1u << v;
+    if (used[size_t(v)]) fail(origin, "plm.memory_lut", concat("names the value ", std::to_string(v), " twice"));
+    used[size_t(v)] = true;
     p.memoryLut.push_back(uint8_t(v));
   }
   const json& flip = member(plm, origin, "data_flip");

@@ -367,6 +367,13 @@ TEST(PlmProfile, APlmPackingNeedsItsLayoutAndRefusesABadOne) {
       EXPECT_NE(std::string(error.what()).find(b.expected), std::string::npos) << error.what();
     }
   }
+  // Eight cells take memory values up to 255, more than a 32-bit mask of the values seen holds:
+  // 8 and 40 are two values (found by tests/fuzz: the mask shifted by 40).
+  std::string eight = base;
+  eight.replace(eight.find("[[0], [1]]"), 10, "[[0, 1, 2, 3], [4, 5, 6, 7]]");
+  eight.replace(eight.find("[1, 3, 0, 2]"), 12, "[0, 8, 40, 255]");
+  EXPECT_EQ(cgh::parseSlmProfile(eight, "plm.json").packing.plm.memoryLut,
+            (std::vector<uint8_t>{0, 8, 40, 255}));
   // A "plm" object on another packing, and packing plm without one.
   std::string other = base;
   other.replace(other.find("\"packing\": \"plm\""), 16, "\"packing\": \"gray8\"");
