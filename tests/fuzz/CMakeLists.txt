@@ -16,7 +16,10 @@ target_link_libraries(holocast_fuzz_device PUBLIC holocast_cgh)
 add_library(holocast_fuzz_third_party OBJECT third_party.cpp)
 target_link_libraries(holocast_fuzz_third_party PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB
                                                         nlohmann_json::nlohmann_json)
-target_compile_options(holocast_fuzz_third_party PRIVATE -w)  # not our code
+# Not our code: no warnings. And stb_image 2.27 copies the first IDAT chunk of a PNG with
+# memcpy(NULL, p, 0) when that chunk is empty (valid PNG; a no-op in glibc), which UBSan's
+# nonnull-attribute check would report as a crash of every target that reads a PNG.
+target_compile_options(holocast_fuzz_third_party PRIVATE -w -fno-sanitize=nonnull-attribute)
 
 set(HOLOCAST_FUZZ_TARGETS gltf_import hologram_input slm_profile phase_lut correction_map units
     dlpc900_reply erle)
