@@ -52,6 +52,9 @@ gtest_discover_tests(holocast_tests TEST_FILTER "Display*:Demo.*"
 
 # The libusb path end to end against umockdev (test_usb_mock.cpp): its own executable, run
 # inside umockdev-wrapper, which preloads libumockdev-preload.so before the process starts.
+# Without HOLOCAST_USB_MOCK_CLI its tests of the command line are left out and the CLI is not
+# built for it (scripts/test's ASan tree builds only the libraries below the device layer).
+option(HOLOCAST_USB_MOCK_CLI "The USB mock tests also run the holocast command line" ON)
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 add_executable(holocast_usb_mock_tests test_usb_mock.cpp)
@@ -59,8 +62,11 @@ target_include_directories(holocast_usb_mock_tests PRIVATE ${PROJECT_SOURCE_DIR}
 target_link_libraries(holocast_usb_mock_tests PRIVATE holocast_device PkgConfig::UMOCKDEV
   GTest::gtest_main)
 target_compile_definitions(holocast_usb_mock_tests PRIVATE
-  HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data" HOLOCAST_CLI="$<TARGET_FILE:holocast>")
-add_dependencies(holocast_usb_mock_tests holocast)
+  HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(HOLOCAST_USB_MOCK_CLI)
+  target_compile_definitions(holocast_usb_mock_tests PRIVATE HOLOCAST_CLI="$<TARGET_FILE:holocast>")
+  add_dependencies(holocast_usb_mock_tests holocast)
+endif()
 add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>)
 set_tests_properties(usb_mock PROPERTIES TIMEOUT 300 LABELS usb)
 

@@ -798,6 +798,7 @@ TEST_F(UsbMock, SinkWithoutADeviceIsAClearError) {
   EXPECT_TRUE(contains(what, "DLPC900")) << what;
 }
 
+#ifdef HOLOCAST_CLI
 TEST_F(UsbMock, StreamSendsEveryFrameToTheControllerAsPatterns) {
   // The whole chain: holocast stream, the bitplane encoding on the Vulkan device, ERLE, USB.
   addDlpc900();
@@ -822,3 +823,4 @@ TEST_F(UsbMock, StreamSendsEveryFrameToTheControllerAsPatterns) {
   EXPECT_EQ(uploads, 3u);      // one image per frame
   EXPECT_EQ(definitions, 6u);  // 24 / 4 patterns, defined once
 }
+#endif
