@@ -353,8 +353,9 @@ std::string formatLength(double metres) {
 
 std::string formatCount(double v, std::string_view unit) {
   char buf[48];
-  const char* prefix = v >= 1e9 ? "G" : v >= 1e6 ? "M" : v >= 1e3 ? "k" : "";
-  const double scaled = v >= 1e9 ? v / 1e9 : v >= 1e6 ? v / 1e6 : v >= 1e3 ? v / 1e3 : v;
+  // The thresholds are where 3 digits round up to the next prefix (999.9 k is "1 M", not "1e+03 k").
+  const char* prefix = v >= 999.5e6 ? "G" : v >= 999.5e3 ? "M" : v >= 999.5 ? "k" : "";
+  const double scaled = v >= 999.5e6 ? v / 1e9 : v >= 999.5e3 ? v / 1e6 : v >= 999.5 ? v / 1e3 : v;
   if (*prefix) std::snprintf(buf, sizeof buf, "%.3g %s", scaled, prefix);
   else std::snprintf(buf, sizeof buf, unit.empty() ? "%.0f" : "%.0f ", scaled);
   return std::string(buf) + std::string(unit);

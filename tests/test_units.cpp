@@ -244,6 +244,9 @@ TEST(FormatCount, WritesThreeDigitsWithAnSiPrefix) {
   EXPECT_EQ(formatCount(230), "230");
   EXPECT_EQ(formatCount(230, "rays/s"), "230 rays/s");
   EXPECT_EQ(formatCount(0), "0");
+  // Three digits that round up take the next prefix.
+  EXPECT_EQ(formatCount(999882752, "B"), "1 GB");
+  EXPECT_EQ(formatCount(999.7), "1 k");
 }
 
 }  // namespace
