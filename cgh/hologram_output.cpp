@@ -6,12 +6,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 
 #if defined(__GNUC__)
@@ -94,6 +96,57 @@ struct PendingFile {
   std::string_view bytes;
 };
 
+// The files being written now, for removeFilesInFlight() in a signal handler: fixed slots of
+// plain bytes (no allocation, no lock), each guarded by a sequence number that is odd while its
+// paths are being copied in, so that the handler never acts on a half-written path.
+constexpr int kInFlightSlots = 32;
+constexpr size_t kInFlightPathBytes = 4096;  // PATH_MAX: a longer path cannot be opened anyway
+
+struct InFlightSlot {
+  std::atomic<int> state{0};  // kFree, kClaimed, kWriting, kRenaming
+  std::atomic<unsigned> sequence{0};
+  char temporary[kInFlightPathBytes];
+  char target[kInFlightPathBytes];
+};
+enum : int { kFree, kClaimed, kWriting, kRenaming };
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<unsigned>::is_always_lock_free,
+              "the signal handler reads the slots");
+
+InFlightSlot gInFlight[kInFlightSlots];
+
+// One file of a write in progress, in a slot while it lives: its temporary is removed by
+// removeFilesInFlight(), and once renaming() is called its target too (a set of files renamed
+// in part is no output at all, spec §10).
+class InFlight {
+ public:
+  InFlight(const std::string& temporary, const std::string& target) {
+    if (temporary.size() >= kInFlightPathBytes || target.size() >= kInFlightPathBytes)
+      throwInput("cannot write '" + target + "': " + std::strerror(ENAMETOOLONG));
+    for (InFlightSlot& s : gInFlight) {
+      int expected = kFree;
+      if (s.state.compare_exchange_strong(expected, kClaimed)) {
+        slot_ = &s;
+        break;
+      }
+    }
+    if (!slot_)
+      throw Error(ErrorKind::Internal, "more than " + std::to_string(kInFlightSlots) +
+                                           " files are being written at once");
+    slot_->sequence.fetch_add(1);  // odd: being copied
+    std::memcpy(slot_->temporary, temporary.c_str(), temporary.size() + 1);
+    std::memcpy(slot_->target, target.c_str(), target.size() + 1);
+    slot_->sequence.fetch_add(1);
+    slot_->state = kWriting;  // before the temporary exists
+  }
+  ~InFlight() { slot_->state = kFree; }
+  InFlight(const InFlight&) = delete;
+  InFlight& operator=(const InFlight&) = delete;
+  void renaming() { slot_->state = kRenaming; }  // before the first rename of its set
+
+ private:
+  InFlightSlot* slot_ = nullptr;
+};
+
 // All or nothing, as far as POSIX lets one get: every file goes to its temporary first; only
 // when all are complete are they renamed, in the order given. A rename that still fails (a race
 // with another process) removes this call's files again, so no file of a failed write remains.
@@ -106,16 +159,25 @@ void writeFilesTogether(std::span<const PendingFile> files) {
   }
   const std::string suffix = ".tmp-" + std::to_string(::getpid());
   std::vector<std::string> temporaries;
+  std::vector<std::unique_ptr<InFlight>> inFlight;
   auto removeTemporaries = [&](size_t from) {
     for (size_t i = from; i < temporaries.size(); ++i) ::unlink(temporaries[i].c_str());
   };
   for (const PendingFile& file : files) {
     temporaries.push_back(file.path + suffix);
+    try {
+      inFlight.push_back(std::make_unique<InFlight>(temporaries.back(), file.path));
+    } catch (...) {
+      temporaries.pop_back();
+      removeTemporaries(0);
+      throw;
+    }
     if (int error = writeWholeFile(temporaries.back(), file.bytes); error != 0) {
       removeTemporaries(0);
       throwInput(describeWriteFailure(file.path, error));
     }
   }
+  for (const auto& f : inFlight) f->renaming();
   for (size_t i = 0; i < files.size(); ++i) {
     if (::rename(temporaries[i].c_str(), files[i].path.c_str()) != 0) {
       int error = errno;
@@ -125,6 +187,26 @@ void writeFilesTogether(std::span<const PendingFile> files) {
     }
   }
 }
+
+}  // namespace
+
+void removeFilesInFlight() noexcept {
+  for (InFlightSlot& s : gInFlight) {
+    const int state = s.state.load();
+    if (state != kWriting && state != kRenaming) continue;
+    const unsigned before = s.sequence.load();
+    if (before % 2) continue;
+    char temporary[kInFlightPathBytes], target[kInFlightPathBytes];
+    std::memcpy(temporary, s.temporary, sizeof temporary);
+    std::memcpy(target, s.target, sizeof target);
+    if (s.sequence.load() != before) continue;  // reused meanwhile: another file's paths
+    temporary[kInFlightPathBytes - 1] = target[kInFlightPathBytes - 1] = '\0';
+    ::unlink(temporary);
+    if (state == kRenaming) ::unlink(target);
+  }
+}
+
+namespace {
 
 void appendToVector(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<uint8_t>*>(context);

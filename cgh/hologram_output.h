@@ -56,4 +56,10 @@ std::vector<uint8_t> grayPng(std::span<const uint8_t> pixels, int width, int hei
 // and throws Error(Input) naming PATH (and the directory, when that is what is missing).
 void writeFileAtomically(const std::string& path, std::string_view bytes);
 
+// For a signal handler that ends the process (spec §10): removes the temporaries of every write
+// in progress on any thread, and the files of a set already renamed in part, so that an
+// interrupted command leaves no partial output. Async-signal-safe: it calls only unlink() and
+// reads a fixed table without locks or allocation.
+void removeFilesInFlight() noexcept;
+
 }  // namespace holocast::cgh

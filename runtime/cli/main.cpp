@@ -1,5 +1,5 @@
 // holocast: the command line. spec §10: exit 0 on success, 2 on a usage error, 1 otherwise,
-// with one line `holocast: error: ...` on stderr.
+// with one line `holocast: error: ...` on stderr; 128 + the signal after SIGINT or SIGTERM.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +9,7 @@
 
 #include "holocast/runtime/cli/check_numerics.h"
 #include "holocast/runtime/cli/commands.h"
+#include "holocast/runtime/cli/interrupt.h"
 #include "holocast/runtime/cli/reconstruct_command.h"
 #include "holocast/runtime/cli/report_command.h"
 #include "holocast/runtime/cli/scene_command.h"
@@ -18,6 +19,7 @@
 
 int main(int argc, char** argv) {
   using namespace holocast;
+  cli::installSignalHandlers();
   CLI::App app{
       "holocast: full-parallax ray-casting holograms with occlusion (Zhang, Tan, Jin 2013), "
       "computed with Vulkan.\nUnits take SI suffixes: 635nm, 8um, 125mm, 0.01deg, 1.5mrad."};

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -24,6 +23,7 @@
 #include "holocast/gpu/encode_pass.h"
 #include "holocast/gpu/hologram_pass.h"
 #include "holocast/gpu/vulkan_context.h"
+#include "holocast/runtime/cli/interrupt.h"
 #include "holocast/runtime/cli/render_job.h"
 #include "holocast/cgh/error.h"
 #include "holocast/cgh/gltf_import.h"
@@ -39,16 +39,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using json = nlohmann::json;
 
-std::atomic<bool> gInterrupted{false};
-extern "C" void onInterrupt(int) { gInterrupted = true; }
-
 double median(const std::vector<double>& v) { return cgh::median(v, 0.0); }
 
 using FrameLog = engine::FrameInfo;
 
-// The stream's summary, and the backend it ran on ("vulkan" or "fast-cpu", auto resolved).
+// The stream's summary, the backend it ran on ("vulkan" or "fast-cpu", auto resolved) and the
+// signal that stopped it (0: none).
 struct LoopResult : engine::StreamSummary {
   std::string backend;
+  int signal = 0;
 };
 
 struct LoopOptions {
@@ -102,24 +101,26 @@ LoopResult runLoop(const RenderOptions& options, const std::string& scenePath, c
     ctx.emplace(q.device, validationRequested());
     st.kernel = resolveKernel(q.kernel, *ctx, scene.geometry().triangleCount());
   }
-  gInterrupted = false;
-  auto previous = std::signal(SIGINT, onInterrupt);
+  // Ctrl-C or SIGTERM stops the loop after the frame in flight; a second one ends the process.
+  StopOnSignal signals;
   LoopResult result;
   const engine::StatusCallback status =
       lo.status ? engine::StatusCallback(printStatus) : engine::StatusCallback();
   try {
     static_cast<engine::StreamSummary&>(result) =
-        ctx ? engine::runFrameLoop(scene, *ctx, st, sinks, onFrame, control, status, &gInterrupted)
-            : engine::runFrameLoop(scene, st, sinks, onFrame, control, status, &gInterrupted);
+        ctx ? engine::runFrameLoop(scene, *ctx, st, sinks, onFrame, control, status, signals.flag())
+            : engine::runFrameLoop(scene, st, sinks, onFrame, control, status, signals.flag());
   } catch (...) {
-    std::signal(SIGINT, previous);
     if (lo.status) std::fprintf(stderr, "\n");
     throw;
   }
-  std::signal(SIGINT, previous);
   if (lo.status) std::fprintf(stderr, "\n");
   if (ctx) throwOnValidationMessages(*ctx);
   result.backend = backendName(q.backend);
+  if (result.interrupted) {
+    result.signal = signals.signal();
+    result.stopReason = std::string("stopped by ") + signalName(result.signal);
+  }
   return result;
 }
 
@@ -319,8 +320,9 @@ int runStreamCommand(const StreamOptions& o) {
   lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(o.render, o.scene, lo, sinks);
   printSummary(r);
+  if (r.interrupted) return interruptedStatus(r.signal);
   // A sink that went away (window closed, monitor unplugged) ends the stream with an error status.
-  if (!r.stopReason.empty() && !r.interrupted) {
+  if (!r.stopReason.empty()) {
     std::fflush(stdout);
     std::fprintf(stderr, "holocast: error: %s\n", r.stopReason.c_str());
     return 1;
@@ -342,6 +344,15 @@ int runRecordCommand(const RecordOptions& o) {
                       {"xxh3", engine::hashHex(f.hash)}});
   };
   const LoopResult r = runLoop(o.render, o.scene, lo, {&files}, log);
+  // A recording cut short is none: the frames written stay, with their manifest, but no
+  // record.json makes the directory replayable.
+  if (!r.stopReason.empty()) {
+    printSummary(r);
+    if (r.interrupted) return interruptedStatus(r.signal);
+    std::fflush(stdout);
+    std::fprintf(stderr, "holocast: error: %s\n", r.stopReason.c_str());
+    return 1;
+  }
   RenderOptions recorded = o.render;
   recorded.device = r.device;  // replay on the same device by default (lavapipe in the tests)
   recorded.backend = r.backend;  // on the same backend (auto resolved)
@@ -412,6 +423,10 @@ int runReplayCommand(const ReplayOptions& o) {
   lo.fps = j.at("fps").get<double>();
   lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(options, j.at("scene").get<std::string>(), lo, {}, compare);
+  if (r.interrupted) {
+    printSummary(r);
+    return interruptedStatus(r.signal);
+  }
   if (firstMismatch >= 0) {
     std::printf("replay: frame %d differs from the recording (first of %zu)%s%s\n", firstMismatch,
                 expected.size(), diffFile.empty() ? "" : "; difference: ", diffFile.c_str());
@@ -437,6 +452,7 @@ int runStreamBench(const BenchOptions& o) {
   lo.fps = 30.0;
   lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(render, scene, lo, {&sink});
+  if (r.interrupted) return interruptedStatus(r.signal);
   // The first frame carries the pipelines' creation: the medians skip it, and frames shown
   // again without computing (a converged still scene) are left out. They are over the frames
   // the summary kept (StreamSettings::history: every frame of a run of up to 256).
@@ -529,6 +545,7 @@ int runSoakBench(const BenchOptions& o) {
   lo.fps = 1000.0;
   lo.status = cgh::stderrIsTerminal();
   const LoopResult r = runLoop(render, scene, lo, {&sink}, probe, control);
+  if (r.interrupted) return interruptedStatus(r.signal);
   if (r.frames != uint64_t(frames))
     throw Error(ErrorKind::Device, "bench --soak: the stream ended after " + std::to_string(r.frames) +
                                        " frames" + (r.stopReason.empty() ? "" : ": " + r.stopReason));

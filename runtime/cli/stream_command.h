@@ -10,8 +10,10 @@
 // device/dlpc900_sink.h (usb:dlpc900[:SERIAL]). The SLM encoding (--slm, --lut, --correction,
 // --blaze, --lens, --packing) is built by makeRequest and applied on the device.
 // Clocks: stream uses the wall clock unless --fps is given (then t = k / fps, as record and
-// replay always do). Ctrl-C stops after the frame in flight and prints the summary; a sink that
-// goes away (window closed, monitor or controller unplugged) ends the stream with exit status 1.
+// replay always do). Ctrl-C or SIGTERM stops after the frame in flight, closes the sinks, prints
+// the summary and exits 130 or 143 (runtime/cli/interrupt.h; record then writes no record.json);
+// a sink that goes away (window closed, monitor or controller unplugged) ends the stream with
+// its message and exit status 1.
 #pragma once
 
 #include <string>
