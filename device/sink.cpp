@@ -3,7 +3,11 @@
 #include "holocast/device/display.h"
 #include "holocast/device/dlpc900_sink.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -43,7 +47,13 @@ std::string hashHex(std::span<const uint8_t> bytes) {
   return hex;
 }
 
-FilesSink::FilesSink(std::string dir) : dir_(std::move(dir)) {}
+FilesSink::FilesSink(std::string dir, size_t keep) : dir_(std::move(dir)), keep_(keep) {}
+
+std::string FilesSink::path(uint64_t index) const {
+  char name[40];
+  std::snprintf(name, sizeof name, "frame-%06llu.png", static_cast<unsigned long long>(index));
+  return (std::filesystem::path(dir_) / name).string();
+}
 
 void FilesSink::open(int width, int height) {
   checkSize(width, height, "files sink");
@@ -52,44 +62,69 @@ void FilesSink::open(int width, int height) {
   if (error || !std::filesystem::is_directory(dir_))
     throwInput("files sink: cannot create directory '" + dir_ + "'" +
                (error ? ": " + error.message() : std::string()));
+  const std::string manifest = (std::filesystem::path(dir_) / "manifest.json").string();
+  if (::unlink(manifest.c_str()) != 0 && errno != ENOENT)
+    throwInput("files sink: cannot remove the older '" + manifest + "': " + std::strerror(errno));
   width_ = width;
   height_ = height;
   channels_ = 0;
   entries_.clear();
+  failure_.clear();
   open_ = true;
 }
 
 void FilesSink::present(const Frame& frame) {
   checkFrame(frame, width_, height_, open_, "files sink");
-  char name[40];
-  std::snprintf(name, sizeof name, "frame-%06llu.png", static_cast<unsigned long long>(frame.index));
   if (channels_ == 0) channels_ = frame.channels;
   if (frame.channels != channels_)
     throw Error(ErrorKind::Internal, "files sink: frame " + std::to_string(frame.index) + " has " +
                                          std::to_string(frame.channels) + " channels, the first had " +
                                          std::to_string(channels_));
-  cgh::writePng((std::filesystem::path(dir_) / name).string(), frame.pixels, width_, height_,
-                    frame.channels);
-  entries_.push_back({frame.index, frame.time, name, hashHex(frame.pixels), frame.stride,
-                      frame.offsetA, frame.offsetB});
+  // A frame that cannot be written ends the stream (its temporary is gone already); the frames
+  // before it stay and close() lists them.
+  try {
+    cgh::writePng(path(frame.index), frame.pixels, width_, height_, frame.channels);
+  } catch (const Error& e) {
+    failure_ = std::string("files sink: ") + e.what();
+    throw SinkGone(failure_);
+  }
+  entries_.push_back({frame.index, frame.time, XXH3_64bits(frame.pixels.data(), frame.pixels.size()),
+                      frame.stride, frame.offsetA, frame.offsetB});
+  // Rotation: the new frame is whole on disk before the oldest goes.
+  if (keep_ > 0 && entries_.size() > keep_) {
+    const std::string oldest = path(entries_.front().index);
+    if (::unlink(oldest.c_str()) != 0 && errno != ENOENT) {
+      failure_ = "files sink: cannot remove '" + oldest + "': " + std::strerror(errno);
+      throw SinkGone(failure_);
+    }
+    entries_.pop_front();
+  }
 }
 
 void FilesSink::close() {
   if (!open_) return;
+  open_ = false;
   nlohmann::json frames = nlohmann::json::array();
   for (const Entry& e : entries_) {
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(e.hash));
     frames.push_back({{"index", e.index},
                       {"time_s", e.time},
-                      {"file", e.file},
-                      {"xxh3", e.hash},
+                      {"file", std::filesystem::path(path(e.index)).filename().string()},
+                      {"xxh3", hash},
                       {"stride", e.stride},
                       {"offset", {e.offsetA, e.offsetB}}});
   }
   nlohmann::json manifest = {
       {"width", width_}, {"height", height_}, {"channels", channels_ == 0 ? 1 : channels_}, {"frames", frames}};
-  cgh::writeFileAtomically((std::filesystem::path(dir_) / "manifest.json").string(),
-                               manifest.dump(2) + "\n");
-  open_ = false;
+  try {
+    cgh::writeFileAtomically((std::filesystem::path(dir_) / "manifest.json").string(),
+                             manifest.dump(2) + "\n");
+  } catch (const Error& e) {
+    // One line that says both, when the disk that refused a frame refuses the manifest too.
+    throwInput("files sink: " + std::string(e.what()) +
+               (failure_.empty() ? std::string() : " (after " + failure_ + ")"));
+  }
 }
 
 std::string FilesSink::describe() const { return "files:" + dir_; }
@@ -112,8 +147,18 @@ std::unique_ptr<FrameSink> makeSink(const std::string& spec, const SinkOptions& 
   if (spec == "null") return std::make_unique<NullSink>();
   if (spec.rfind("files:", 0) == 0) {
     std::string dir = spec.substr(6);
+    size_t keep = 0;
+    if (const size_t at = dir.rfind(":keep="); at != std::string::npos) {
+      const std::string count = dir.substr(at + 6);
+      const bool digits = !count.empty() && count.size() <= 9 &&
+                          count.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits || std::stoul(count) < 1)
+        throwUsage("--sink '" + spec + "': keep=K needs a count of frames from 1 to 999999999");
+      keep = std::stoul(count);
+      dir.resize(at);
+    }
     if (dir.empty()) throwUsage("--sink files:DIR needs a directory");
-    return std::make_unique<FilesSink>(dir);
+    return std::make_unique<FilesSink>(dir, keep);
   }
   if (spec == "display" || spec.rfind("display:", 0) == 0) {
     DisplayOptions d;
@@ -131,7 +176,8 @@ std::unique_ptr<FrameSink> makeSink(const std::string& spec, const SinkOptions& 
   }
   if (spec == "usb" || spec.rfind("usb:", 0) == 0)
     throwUsage("--sink '" + spec + "': the USB sinks are usb:dlpc900[:SERIAL]");
-  throwUsage("--sink '" + spec + "': unknown sink (expected display[:MONITOR], usb:dlpc900[:SERIAL], files:DIR or null)");
+  throwUsage("--sink '" + spec + "': unknown sink (expected display[:MONITOR], usb:dlpc900[:SERIAL], "
+             "files:DIR[:keep=K] or null)");
 }
 
 }  // namespace holocast::device

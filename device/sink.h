@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <span>
 #include <string>
@@ -55,25 +56,35 @@ class FrameSink {
 // "time_s", "file", "xxh3" (XXH3-64 of the frame's bytes, 16 hex digits), "stride", "offset":
 // [a, b]}]}. Every frame must have the first frame's channels. DIR is created if missing.
 // A frame whose size differs from open()'s, or present() before open(), is Error(Internal).
+// keep > 0 (files:DIR:keep=K) keeps only the last K frames: each frame written removes the one
+// K before it. Every file is written to a temporary and renamed (no partial frame or manifest,
+// ever), and the manifest lists exactly the frames of this stream on disk. open() removes an
+// older manifest.json, which would describe frames this stream overwrites: while a stream runs
+// DIR has none. A frame that cannot be written (the disk full) or removed is SinkGone naming the
+// file and the reason; the frames before it stay, and close() lists them.
 class FilesSink : public FrameSink {
  public:
-  explicit FilesSink(std::string dir);
+  explicit FilesSink(std::string dir, size_t keep = 0);
   void open(int width, int height) override;
   void present(const Frame& frame) override;
   void close() override;
   std::string describe() const override;
+  size_t keep() const { return keep_; }
 
  private:
   struct Entry {
     uint64_t index;
     double time;
-    std::string file, hash;
+    uint64_t hash;
     uint32_t stride, offsetA, offsetB;
   };
+  std::string path(uint64_t index) const;
   std::string dir_;
+  size_t keep_ = 0;
   int width_ = 0, height_ = 0, channels_ = 0;
   bool open_ = false;
-  std::vector<Entry> entries_;
+  std::deque<Entry> entries_;  // oldest first; the frames on disk
+  std::string failure_;        // why present() gave up, for close()'s message
 };
 
 // Discards frames, counting them and their bytes (benchmarks).
@@ -102,7 +113,9 @@ struct SinkOptions {
 };
 
 // "display[:MONITOR]" (device/display.h), "usb:dlpc900[:SERIAL]" (device/dlpc900_sink.h),
-// "files:DIR" or "null". Anything else: Error(Usage) listing the specs.
+// "files:DIR", "files:DIR:keep=K" (K >= 1: the last K frames) or "null". Anything else:
+// Error(Usage) listing the specs. The last ":keep=" of a files spec is the option (what follows
+// must be the count); a DIR without one is taken as it is.
 std::unique_ptr<FrameSink> makeSink(const std::string& spec, const SinkOptions& options = {});
 
 }  // namespace holocast::device

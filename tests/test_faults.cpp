@@ -1,6 +1,7 @@
 // Faults that must end cleanly (spec §10): one line `holocast: error: ...`, the exit status of
-// spec §10, nothing half-written and the last good state intact. SIGINT and SIGTERM during a
-// render and a stream.
+// spec §10, nothing half-written and the last good state intact. The files sink's disk full
+// (a real ENOSPC: a frame's temporary is a symlink to /dev/full), SIGINT and SIGTERM during a
+// render and a stream, and the files sink's rotation.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -74,6 +75,67 @@ std::vector<uint64_t> checkManifest(const fs::path& dir) {
     if (name != "manifest.json") onDisk.insert(name);
   EXPECT_EQ(onDisk, listed) << "the manifest lists other files than the frames on disk";
   return indices;
+}
+
+// --- the files sink's disk full ----------------------------------------------------------------
+
+TEST(FaultsDiskFull, AFrameThatCannotBeWrittenEndsTheStreamAndEveryFrameBeforeStaysListed) {
+  TempDir dir;
+  const fs::path frames = dir.path() / "frames";
+  // Frame 3's temporary is /dev/full: its write fails with ENOSPC, as on a full disk.
+  CliProcess p = startCli(dir, "stream '" + kPyramids + "' --sink 'files:" + frames.string() +
+                                   "' --frames 8 " + kSmallStream,
+                          "mkdir -p '" + frames.string() + "' && ln -s /dev/full '" + frames.string() +
+                              "/frame-000003.png.tmp-'$$");
+  const int status = p.wait();
+  const std::string err = p.err(), out = p.out();
+  EXPECT_EQ(status, 1) << err;
+  EXPECT_EQ(err, "holocast: error: files sink: cannot write '" + (frames / "frame-000003.png").string() +
+                     "': No space left on device\n");
+  EXPECT_NE(out.find("frames in"), std::string::npos) << "no summary: " << out;
+  // Frames 0, 1 and 2, whole and listed; no partial frame 3 (its temporary went too).
+  EXPECT_EQ(checkManifest(frames), (std::vector<uint64_t>{0, 1, 2}));
+  EXPECT_EQ(entries(frames), (std::set<std::string>{"frame-000000.png", "frame-000001.png",
+                                                    "frame-000002.png", "manifest.json"}));
+}
+
+std::vector<uint8_t> grayFrame(int w, int h, int seed) {
+  std::vector<uint8_t> levels(size_t(w) * size_t(h));
+  for (size_t k = 0; k < levels.size(); ++k) levels[k] = uint8_t(k * 31 + size_t(seed) * 7);
+  return levels;
+}
+
+TEST(FaultsDiskFull, AManifestThatCannotBeWrittenIsNotLeftHalfWrittenAndSaysWhy) {
+  TempDir dir;
+  const fs::path frames = dir.path() / "frames";
+  fs::create_directories(frames);
+  // An older manifest would describe frames this stream overwrites: open() removes it.
+  std::ofstream(frames / "manifest.json") << "{\"frames\": []}\n";
+  const std::string pid = std::to_string(::getpid());
+  fs::create_symlink("/dev/full", frames / ("frame-000002.png.tmp-" + pid));
+  fs::create_symlink("/dev/full", frames / ("manifest.json.tmp-" + pid));
+  device::FilesSink sink(frames.string());
+  sink.open(4, 3);
+  EXPECT_FALSE(fs::exists(frames / "manifest.json"));
+  const std::vector<uint8_t> levels = grayFrame(4, 3, 1);
+  for (uint64_t f = 0; f < 2; ++f) sink.present({f, 0.0, 4, 3, 1, levels, 1, 0, 0});
+  try {
+    sink.present({2, 0.0, 4, 3, 1, levels, 1, 0, 0});
+    ADD_FAILURE() << "no error from a frame on a full disk";
+  } catch (const device::SinkGone& e) {
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  }
+  try {
+    sink.close();
+    ADD_FAILURE() << "no error from a manifest on a full disk";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    // Both failures in the one line: the manifest's, after the frame's.
+    EXPECT_NE(what.find("manifest.json': No space left on device"), std::string::npos) << what;
+    EXPECT_NE(what.find("frame-000002.png': No space left on device"), std::string::npos) << what;
+  }
+  EXPECT_EQ(entries(frames), (std::set<std::string>{"frame-000000.png", "frame-000001.png"}));
 }
 
 // --- SIGINT and SIGTERM -------------------------------------------------------------------------
@@ -152,6 +214,40 @@ TEST_P(FaultsSignal, AStreamStopsAfterTheFrameInFlightWithItsSummaryAndManifest)
 
 INSTANTIATE_TEST_SUITE_P(Faults, FaultsSignal, ::testing::Values(SIGINT, SIGTERM),
                          [](const auto& info) { return info.param == SIGINT ? "Sigint" : "Sigterm"; });
+
+// --- the files sink's rotation ------------------------------------------------------------------
+
+TEST(FaultsRotation, AFilesSinkWithKeepHoldsTheLastFramesAndItsManifestListsExactlyThem) {
+  TempDir dir;
+  const fs::path frames = dir.path() / "frames";
+  const CliRun r = runCli(dir, "stream '" + kPyramids + "' --sink 'files:" + frames.string() +
+                                   ":keep=5' --frames 12 " + kSmallStream);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(checkManifest(frames), (std::vector<uint64_t>{7, 8, 9, 10, 11}));
+  EXPECT_EQ(entries(frames).size(), 6u);
+}
+
+TEST(FaultsRotation, TheKeepOptionIsParsedAtTheEndOfTheSpecOnly) {
+  auto keep = [](const std::string& spec) {
+    auto sink = device::makeSink(spec);
+    auto* files = dynamic_cast<device::FilesSink*>(sink.get());
+    EXPECT_NE(files, nullptr) << spec;
+    return std::make_pair(files ? files->describe() : "", files ? files->keep() : size_t(0));
+  };
+  EXPECT_EQ(keep("files:out:keep=3"), std::make_pair(std::string("files:out"), size_t(3)));
+  EXPECT_EQ(keep("files:a:b"), std::make_pair(std::string("files:a:b"), size_t(0)));
+  EXPECT_EQ(keep("files:/x/keep=2"), std::make_pair(std::string("files:/x/keep=2"), size_t(0)));
+  for (const char* bad : {"files:out:keep=0", "files:out:keep=", "files:out:keep=-1", "files:out:keep=2x",
+                          "files::keep=3", "files:out:keep=9999999999"}) {
+    try {
+      device::makeSink(bad);
+      ADD_FAILURE() << bad << ": no error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::Usage) << bad;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << bad;
+    }
+  }
+}
 
 }  // namespace
 }  // namespace holocast::test

@@ -231,9 +231,9 @@ CLI::App* addStreamCommand(CLI::App& app, StreamOptions& o) {
   CLI::App* cmd = app.add_subcommand("stream", "Stream holograms of a scene, frame after frame, to sinks");
   cmd->add_option("scene", o.scene, "Scene file (.gltf or .glb)")->required();
   cmd->add_option("--sink", o.sinks,
-                  "display[:MONITOR] | usb:dlpc900[:SERIAL] | files:DIR | null (several: every frame goes "
-                  "to each); MONITOR: a "
-                  "name, #INDEX, @X,Y or WxH (holocast info --monitors)")
+                  "display[:MONITOR] | usb:dlpc900[:SERIAL] | files:DIR[:keep=K] | null (several: every "
+                  "frame goes to each); MONITOR: a name, #INDEX, @X,Y or WxH (holocast info --monitors); "
+                  "keep=K: only the last K frames stay in DIR (manifest.json lists them)")
       ->required();
   cmd->add_flag("--allow-primary", o.allowPrimary, "Let the display sink cover the primary monitor");
   cmd->add_option("--control", o.control,
@@ -321,7 +321,8 @@ int runStreamCommand(const StreamOptions& o) {
   const LoopResult r = runLoop(o.render, o.scene, lo, sinks);
   printSummary(r);
   if (r.interrupted) return interruptedStatus(r.signal);
-  // A sink that went away (window closed, monitor unplugged) ends the stream with an error status.
+  // A sink that went away (window closed, monitor unplugged, disk full) ends the stream with an
+  // error status.
   if (!r.stopReason.empty()) {
     std::fflush(stdout);
     std::fprintf(stderr, "holocast: error: %s\n", r.stopReason.c_str());

@@ -12,8 +12,8 @@
 // Clocks: stream uses the wall clock unless --fps is given (then t = k / fps, as record and
 // replay always do). Ctrl-C or SIGTERM stops after the frame in flight, closes the sinks, prints
 // the summary and exits 130 or 143 (runtime/cli/interrupt.h; record then writes no record.json);
-// a sink that goes away (window closed, monitor or controller unplugged) ends the stream with
-// its message and exit status 1.
+// a sink that goes away (window closed, monitor or controller unplugged, a files sink's disk
+// full) ends the stream with its message and exit status 1.
 #pragma once
 
 #include <string>
