@@ -8,6 +8,7 @@
 
 #include "holocast/anim/deform.h"
 #include "holocast/cgh/error.h"
+#include "holocast/cgh/system_memory.h"
 
 namespace holocast::anim {
 
@@ -101,8 +102,12 @@ glm::dmat4 worldToHologram(const Scene& scene, int cameraNode) {
 
 constexpr double kMaxCoordinate = double(std::numeric_limits<float>::max());
 // Instancing multiplies triangles (a small file may instance a big mesh many times); about
-// 180 bytes each are stored, so the flattened scene is bounded before anything is allocated.
+// 180 bytes each are stored, so the flattened scene is bounded before anything is allocated:
+// by a count, and by the memory available.
 constexpr size_t kMaxTriangles = size_t(1) << 26;
+constexpr uint64_t kBytesPerTriangle = 3 * (sizeof(glm::dvec3) + sizeof(glm::vec3) + sizeof(glm::vec2) +
+                                            sizeof(glm::vec3)) + 3 * sizeof(uint32_t);
+static_assert(kBytesPerTriangle == 180);
 
 // The indices a Scene holds are the importer's to get right, but scenes are also built in code
 // (tests, samples): a wrong one is caught here, before it is used to index an array.
@@ -342,6 +347,11 @@ SceneGeometry buildSceneGeometry(const Scene& scene, const PlacementOptions& pla
     instance.morphed = scene.meshes[size_t(node.mesh)].morphTargets > 0;
     g.instances.push_back(instance);
   }
+  if (const cgh::AvailableMemory memory = cgh::availableMemory();
+      memory.known() && triangles * kBytesPerTriangle > memory.bytes)
+    failInput(scene, "the scene flattens to " + std::to_string(triangles) + " triangles, which need " +
+                         cgh::describeShortfall(triangles * kBytesPerTriangle, memory,
+                                                std::to_string(kBytesPerTriangle) + " a triangle"));
   g.position.resize(3 * triangles);
   g.normal.resize(3 * triangles);
   g.texcoord.reserve(3 * triangles);

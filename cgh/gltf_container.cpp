@@ -25,6 +25,7 @@
 
 #include "holocast/cgh/error.h"
 #include "holocast/cgh/gltf_detail.h"
+#include "holocast/cgh/system_memory.h"
 #include "holocast/cgh/tiny_gltf_include.h"
 
 namespace holocast::cgh::gltf_detail {
@@ -101,7 +102,8 @@ std::string formatNumber(double v) {
   return buffer;
 }
 
-bool readRegularFile(const std::string& path, std::vector<unsigned char>* out, std::string* why) {
+bool readRegularFile(const std::string& path, std::vector<unsigned char>* out, std::string* why,
+                     std::optional<uint64_t> prefix) {
   int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
     *why = std::error_code(errno, std::generic_category()).message();
@@ -124,11 +126,16 @@ bool readRegularFile(const std::string& path, std::vector<unsigned char>* out, s
     *why = "not a regular file";
     return false;
   }
-  if (uint64_t(st.st_size) > kMaxFileBytes) {
+  const uint64_t wanted = prefix ? std::min<uint64_t>(*prefix, uint64_t(st.st_size)) : uint64_t(st.st_size);
+  if (wanted > kMaxFileBytes) {
     *why = "larger than holocast's limit of " + std::to_string(kMaxFileBytes) + " bytes";
     return false;
   }
-  out->resize(size_t(st.st_size));
+  if (const AvailableMemory memory = availableMemory(); memory.known() && wanted > memory.bytes) {
+    *why = std::to_string(wanted) + " bytes to read need " + describeShortfall(wanted, memory);
+    return false;
+  }
+  out->resize(size_t(wanted));
   size_t done = 0;
   while (done < out->size()) {
     ssize_t n = ::read(fd, out->data() + done, out->size() - done);
@@ -439,7 +446,13 @@ std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc,
   };
   std::vector<SourceBuffer> buffers;
   using FileId = std::pair<uint64_t, uint64_t>;  // st_dev, st_ino
-  std::map<FileId, std::shared_ptr<const std::vector<unsigned char>>> files;
+  // A file is read as far as its buffers reach (byteLength), never whole: a .bin of gigabytes
+  // behind a buffer of a few bytes costs those bytes. `whole`: the read reached the file's end.
+  struct Read {
+    std::shared_ptr<const std::vector<unsigned char>> data;
+    bool whole = false;
+  };
+  std::map<FileId, Read> files;
   auto found = doc.find("buffers");
   if (found == doc.end()) return buffers;
   if (!found->is_array()) fail("buffers", "is not an array");
@@ -464,18 +477,21 @@ std::vector<SourceBuffer> loadBuffers(const std::string& file, const json& doc,
         auto data = std::make_shared<std::vector<unsigned char>>();
         if (decodeDataUri(text, data.get(), &why)) buffer.storage = std::move(data);
       } else if (uriPath(baseDir, text, &path, &why)) {
-        // One read per file, however many buffers (and spellings of its path) name it.
+        // One read per file, however many buffers (and spellings of its path) name it, unless
+        // a later buffer reaches further than the first read did.
         struct stat st {};
         const bool known = ::stat(path.c_str(), &st) == 0;
         const FileId id{uint64_t(st.st_dev), uint64_t(st.st_ino)};
-        if (auto cached = files.find(id); known && cached != files.end()) {
-          buffer.storage = cached->second;
+        if (auto cached = files.find(id); known && cached != files.end() &&
+                                          (cached->second.whole || cached->second.data->size() >= buffer.byteLength)) {
+          buffer.storage = cached->second.data;
         } else {
           auto data = std::make_shared<std::vector<unsigned char>>();
           std::string reason;
-          if (readRegularFile(path, data.get(), &reason)) {
+          if (readRegularFile(path, data.get(), &reason, buffer.byteLength)) {
+            const bool whole = data->size() < buffer.byteLength;
             buffer.storage = std::move(data);
-            if (known) files[id] = buffer.storage;
+            if (known) files[id] = {buffer.storage, whole};
           } else {
             why = "cannot read " + uriLabel(text) + ": " + reason;
           }

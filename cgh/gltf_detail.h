@@ -8,6 +8,7 @@
 #include <climits>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -66,9 +67,13 @@ std::string formatNumber(double v);
 
 // --- file access -------------------------------------------------------------------------------
 
-// Reads a regular file. O_NONBLOCK and the regular-file check keep a FIFO or a device named by
-// a path or a URI from blocking the import.
-bool readRegularFile(const std::string& path, std::vector<unsigned char>* out, std::string* why);
+// Reads a regular file: the whole of it (above kMaxFileBytes: refused), or with `prefix` only its
+// first *prefix bytes (what a buffer or a .glb's header says it uses: the rest, however large,
+// is never read). O_NONBLOCK and the regular-file check keep a FIFO or a device named by a path
+// or a URI from blocking the import. More bytes than the memory available
+// (cgh/system_memory.h) are refused, naming both, before they are allocated.
+bool readRegularFile(const std::string& path, std::vector<unsigned char>* out, std::string* why,
+                     std::optional<uint64_t> prefix = std::nullopt);
 
 // tinygltf's file-system callbacks, replaced by ones that refuse: holocast loads buffers and
 // images itself (see "buffers and images" below), so tinygltf never touches the file system.

@@ -33,6 +33,7 @@
 
 #include "holocast/cgh/error.h"
 #include "holocast/cgh/gltf_detail.h"
+#include "holocast/cgh/system_memory.h"
 namespace holocast::cgh {
 
 namespace {
@@ -68,12 +69,23 @@ class Importer {
     return size_t(index);
   }
 
-  // Counts `bytes` more of decoded vertex and index data against kMaxDecodedBytes.
+  // Counts `bytes` more of decoded vertex and index data against kMaxDecodedBytes, and with the
+  // textures' against half the memory available at the start of the import (the other half is
+  // for the scene they become: flattened, a triangle takes 180 bytes against the ~48 of its
+  // decoded vertices and indices), refused before they are allocated; the array read is
+  // converted into a second one of its size, held with it for a moment.
   void spend(uint64_t bytes, const std::string& where) {
     decodedBytes_ += bytes;
     if (decodedBytes_ > kMaxDecodedBytes)
       fail(where, "the meshes decode to more than holocast's limit of " +
                       std::to_string(kMaxDecodedBytes >> 30) + " GiB");
+    checkMemory(where, bytes);
+  }
+  void checkMemory(const std::string& where, uint64_t transient = 0) const {
+    const uint64_t total = decodedBytes_ + textureBytes_ + transient;
+    if (memory_.known() && total > memory_.bytes / 2)
+      fail(where, "the meshes and textures decode to more than half the memory available (the rest is "
+                  "for their scene): they need " + describeShortfall(total, memory_));
   }
 
   void checkFinite(const std::vector<double>& values, const std::string& where) const {
@@ -108,6 +120,8 @@ class Importer {
   std::vector<int> lightSlot_;  // file light -> Scene::lights index; -1: skipped
   uint64_t decodedBytes_ = 0;   // vertex and index data decoded so far (kMaxDecodedBytes)
   uint64_t texturePixels_ = 0;  // texels decoded so far (kMaxTotalTexturePixels)
+  uint64_t textureBytes_ = 0;   // what their decoding holds: the image and its linear RGB
+  AvailableMemory memory_ = availableMemory();
 };
 
 Scene Importer::run() {
@@ -614,6 +628,9 @@ bool Importer::importTexture(size_t textureIndex) {
   if (texturePixels_ > kMaxTotalTexturePixels)
     fail(imageAt, "the textures decode to more than holocast's limit of " +
                       std::to_string(kMaxTotalTexturePixels) + " pixels in all");
+  // 12 bytes a texel of linear RGB, beside up to 8 of the decoded image while it is converted.
+  textureBytes_ += uint64_t(width) * uint64_t(height) * 20;
+  checkMemory(imageAt);
   stbi_set_flip_vertically_on_load_thread(0);  // row 0 at the top, as glTF addresses v = 0
   const bool sixteenBit = stbi_is_16_bit_from_memory(bytes, size) != 0;
   std::unique_ptr<void, void (*)(void*)> pixels(
@@ -1034,7 +1051,14 @@ std::vector<T> Importer::readAccessor(int accessorIndex, const std::string& wher
 Scene importGltf(const std::string& path) {
   std::vector<unsigned char> bytes;
   std::string why;
-  if (!readRegularFile(path, &bytes, &why)) throwInput(oneLine(path + ": cannot read: " + why));
+  // A .glb is read as far as its header's length (spec §4.4.2: what follows is not glTF), so
+  // that a file padded with gigabytes costs no more than its glTF.
+  if (!readRegularFile(path, &bytes, &why, 12)) throwInput(oneLine(path + ": cannot read: " + why));
+  const bool glbHeader = bytes.size() == 12 && readLe32(bytes.data()) == kGlbMagic;
+  if (!readRegularFile(path, &bytes, &why,
+                       glbHeader ? std::optional<uint64_t>(std::max<uint32_t>(12, readLe32(&bytes[8])))
+                                 : std::nullopt))
+    throwInput(oneLine(path + ": cannot read: " + why));
   if (bytes.empty()) throwInput(oneLine(path + ": the file is empty"));
   auto fail = [&](const std::string& what) { throwInput(oneLine(path + ": " + what)); };
 

@@ -13,6 +13,20 @@ DeviceField::DeviceField(VulkanContext& ctx, int width, int height)
     throw Error(ErrorKind::Internal, "DeviceField: size " + std::to_string(width) + "x" +
                                          std::to_string(height) + " is not at least 1x1");
   const VkDeviceSize samples = VkDeviceSize(width) * VkDeviceSize(height);
+  // Each of the two is one allocation: refused before allocating where the device cannot make
+  // it, naming the sizes (a driver may fail, or crash, on an allocation above its limits).
+  const DeviceInfo& info = ctx.info();
+  const VkDeviceSize sumBytes = samples * 16, meanBytes = samples * 8;
+  const std::string size = "--size " + std::to_string(width) + "x" + std::to_string(height) + ": ";
+  if (info.maxMemoryAllocationSize > 0 && sumBytes > info.maxMemoryAllocationSize)
+    throw Error(ErrorKind::Usage, size + "the streamed field's running sum is one buffer of " +
+                                      std::to_string(sumBytes) + " bytes (16 a sample); " + info.name +
+                                      " allocates at most " + std::to_string(info.maxMemoryAllocationSize) +
+                                      " bytes at once (maxMemoryAllocationSize)");
+  if (info.largestDeviceLocalHeap > 0 && sumBytes + meanBytes > info.largestDeviceLocalHeap)
+    throw Error(ErrorKind::Usage, size + "the streamed field needs " + std::to_string(sumBytes + meanBytes) +
+                                      " bytes of device memory (24 a sample); the largest device-local heap of " +
+                                      info.name + " has " + std::to_string(info.largestDeviceLocalHeap));
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   sum_ = Buffer(ctx, samples * 16, usage, false);

@@ -16,6 +16,8 @@ namespace holocast::gpu {
 // HologramPass::accumulate() writes it. Ownership: borrows the context. Move-only.
 class DeviceField {
  public:
+  // A sum above the device's maxMemoryAllocationSize, or sum and mean above its largest
+  // device-local heap: Error(Usage) naming both sizes, before anything is allocated.
   DeviceField(VulkanContext& ctx, int width, int height);
   int width() const { return width_; }
   int height() const { return height_; }

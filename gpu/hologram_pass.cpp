@@ -225,6 +225,14 @@ HologramPass::HologramPass(VulkanContext& ctx, const SceneGeometry& g, const cgh
   std::vector<LightGpu> lights = gpuLights(g);
   lightCount_ = uint32_t(lights.size());
 
+  // Each buffer is bound whole: all of them are checked against the device's limits first.
+  const std::pair<const char*, size_t> buffers[] = {
+      {"the scene's BVH nodes", bvh.nodes.size() * sizeof(BvhNode)},
+      {"the scene's triangles", positions.size() * sizeof(double)},
+      {"the scene's normals", normals.size() * sizeof(TriangleNormals)},
+      {"the scene's shading", shading.size() * sizeof(TriangleShading)},
+      {"the scene's textures", texels.size() * sizeof(float)}};
+  for (const auto& [what, bytes] : buffers) requireStorageBuffer(ctx.info(), bytes, what);
   auto upload = [&](Buffer& dst, const void* data, size_t bytes) {
     dst = uploadStorageBuffer(ctx, data, bytes);
     bytesUploaded_ += bytes;

@@ -112,8 +112,17 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
   info.maxComputeWorkGroupInvocations = props.limits.maxComputeWorkGroupInvocations;
   info.maxPushConstantsSize = props.limits.maxPushConstantsSize;
   for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
-    if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+    if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) {
       info.deviceLocalBytes += mem.memoryHeaps[h].size;
+      info.largestDeviceLocalHeap = std::max<uint64_t>(info.largestDeviceLocalHeap, mem.memoryHeaps[h].size);
+    }
+  if (props.apiVersion >= VK_API_VERSION_1_1) {
+    VkPhysicalDeviceMaintenance3Properties maintenance3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &maintenance3;
+    vkGetPhysicalDeviceProperties2(pd, &props2);
+    info.maxMemoryAllocationSize = maintenance3.maxMemoryAllocationSize;
+  }
   info.shaderFloat64 = features.shaderFloat64 == VK_TRUE;
   info.float64 = info.shaderFloat64 && !float64Disabled();
   uint32_t qcount = 0;
@@ -472,6 +481,19 @@ void Buffer::release() {
   buffer_ = VK_NULL_HANDLE;
   memory_ = VK_NULL_HANDLE;
   mapped_ = nullptr;
+}
+
+void requireStorageBuffer(const DeviceInfo& device, uint64_t bytes, const std::string& what) {
+  const bool range = bytes > device.maxStorageBufferRange;
+  const bool allocation = device.maxMemoryAllocationSize > 0 && bytes > device.maxMemoryAllocationSize;
+  if (!range && !allocation) return;
+  throw Error(ErrorKind::Device,
+              what + " need one storage buffer of " + std::to_string(bytes) + " bytes; " + device.name +
+                  (range ? " binds at most " + std::to_string(device.maxStorageBufferRange) +
+                               " bytes (maxStorageBufferRange)"
+                         : " allocates at most " + std::to_string(device.maxMemoryAllocationSize) +
+                               " bytes at once (maxMemoryAllocationSize)") +
+                  "; the CPU fast path (--backend fast-cpu) has no such limit");
 }
 
 Buffer uploadStorageBuffer(VulkanContext& ctx, const void* bytes, size_t size) {

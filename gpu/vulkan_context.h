@@ -37,7 +37,9 @@ struct DeviceInfo {
   uint32_t maxComputeWorkGroupCount[3] = {0, 0, 0};
   uint32_t maxComputeWorkGroupInvocations = 0;
   uint32_t maxPushConstantsSize = 0;
-  uint64_t deviceLocalBytes = 0;
+  uint64_t deviceLocalBytes = 0;      // all device-local heaps together
+  uint64_t largestDeviceLocalHeap = 0;  // the most one buffer's device-local memory may come from
+  uint64_t maxMemoryAllocationSize = 0;  // Vulkan 1.1 maintenance3 (0: not reported)
   bool shaderFloat64 = false;  // what the device offers
   // What holocast uses: shaderFloat64 and not HOLOCAST_NO_FP64. False: the hologram pass runs
   // its float-float variant; the passes that need double (kinoform and SLM encoders, VkFFT
@@ -152,5 +154,11 @@ class Buffer {
 // A device-local storage buffer filled with `bytes` through a staging copy. A zero-size input
 // gets a 16-byte buffer (Vulkan forbids empty buffers; shaders never read it then).
 Buffer uploadStorageBuffer(VulkanContext& ctx, const void* bytes, size_t size);
+
+// Error(Device) when one storage buffer of `bytes`, bound whole, is beyond what `device` binds
+// (maxStorageBufferRange) or allocates at once (maxMemoryAllocationSize): "<what> need(s) one
+// storage buffer of N bytes; <device> binds at most M bytes (maxStorageBufferRange)...", before
+// anything is allocated (a driver may fail, or read out of range, past its limits).
+void requireStorageBuffer(const DeviceInfo& device, uint64_t bytes, const std::string& what);
 
 }  // namespace holocast::gpu

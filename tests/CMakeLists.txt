@@ -6,7 +6,7 @@ file(GLOB HOLOCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 list(FILTER HOLOCAST_TEST_SOURCES EXCLUDE REGEX ".*/test_usb_mock\\.cpp$")
 # The CPU layers' tests (cgh/ and anim/ only, no Vulkan, no display, no CLI): their own binary,
 # which links no Vulkan and runs where there is no Vulkan driver at all (ctest -L cpu).
-set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_gltf_import test_hologram_fast_cpu
+set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_faults_gltf test_gltf_import test_hologram_fast_cpu
     test_image_quality test_outputs test_propagation test_scene_builder test_units
     test_validator_corpus test_watertight)
 list(TRANSFORM HOLOCAST_CPU_TESTS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

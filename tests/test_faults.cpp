@@ -1,7 +1,10 @@
 // Faults that must end cleanly (spec §10): one line `holocast: error: ...`, the exit status of
 // spec §10, nothing half-written and the last good state intact. The files sink's disk full
 // (a real ENOSPC: a frame's temporary is a symlink to /dev/full), SIGINT and SIGTERM during a
-// render and a stream, and the files sink's rotation.
+// render and a stream, holograms and scenes too large for the memory or the device (a real
+// limit: `ulimit -v` in the shell that becomes holocast), and the files sink's rotation.
+// `ctest -L faults` runs these with the display's and the USB controller's (FaultsDisplay*,
+// FaultsUsbMock*) and the importer's (FaultsGltf*).
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -214,6 +217,124 @@ TEST_P(FaultsSignal, AStreamStopsAfterTheFrameInFlightWithItsSummaryAndManifest)
 
 INSTANTIATE_TEST_SUITE_P(Faults, FaultsSignal, ::testing::Values(SIGINT, SIGTERM),
                          [](const auto& info) { return info.param == SIGINT ? "Sigint" : "Sigterm"; });
+
+// --- too large for the memory or the device --------------------------------------------------
+
+// holocast ARGS in a shell whose address space is limited to 1 GB (RLIMIT_AS, which the memory
+// checks read): sizes that need more are refused however much memory the machine has.
+CliRun underOneGigabyte(const TempDir& dir, const std::string& args) {
+  CliProcess p = startCli(dir, args, "ulimit -v 1000000");
+  const int status = p.wait();
+  return {status, p.out(), p.err()};
+}
+
+void expectRefusedForMemory(const CliRun& r, int status, const std::vector<std::string>& mentions) {
+  EXPECT_EQ(r.status, status) << r.err;
+  EXPECT_EQ(r.err.rfind("holocast: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  for (const std::string& m : mentions) EXPECT_NE(r.err.find(m), std::string::npos) << m << " in " << r.err;
+}
+
+TEST(FaultsMemory, ARenderLargerThanTheMemoryIsRefusedWithTheBytesNeededAndAvailable) {
+  for (const char* backend : {"fast-cpu", "cpu", "vulkan"}) {
+    SCOPED_TRACE(backend);
+    TempDir dir;
+    const CliRun r = underOneGigabyte(dir, "render '" + kPyramids + "' --size 8192x8192 --theta-step 2deg "
+                                           "--fit 20mm --backend " + backend + " --out '" + dir.file("r") + "'");
+    // 24 bytes a sample: 8192 x 8192 x 24.
+    expectRefusedForMemory(r, 2, {"--size 8192x8192", std::string("the ") + backend + " render",
+                                  "1610612736 bytes", "is available (RLIMIT_AS: "});
+    for (const std::string& name : entries(dir.path())) EXPECT_NE(name.rfind("r.", 0), 0u) << name;
+  }
+}
+
+TEST(FaultsMemory, AStreamLargerThanTheMemoryOrTheDeviceIsRefusedWithTheSizes) {
+  TempDir dir;
+  const CliRun cpu = underOneGigabyte(dir, "stream '" + kPyramids + "' --sink null --frames 2 --size 8192x8192 "
+                                           "--theta-step 2deg --fit 20mm --backend fast-cpu");
+  expectRefusedForMemory(cpu, 2, {"--size 8192x8192: the stream on the CPU fast path", "RLIMIT_AS"});
+  // A Vulkan device: its field is two buffers of 16 and 8 bytes a sample, 4 GB and 2 GB here;
+  // lavapipe allocates at most 2 GiB at once, a GPU has less memory than that or refuses too.
+  const CliRun gpu = runCli(dir, "stream '" + kPyramids + "' --sink null --frames 2 --size 16384x16384 "
+                                 "--theta-step 2deg --fit 20mm --backend vulkan");
+  expectRefusedForMemory(gpu, 2, {"--size 16384x16384", "bytes"});
+  EXPECT_TRUE(gpu.err.find("maxMemoryAllocationSize") != std::string::npos ||
+              gpu.err.find("device-local heap") != std::string::npos ||
+              gpu.err.find("is available") != std::string::npos)
+      << gpu.err;
+}
+
+TEST(FaultsMemory, AnAbsurdSizeIsRefusedByTheSideLimitBeforeAnythingElse) {
+  TempDir dir;
+  const CliRun r = runCli(dir, "render '" + kPyramids + "' --size 200000x200000 --backend fast-cpu --out '" +
+                                   dir.file("r") + "'");
+  expectRefusedForMemory(r, 2, {"200000x200000", "1 to 65536 samples"});
+}
+
+TEST(FaultsMemory, AStorageBufferBeyondTheDevicesLimitsIsRefusedBeforeAllocating) {
+  gpu::DeviceInfo device;
+  device.name = "test device";
+  device.maxStorageBufferRange = 128u << 20;
+  device.maxMemoryAllocationSize = 1u << 30;
+  EXPECT_NO_THROW(gpu::requireStorageBuffer(device, 128u << 20, "the scene's textures"));
+  try {
+    gpu::requireStorageBuffer(device, (128u << 20) + 4, "the scene's textures");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Device);
+    EXPECT_EQ(std::string(e.what()),
+              "the scene's textures need one storage buffer of 134217732 bytes; test device binds at most "
+              "134217728 bytes (maxStorageBufferRange); the CPU fast path (--backend fast-cpu) has no such "
+              "limit");
+  }
+  device.maxStorageBufferRange = uint64_t(4) << 30;
+  try {
+    gpu::requireStorageBuffer(device, uint64_t(2) << 30, "the scene's triangles");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("allocates at most 1073741824 bytes at once (maxMemoryAllocationSize)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A glTF of `nodes` instances of one mesh whose POSITION is an accessor of `vertices` zeros
+// (no bufferView, spec §3.6.2.3): a few hundred bytes that flatten to vertices / 3 triangles an
+// instance.
+std::string instancedZeros(int primitives, uint64_t vertices, int nodes) {
+  nlohmann::json doc = {{"asset", {{"version", "2.0"}}}};
+  for (int k = 0; k < primitives; ++k) {
+    doc["accessors"].push_back({{"componentType", 5126}, {"count", vertices}, {"type", "VEC3"},
+                                {"min", {0, 0, 0}}, {"max", {0, 0, 0}}});
+    doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", k}}}});
+  }
+  std::vector<int> roots;
+  for (int n = 0; n < nodes; ++n) {
+    doc["nodes"].push_back({{"mesh", 0}, {"translation", {0, 0, -0.1}}});
+    roots.push_back(n);
+  }
+  doc["scenes"] = {{{"nodes", roots}}};
+  doc["scene"] = 0;
+  return doc.dump();
+}
+
+TEST(FaultsMemory, AGltfWhoseMeshesDecodeOrFlattenBeyondTheMemoryIsRefusedBeforeAllocating) {
+  TempDir dir;
+  const std::string args = " --size 8x8 --theta-step 0.5deg --backend fast-cpu --out '" + dir.file("r") + "'";
+  // 24 primitives of 2^22 zero vertices each: 1.6 GB decoded (positions and their indices) from
+  // a file of a few kilobytes.
+  std::ofstream(dir.file("decode.gltf")) << instancedZeros(24, uint64_t(1) << 22, 1);
+  const CliRun decode = underOneGigabyte(dir, "render '" + dir.file("decode.gltf") + "'" + args);
+  expectRefusedForMemory(decode, 1, {"decode.gltf: ", "the meshes and textures decode to more than half the "
+                                     "memory available", "RLIMIT_AS"});
+  // One mesh of 2^22 zero vertices (1.4 million triangles) in four instances: 5.6 million
+  // triangles, 1 GB flattened.
+  std::ofstream(dir.file("instances.gltf")) << instancedZeros(1, uint64_t(1) << 22, 4);
+  const CliRun flatten = underOneGigabyte(dir, "render '" + dir.file("instances.gltf") + "'" + args);
+  expectRefusedForMemory(flatten, 1, {"instances.gltf: ", "the scene flattens to 5592404 triangles, which need",
+                                      "180 a triangle", "RLIMIT_AS"});
+  for (const std::string& name : entries(dir.path())) EXPECT_NE(name.rfind("r.", 0), 0u) << name;
+}
 
 // --- the files sink's rotation ------------------------------------------------------------------
 

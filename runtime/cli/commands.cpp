@@ -380,6 +380,8 @@ int runInfoCommand(const InfoOptions& o) {
                       d.maxComputeWorkGroupCount[2]}},
                     {"max_compute_workgroup_invocations", d.maxComputeWorkGroupInvocations},
                     {"device_local_bytes", d.deviceLocalBytes},
+                    {"largest_device_local_heap_bytes", d.largestDeviceLocalHeap},
+                    {"max_memory_allocation_bytes", d.maxMemoryAllocationSize},
                     {"shader_float64", d.shaderFloat64},
                     // What the hologram pass uses: double, or float-float without it.
                     {"fp64", d.float64},
@@ -397,10 +399,11 @@ int runInfoCommand(const InfoOptions& o) {
                 d.driver.c_str(),
                 d.hasComputeQueue ? "" : "  -- unusable: no compute queue");
     std::printf("    storage buffer range %.0f MiB, workgroups %u x %u x %u, invocations %u, "
-                "device-local memory %.1f GiB, fp64: %s\n",
+                "device-local memory %.1f GiB (one allocation at most %.1f GiB), fp64: %s\n",
                 d.maxStorageBufferRange / 1048576.0, d.maxComputeWorkGroupCount[0],
                 d.maxComputeWorkGroupCount[1], d.maxComputeWorkGroupCount[2],
                 d.maxComputeWorkGroupInvocations, d.deviceLocalBytes / 1073741824.0,
+                d.maxMemoryAllocationSize / 1073741824.0,
                 d.float64 ? "yes"
                 : d.shaderFloat64 ? "no (float-float path; HOLOCAST_NO_FP64 is set)"
                                   : "no (float-float path)");

@@ -21,6 +21,7 @@
 #include "holocast/cgh/hologram_cpu.h"
 #include "holocast/cgh/hologram_fast_cpu.h"
 #include "holocast/cgh/progress.h"
+#include "holocast/runtime/engine/process_usage.h"
 
 namespace holocast::cli {
 
@@ -209,6 +210,20 @@ RenderResult runRender(const RenderRequest& request) {
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   RenderResult result;
+  // A Vulkan kernel named on the command line means the Vulkan backend.
+  result.backend = resolveBackend(request.backend == Backend::Auto && request.kernel != Kernel::Auto
+                                      ? Backend::Vulkan
+                                      : request.backend,
+                                  request.device);
+  // The host memory of the field, refused before the scene is read or anything allocated: on
+  // every backend the write's peak (the complex64 field, the .npy bytes and their copy), which
+  // the CPU paths' double field with its complex64 copy equals (measured: 23 bytes a sample).
+  if (!request.geometryOnly) {
+    const int w = request.settings.width, h = request.settings.height;
+    engine::requireMemory(kRenderBytesPerSample * uint64_t(w) * uint64_t(h),
+                          std::string("the ") + backendName(result.backend) + " render", w, h,
+                          double(kRenderBytesPerSample));
+  }
   cgh::SceneGeometry geometry =
       loadRenderGeometry(request, &result.warnings, &result.trianglesBehindPlane);
   cgh::HologramSettings settings = request.settings;
@@ -229,11 +244,6 @@ RenderResult runRender(const RenderRequest& request) {
 
   cgh::ProgressBar bar("render", request.progress);
   auto progress = [&](double f) { bar.update(f); };
-  // A Vulkan kernel named on the command line means the Vulkan backend.
-  result.backend = resolveBackend(request.backend == Backend::Auto && request.kernel != Kernel::Auto
-                                      ? Backend::Vulkan
-                                      : request.backend,
-                                  request.device);
   if (result.backend == Backend::FastCpu) {
     cgh::FastCpuOptions options;
     const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 64u);

@@ -116,10 +116,16 @@ struct RenderResult {
   std::vector<std::string> warnings;  // the importer's
 };
 
+// The host memory a render holds at its peak, a sample (runRender refuses a --size above what
+// is available: engine::requireMemory).
+constexpr uint64_t kRenderBytesPerSample = 24;
+
 // Validation is on when HOLOCAST_VALIDATION=1; any validation message then fails the render
-// (Error(Device) quoting the first). Before the hologram starts, the rays it will cast and the
-// time that takes are estimated; above request.refuseAboveSeconds it is refused (Error(Usage)
-// with the estimate) unless request.force.
+// (Error(Device) quoting the first). A field that would not fit in the memory available is
+// refused first (Error(Usage) naming the bytes needed and available). Before the hologram
+// starts, the rays it will cast and the time that takes are estimated; above
+// request.refuseAboveSeconds it is refused (Error(Usage) with the estimate) unless
+// request.force.
 RenderResult runRender(const RenderRequest& request);
 
 // The scene of a request as runRender sees it: imported, fitted, posed at its time, in the

@@ -14,6 +14,7 @@
 #include <xxhash.h>
 
 #include "holocast/runtime/engine/hologram_stage.h"
+#include "holocast/runtime/engine/process_usage.h"
 #include "holocast/runtime/engine/worker.h"
 #include "holocast/cgh/error.h"
 
@@ -60,13 +61,27 @@ void addSinksTime(StreamSummary& s, uint64_t index, double seconds) {
   if (s.last.index == index) s.last.times.sinks = seconds;
 }
 
-// The settings, once the SLM encoding is known to be the hologram's size.
-const StreamSettings& checked(const StreamSettings& st) {
+// The settings, once the SLM encoding is known to be the hologram's size and the host to have
+// the memory the stream keeps (before any of it is allocated): on the CPU fast path the running
+// sum (16 bytes a sample), the mean (8) and a frame's field (16); on a Vulkan device that is
+// the CPU (lavapipe: its memory is the host's) the device field's 24; and the two frames the
+// sinks take, with an SLM encoding its levels (2 a sample) and its frame. gpu::DeviceField
+// checks the device's own limits.
+const StreamSettings& checked(const StreamSettings& st, const gpu::VulkanContext* ctx) {
   if (st.encoding && (st.encoding->width != st.hologram.width || st.encoding->height != st.hologram.height))
     throw Error(ErrorKind::Usage, "the SLM encoding is " + std::to_string(st.encoding->width) + "x" +
                                       std::to_string(st.encoding->height) + ", the hologram " +
                                       std::to_string(st.hologram.width) + "x" +
                                       std::to_string(st.hologram.height));
+  const int w = st.hologram.width, h = st.hologram.height;
+  const uint64_t samples = uint64_t(std::max(w, 0)) * uint64_t(std::max(h, 0));
+  const bool slm = slmEncoded(st.encoding);
+  const uint64_t frameBytes = slm ? uint64_t(st.encoding->frameBytes()) : samples;
+  const double field = !ctx ? 40.0 : ctx->info().type == "cpu" ? 24.0 : 0.0;
+  const uint64_t bytes = uint64_t(field * double(samples)) + 2 * frameBytes + (slm ? 2 * samples + frameBytes : 0);
+  const double perSample = samples > 0 ? double(bytes) / double(samples) : 0.0;
+  requireMemory(bytes, !ctx ? "the stream on the CPU fast path" : "the stream on " + ctx->info().name, w, h,
+                perSample);
   return st;
 }
 
@@ -128,7 +143,7 @@ struct FrameLoop::Impl {
 FrameLoop::Impl::Impl(anim::AnimatedScene& scene_, gpu::VulkanContext* ctx, const StreamSettings& st_,
                       std::vector<device::FrameSink*> sinks_)
     : scene(scene_),
-      st(checked(st_)),
+      st(checked(st_, ctx)),
       sinks(std::move(sinks_)),
       slm(slmEncoded(st.encoding)),
       channels(slm ? st.encoding->packing.channels() : 1),

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "holocast/cgh/error.h"
+#include "holocast/cgh/system_memory.h"
+
 namespace holocast::engine {
 
 ProcessUsage processUsage() {
@@ -24,6 +27,15 @@ ProcessUsage processUsage() {
     closedir(d);
   }
   return u;
+}
+
+void requireMemory(uint64_t bytes, const std::string& what, int width, int height, double perSample) {
+  const cgh::AvailableMemory a = cgh::availableMemory();
+  if (!a.known() || bytes <= a.bytes) return;
+  char per[32];
+  std::snprintf(per, sizeof per, "%.4g", perSample);
+  throwUsage("--size " + std::to_string(width) + "x" + std::to_string(height) + ": " + what + " needs " +
+             cgh::describeShortfall(bytes, a, std::string(per) + " a sample") + "; choose a smaller --size");
 }
 
 }  // namespace holocast::engine

@@ -1,9 +1,11 @@
 // What this process holds of the system, for soak runs of the frame loop (a test, bench --soak):
 // resident memory (/proc/self/statm) and open file descriptors (the entries of /proc/self/fd).
-// Linux only; where /proc cannot be read, both are 0.
+// Linux only; where /proc cannot be read, both are 0. And the refusal of a hologram whose memory
+// the machine does not have (cgh/system_memory.h), before any of it is allocated.
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 namespace holocast::engine {
 
@@ -13,5 +15,10 @@ struct ProcessUsage {
 };
 
 ProcessUsage processUsage();
+
+// Error(Usage) when `bytes` exceed cgh::availableMemory(): "--size WxH: <what> needs N GB of
+// memory (B bytes, P a sample), only M GB is available (<source>: A bytes); choose a smaller
+// --size". Nothing when the available memory is unknown.
+void requireMemory(uint64_t bytes, const std::string& what, int width, int height, double perSample);
 
 }  // namespace holocast::engine
