@@ -41,13 +41,23 @@ endif()
 include(GoogleTest)
 # Every Vulkan test runs with the Khronos validation layer and fails on any message.
 # Labels: cpu (no Vulkan), gpu (a Vulkan device: lavapipe in CI), display (an X server and a
-# Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver.
-gtest_discover_tests(holocast_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*"
+# Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver. faults: the
+# tests named Faults* (tests/test_faults.cpp and the faults of each sink and of the importer),
+# with their kind's label too: `ctest -L faults` runs them all.
+gtest_discover_tests(holocast_cpu_tests TEST_FILTER "-Faults*" PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_cpu_tests TEST_FILTER "Faults*" PROPERTIES LABELS "cpu;faults"
+  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*:Faults*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
+  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "Faults*-FaultsDisplay*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS "gpu;faults"
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "Display*:Demo.*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
+  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "FaultsDisplay*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS "display;faults"
   DISCOVERY_TIMEOUT 60)
 
 # The libusb path end to end against umockdev (test_usb_mock.cpp): its own executable, run
@@ -61,8 +71,13 @@ target_link_libraries(holocast_usb_mock_tests PRIVATE holocast_device PkgConfig:
 target_compile_definitions(holocast_usb_mock_tests PRIVATE
   HOLOCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data" HOLOCAST_CLI="$<TARGET_FILE:holocast>")
 add_dependencies(holocast_usb_mock_tests holocast)
-add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>)
+add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>
+  --gtest_filter=-FaultsUsbMock.*)
 set_tests_properties(usb_mock PROPERTIES TIMEOUT 300 LABELS usb)
+# The controller unplugged mid-transfer and mid-stream: the faults of the USB sink.
+add_test(NAME usb_mock_faults COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>
+  --gtest_filter=FaultsUsbMock.*)
+set_tests_properties(usb_mock_faults PROPERTIES TIMEOUT 300 LABELS "usb;faults")
 
 # The layering (cmake/check_layers.cmake): every include of the library points down; and the check
 # itself, on a tree with one deliberate upward include, names that file and line and fails.

@@ -232,7 +232,8 @@ StreamRun streamUntilFault(const DummyXServer& server, const std::function<void(
   return r;
 }
 
-TEST(Display, ClosingTheWindowEndsTheStreamWithASummary) {
+// The faults of the display sink (ctest -L faults): the window or the monitor gone mid-stream.
+TEST(FaultsDisplay, ClosingTheWindowEndsTheStreamWithASummary) {
   DummyXServer server(kTwoMonitors);
   REQUIRE_SERVER(server);
   const StreamRun r = streamUntilFault(server, [&] { EXPECT_GE(server.closeWindows("holocast"), 1); });
@@ -242,7 +243,7 @@ TEST(Display, ClosingTheWindowEndsTheStreamWithASummary) {
   EXPECT_EQ(r.out.find("Segmentation"), std::string::npos) << r.out;
 }
 
-TEST(Display, UnpluggingTheMonitorEndsTheStreamWithASummary) {
+TEST(FaultsDisplay, UnpluggingTheMonitorEndsTheStreamWithASummary) {
   DummyXServer server(kTwoMonitors);
   REQUIRE_SERVER(server);
   const StreamRun r = streamUntilFault(server, [&] { EXPECT_EQ(server.xrandr("--output DUMMY1 --off"), 0); });

@@ -457,7 +457,10 @@ TEST_F(UsbMock, ShortReplyIsAnError) {
   EXPECT_TRUE(contains(what, "short reply")) << what;
 }
 
-TEST_F(UsbMock, DisconnectMidTransferSaysUnplugged) {
+// The faults of the USB controller (ctest -L faults): unplugged mid-transfer and mid-stream.
+class FaultsUsbMock : public UsbMock {};
+
+TEST_F(FaultsUsbMock, DisconnectMidTransferSaysUnplugged) {
   addDlpc900();
   fake_.fault = Fault::Disconnect;
   dev::UsbContext context;
@@ -703,7 +706,7 @@ TEST_F(UsbMock, SinkStreamsFramesAsOnTheFlyPatterns) {
   EXPECT_EQ(got.back().data, Bytes{0x00});
 }
 
-TEST_F(UsbMock, SinkUnpluggedMidStreamIsSinkGone) {
+TEST_F(FaultsUsbMock, SinkUnpluggedMidStreamIsSinkGone) {
   addDlpc900();
   dev::Dlpc900SinkOptions options;
   options.patternBits = 8;
