@@ -252,6 +252,10 @@ CLI::App* addStreamCommand(CLI::App& app, StreamOptions& o) {
       ->check(CLI::Range(0.001, 10000.0));
   cmd->add_option("--max-stride", o.maxStride, "The sparsest stride --target-fps may choose")
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--usage-every", o.usageEvery,
+                  "Every N frames print what the process holds, one line on stdout: usage frame=F "
+                  "resident_bytes=B open_files=D threads=T (a soak: scripts/long-run)")
+      ->check(CLI::Range(1, 100000000));
   addHologramOptions(cmd, o.render);
   addSlmOptions(cmd, o.render);
   return cmd;
@@ -318,7 +322,18 @@ int runStreamCommand(const StreamOptions& o) {
   lo.maxStride = o.maxStride;
   lo.hold = hold;
   lo.status = cgh::stderrIsTerminal();
-  const LoopResult r = runLoop(o.render, o.scene, lo, sinks);
+  // --usage-every: read on the loop's thread between frames, after frame F's hand-over.
+  engine::FrameCallback usage;
+  if (o.usageEvery > 0)
+    usage = [every = uint64_t(o.usageEvery)](const engine::FrameInfo& f, std::span<const uint8_t>) {
+      if ((f.index + 1) % every != 0) return;
+      const engine::ProcessUsage u = engine::processUsage();
+      std::printf("usage frame=%llu resident_bytes=%llu open_files=%d threads=%d\n",
+                  static_cast<unsigned long long>(f.index + 1),
+                  static_cast<unsigned long long>(u.residentBytes), u.openFiles, u.threads);
+      std::fflush(stdout);
+    };
+  const LoopResult r = runLoop(o.render, o.scene, lo, sinks, usage);
   printSummary(r);
   if (r.interrupted) return interruptedStatus(r.signal);
   // A sink that went away (window closed, monitor unplugged, disk full) ends the stream with an

@@ -37,6 +37,7 @@ struct StreamOptions {
   bool allowPrimary = false;
   std::string control;          // --control usb:dlpc900[:SERIAL]
   std::string patternExposure;  // --pattern-exposure, a duration
+  int usageEvery = 0;           // --usage-every N: what the process holds, every N frames
   RenderOptions render;
 };
 

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "holocast/cgh/error.h"
 #include "holocast/cgh/system_memory.h"
@@ -25,6 +26,12 @@ ProcessUsage processUsage() {
     while (const dirent* e = readdir(d))
       if (e->d_name[0] != '.' && std::atoi(e->d_name) != own) ++u.openFiles;
     closedir(d);
+  }
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::strncmp(line, "Threads:", 8) == 0) u.threads = std::atoi(line + 8);
+    std::fclose(f);
   }
   return u;
 }

@@ -1,7 +1,8 @@
-// What this process holds of the system, for soak runs of the frame loop (a test, bench --soak):
-// resident memory (/proc/self/statm) and open file descriptors (the entries of /proc/self/fd).
-// Linux only; where /proc cannot be read, both are 0. And the refusal of a hologram whose memory
-// the machine does not have (cgh/system_memory.h), before any of it is allocated.
+// What this process holds of the system, for soak runs of the frame loop (a test, bench --soak,
+// stream --usage-every, scripts/long-run): resident memory (/proc/self/statm), open file
+// descriptors (the entries of /proc/self/fd) and threads (/proc/self/status). Linux only; where
+// /proc cannot be read, all are 0. And the refusal of a hologram whose memory the machine does
+// not have (cgh/system_memory.h), before any of it is allocated.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@ namespace holocast::engine {
 struct ProcessUsage {
   uint64_t residentBytes = 0;
   int openFiles = 0;  // not counting the one the count itself opens
+  int threads = 0;
 };
 
 ProcessUsage processUsage();
