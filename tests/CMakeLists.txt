@@ -43,22 +43,31 @@ include(GoogleTest)
 # Labels: cpu (no Vulkan), gpu (a Vulkan device: lavapipe in CI), display (an X server and a
 # Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver. faults: the
 # tests named Faults* (tests/test_faults.cpp and the faults of each sink and of the importer),
-# with their kind's label too: `ctest -L faults` runs them all.
+# beside their kind's label: `ctest -L faults` runs them all. gtest_discover_tests cannot pass a
+# list of labels through to the tests it finds, so faults_labels.cmake sets them after.
 gtest_discover_tests(holocast_cpu_tests TEST_FILTER "-Faults*" PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(holocast_cpu_tests TEST_FILTER "Faults*" PROPERTIES LABELS "cpu;faults"
-  DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_cpu_tests TEST_FILTER "Faults*" PROPERTIES LABELS cpu
+  TEST_LIST holocast_faults_cpu DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*:Faults*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "Faults*-FaultsDisplay*"
-  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS "gpu;faults"
-  DISCOVERY_TIMEOUT 60)
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
+  TEST_LIST holocast_faults_gpu DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "Display*:Demo.*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
   DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "FaultsDisplay*"
-  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS "display;faults"
-  DISCOVERY_TIMEOUT 60)
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
+  TEST_LIST holocast_faults_display DISCOVERY_TIMEOUT 60)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/faults_labels.cmake [=[
+foreach(kind cpu gpu display)
+  foreach(test IN LISTS holocast_faults_${kind})
+    set_tests_properties("${test}" PROPERTIES LABELS "${kind};faults")
+  endforeach()
+endforeach()
+]=])
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/faults_labels.cmake)
 
 # The libusb path end to end against umockdev (test_usb_mock.cpp): its own executable, run
 # inside umockdev-wrapper, which preloads libumockdev-preload.so before the process starts.
