@@ -6,9 +6,9 @@ file(GLOB HOLOCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 list(FILTER HOLOCAST_TEST_SOURCES EXCLUDE REGEX ".*/test_usb_mock\\.cpp$")
 # The CPU layers' tests (cgh/ and anim/ only, no Vulkan, no display, no CLI): their own binary,
 # which links no Vulkan and runs where there is no Vulkan driver at all (ctest -L cpu).
-set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_gltf_compression test_gltf_import
-    test_hologram_fast_cpu test_image_quality test_outputs test_propagation test_scene_builder
-    test_shading test_units
+set(HOLOCAST_CPU_TESTS test_bvh test_bvh_refit test_faults_gltf test_gltf_compression
+    test_gltf_import test_hologram_fast_cpu test_image_quality test_outputs test_propagation
+    test_scene_builder test_shading test_units
     test_validator_corpus test_watertight)
 list(TRANSFORM HOLOCAST_CPU_TESTS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM HOLOCAST_CPU_TESTS APPEND .cpp)
@@ -43,14 +43,33 @@ endif()
 include(GoogleTest)
 # Every Vulkan test runs with the Khronos validation layer and fails on any message.
 # Labels: cpu (no Vulkan), gpu (a Vulkan device: lavapipe in CI), display (an X server and a
-# Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver.
-gtest_discover_tests(holocast_cpu_tests PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*"
+# Vulkan device), usb (umockdev); `ctest -L cpu` runs without any Vulkan driver. faults: the
+# tests named Faults* (tests/test_faults.cpp and the faults of each sink and of the importer),
+# beside their kind's label: `ctest -L faults` runs them all. gtest_discover_tests cannot pass a
+# list of labels through to the tests it finds, so faults_labels.cmake sets them after.
+gtest_discover_tests(holocast_cpu_tests TEST_FILTER "-Faults*" PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_cpu_tests TEST_FILTER "Faults*" PROPERTIES LABELS cpu
+  TEST_LIST holocast_faults_cpu DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "-Display*:Demo.*:Faults*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
   DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "Faults*-FaultsDisplay*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS gpu
+  TEST_LIST holocast_faults_gpu DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(holocast_tests TEST_FILTER "Display*:Demo.*"
   PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
   DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(holocast_tests TEST_FILTER "FaultsDisplay*"
+  PROPERTIES ENVIRONMENT "HOLOCAST_VALIDATION=1" LABELS display
+  TEST_LIST holocast_faults_display DISCOVERY_TIMEOUT 60)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/faults_labels.cmake [=[
+foreach(kind cpu gpu display)
+  foreach(test IN LISTS holocast_faults_${kind})
+    set_tests_properties("${test}" PROPERTIES LABELS "${kind};faults")
+  endforeach()
+endforeach()
+]=])
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/faults_labels.cmake)
 
 # The libusb path end to end against umockdev (test_usb_mock.cpp): its own executable, run
 # inside umockdev-wrapper, which preloads libumockdev-preload.so before the process starts.
@@ -69,8 +88,13 @@ if(HOLOCAST_USB_MOCK_CLI)
   target_compile_definitions(holocast_usb_mock_tests PRIVATE HOLOCAST_CLI="$<TARGET_FILE:holocast>")
   add_dependencies(holocast_usb_mock_tests holocast)
 endif()
-add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>)
+add_test(NAME usb_mock COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>
+  --gtest_filter=-FaultsUsbMock.*)
 set_tests_properties(usb_mock PROPERTIES TIMEOUT 300 LABELS usb)
+# The controller unplugged mid-transfer and mid-stream: the faults of the USB sink.
+add_test(NAME usb_mock_faults COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:holocast_usb_mock_tests>
+  --gtest_filter=FaultsUsbMock.*)
+set_tests_properties(usb_mock_faults PROPERTIES TIMEOUT 300 LABELS "usb;faults")
 
 # The layering (cmake/check_layers.cmake): every include of the library points down; and the check
 # itself, on a tree with one deliberate upward include, names that file and line and fails.
