@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "holocast/cgh/error.h"
+#include "holocast/cgh/png_check.h"
 #include "holocast/cgh/text.h"
 
 namespace holocast::cgh {
@@ -408,6 +409,9 @@ CorrectionMap decodeCorrectionMap(std::span<const uint8_t> bytes, int width, int
   const CorrectionFormat format = correctionFormat(bytes);
   if (format == CorrectionFormat::Other)
     throwInput(concat(origin, ": cannot be decoded: not a PNG, BMP or binary PGM/PPM image"));
+  if (format == CorrectionFormat::Png)
+    if (const std::string problem = pngChunkProblem(bytes); !problem.empty())
+      throwInput(concat(origin, ": cannot be decoded: ", problem));
   if (format == CorrectionFormat::Pnm && !pnmNumbersFit(bytes))
     throwInput(concat(origin, ": cannot be decoded: a PNM header number has 10 digits or more"));
   int w = 0, h = 0, channels = 0;

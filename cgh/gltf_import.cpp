@@ -33,6 +33,7 @@
 
 #include "holocast/cgh/error.h"
 #include "holocast/cgh/gltf_detail.h"
+#include "holocast/cgh/png_check.h"
 namespace holocast::cgh {
 
 namespace {
@@ -603,6 +604,9 @@ bool Importer::importTexture(size_t textureIndex) {
   bool jpeg = size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
   // Only the formats glTF 2.0 allows reach stb_image, which decodes many more.
   if (!png && !jpeg) fail(imageAt, "is neither PNG nor JPEG (the image formats of glTF 2.0)");
+  if (png)
+    if (const std::string problem = pngChunkProblem({bytes, byteCount}); !problem.empty())
+      fail(imageAt, "cannot be decoded: " + problem);
   int width = 0, height = 0, channels = 0;
   if (!stbi_info_from_memory(bytes, size, &width, &height, &channels))
     fail(imageAt, std::string("cannot be decoded: ") + stbi_failure_reason());

@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "holocast/cgh/error.h"
+#include "holocast/cgh/png_check.h"
 
 namespace holocast::cgh {
 namespace {
@@ -369,6 +370,9 @@ ComplexField decodeKinoform(std::span<const uint8_t> bytes, const std::string& p
   static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kPng, 8) != 0) {
     fail(path, "is not a PNG file");
+  }
+  if (const std::string problem = pngChunkProblem(bytes); !problem.empty()) {
+    fail(path, "cannot be decoded: " + problem);
   }
   const int size = int(bytes.size());
   int width = 0, height = 0, channels = 0;

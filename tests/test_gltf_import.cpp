@@ -755,6 +755,14 @@ TEST(GltfImport, RefusesABaseColorTextureWhoseImageCannotBeDecoded) {
   EXPECT_TRUE(contains(message, "textures[0] ('Checker'): images[0]: cannot be decoded"))
       << message;
 
+  // A chunk that states more bytes than follow is refused before stb_image allocates them.
+  std::vector<uint8_t> overrun = png(2, 2, 3, 8, std::vector<uint16_t>(12, 9));
+  const size_t idat = 8 + 25;  // the IDAT chunk, after the signature and IHDR
+  overrun[idat] = 0x7f;
+  message = importError(texturedTriangle(overrun).write());
+  EXPECT_TRUE(contains(message, "images[0]: cannot be decoded: truncated PNG (chunk IDAT"))
+      << message;
+
   TestGltf gif = texturedTriangle({'G', 'I', 'F', '8', '9', 'a', 0, 0});
   gif.doc["images"][0]["uri"] =
       "data:image/gif;base64," + base64({'G', 'I', 'F', '8', '9', 'a', 0, 0});

@@ -495,7 +495,7 @@ TEST(HologramInput, RefusesBrokenFiles) {
   const std::string prefix = dir.file("holo");
   writeHologramFiles(prefix, field, w, h, metadata(w, h));
   const std::string npy = prefix + ".npy", json = prefix + ".json", png = prefix + ".png";
-  const std::string goodNpy = readBytes(npy), goodJson = readBytes(json);
+  const std::string goodNpy = readBytes(npy), goodJson = readBytes(json), goodPng = readBytes(png);
   auto inputError = [](const std::string& path) {
     return errorOf([&] { loadHologram(path); }, ErrorKind::Input);
   };
@@ -547,9 +547,16 @@ TEST(HologramInput, RefusesBrokenFiles) {
   writeBytes(npy, npyBytes("{'descr': '<c8', 'fortran_order': False, 'shape': (3, 4), }", nan));
   EXPECT_TRUE(mentions(inputError(npy), "row 1, column 1")) << inputError(npy);
 
-  // The .png: garbage, and a colour image.
+  // The .png: garbage, a chunk that states more bytes than follow, and a colour image.
   writeBytes(png, "\x89PNG\r\n\x1a\n and then nothing of a PNG");
   EXPECT_TRUE(mentions(inputError(png), "holo.png")) << inputError(png);
+  // (found by tests/fuzz: stb_image allocates what an IDAT chunk states before reading it)
+  std::string idat = goodPng;
+  const size_t at = idat.find("IDAT") - 4;
+  idat.replace(at, 4, std::string("\x7f\xff\xff\xf0", 4));
+  writeBytes(png, idat);
+  EXPECT_TRUE(mentions(inputError(png), "chunk IDAT at byte 33 states 2147483632 bytes"))
+      << inputError(png);
   writeBytes(png, "not a png");
   EXPECT_TRUE(mentions(inputError(png), "not a PNG")) << inputError(png);
   std::vector<uint8_t> rgb(size_t(w * h) * 3, 100);

@@ -11,6 +11,7 @@
 #include <complex>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <limits>
 #include <numbers>
@@ -42,6 +43,11 @@ constexpr double kPi = std::numbers::pi;
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // A 16-bit gray PNG (stored, uncompressed deflate blocks): stb_image_write writes 8 bits only.
@@ -395,6 +401,11 @@ TEST(SlmCorrection, ReadsGrayImagesOfTheSlmSizeOnly) {
   writeText(dir.file("c.gif"), "GIF89a\x06\x00\x04\x00\x00\x00\x00;");
   expectError([&] { cgh::loadCorrectionMap(dir.file("c.gif"), w, h); }, ErrorKind::Input,
               {"c.gif", "not a PNG, BMP or binary PGM/PPM image"});
+  std::string idat = readText(dir.file("c8.png"));
+  idat.replace(idat.find("IDAT") - 4, 4, std::string("\x7f\xff\xff\xf0", 4));
+  writeText(dir.file("idat.png"), idat);
+  expectError([&] { cgh::loadCorrectionMap(dir.file("idat.png"), w, h); }, ErrorKind::Input,
+              {"idat.png", "cannot be decoded: truncated PNG (chunk IDAT"});
   writeText(dir.file("huge.pgm"), "P5\n3 33333333333\n255\n");
   expectError([&] { cgh::loadCorrectionMap(dir.file("huge.pgm"), w, h); }, ErrorKind::Input,
               {"huge.pgm", "10 digits"});
