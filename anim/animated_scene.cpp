@@ -133,17 +133,19 @@ void AnimatedScene::pose(double t) {
   applyOffsets();
 }
 
-void AnimatedScene::applyOffsets() {
-  if (offsets_.empty()) return;
+void applyNodeOffsets(cgh::Scene& scene, std::span<const glm::dmat4> offsets) {
+  if (offsets.empty()) return;
   // eff[i] = offset[i] · eff[parent]: parents come first in Scene::nodes.
-  std::vector<glm::dmat4> eff(scene_.nodes.size(), glm::dmat4(1.0));
-  for (size_t i = 0; i < scene_.nodes.size(); ++i) {
-    cgh::Node& node = scene_.nodes[i];
+  std::vector<glm::dmat4> eff(scene.nodes.size(), glm::dmat4(1.0));
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    cgh::Node& node = scene.nodes[i];
     const glm::dmat4 inherited = node.parent >= 0 ? eff[size_t(node.parent)] : glm::dmat4(1.0);
-    eff[i] = offsets_[i] * inherited;
+    eff[i] = (i < offsets.size() ? offsets[i] : glm::dmat4(1.0)) * inherited;
     if (eff[i] != glm::dmat4(1.0)) node.world = eff[i] * node.world;
   }
 }
+
+void AnimatedScene::applyOffsets() { applyNodeOffsets(scene_, offsets_); }
 
 void AnimatedScene::setNodeOffset(size_t node, const glm::dmat4& worldOffset) {
   if (node >= scene_.nodes.size())

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,12 @@ std::vector<uint8_t> movingNodes(const cgh::Scene& scene, const std::vector<int>
 // scene posed at t = 0. `scene` is not modified.
 cgh::Aabb fitReferenceBounds(const cgh::Scene& scene, const AnimationSelection& selection,
                                  const anim::PlacementOptions& placement);
+
+// AnimatedScene::setNodeOffset's transforms applied to a posed scene: offsets[i] (a Scene::nodes
+// index; fewer entries than nodes: identity for the rest) is applied in the world frame to node
+// i and everything under it, on top of the pose (Node::world only). What a render of the scene
+// with those offsets poses (runtime/cli/render_job.h), as the animation runtime does per frame.
+void applyNodeOffsets(cgh::Scene& scene, std::span<const glm::dmat4> offsets);
 
 // What a frame changed, for the uploads of the hologram pass.
 using FrameChange = cgh::GeometryChange;

@@ -244,7 +244,8 @@ std::vector<RayRecord> traceSampleCpu(const SceneGeometry& g, const Bvh& bvh,
 }
 
 CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const HologramSettings& s,
-                               const Fan& fan, const std::function<void(double)>& progress) {
+                               const Fan& fan, const std::function<void(double)>& progress,
+                               const std::atomic<bool>* cancel) {
   CpuHologram out;
   out.width = s.width;
   out.height = s.height;
@@ -261,14 +262,15 @@ CpuHologram computeHologramCpu(const SceneGeometry& g, const Bvh& bvh, const Hol
     }
     rowsDone.fetch_add(1);
   };
+  auto cancelled = [cancel] { return cancel && cancel->load(std::memory_order_relaxed); };
   auto worker = [&] {
-    for (int j; (j = nextRow.fetch_add(1)) < s.height;) doRow(j);
+    for (int j; !cancelled() && (j = nextRow.fetch_add(1)) < s.height;) doRow(j);
   };
   unsigned threads = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 64));
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
   // The calling thread works too, and reports progress between its rows.
-  for (int j; (j = nextRow.fetch_add(1)) < s.height;) {
+  for (int j; !cancelled() && (j = nextRow.fetch_add(1)) < s.height;) {
     doRow(j);
     if (progress) progress(double(rowsDone.load()) / s.height);
   }

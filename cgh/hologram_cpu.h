@@ -7,6 +7,7 @@
 // fixed order (n outer, m inner), so results are bit-identical run to run.
 #pragma once
 
+#include <atomic>
 #include <complex>
 #include <cstdint>
 #include <functional>
@@ -25,10 +26,13 @@ struct CpuHologram {
   uint64_t raysNear = 0;  // nearest hits within one wavelength: dropped (docs/precision.md)
 };
 
-// progress(fraction) is called from the calling thread only.
+// progress(fraction) is called from the calling thread only. Once *cancel is true the threads
+// take no new row and the call returns early, the rows not done left 0: the caller, who set it,
+// discards the field (an interrupted render).
 CpuHologram computeHologramCpu(const SceneGeometry& geometry, const Bvh& bvh,
                                const HologramSettings& settings, const Fan& fan,
-                               const std::function<void(double)>& progress = {});
+                               const std::function<void(double)>& progress = {},
+                               const std::atomic<bool>* cancel = nullptr);
 
 // One hologram sample (spec §4), for tests that check single samples against closed forms.
 std::complex<double> hologramSampleCpu(const SceneGeometry& geometry, const Bvh& bvh,

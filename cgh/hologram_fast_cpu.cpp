@@ -1208,15 +1208,16 @@ FastCpuHologram computeHologramFastCpu(const SceneGeometry& g, const Bvh& bvh,
   threads = std::clamp(threads, 1u, 64u);
   threads = std::min<unsigned>(threads, unsigned(tiles));
   out.threads = threads;
+  auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t)
     pool.emplace_back([&] {
       Scratch sc;
-      for (int k; (k = next.fetch_add(1)) < tiles;) doTile(k, sc);
+      for (int k; !cancelled() && (k = next.fetch_add(1)) < tiles;) doTile(k, sc);
     });
   {
     Scratch sc;
-    for (int k; (k = next.fetch_add(1)) < tiles;) {
+    for (int k; !cancelled() && (k = next.fetch_add(1)) < tiles;) {
       doTile(k, sc);
       if (progress) progress(double(done.load()) / tiles);
     }

@@ -36,6 +36,7 @@
 // tiling. progress(fraction) is called from the calling thread only.
 #pragma once
 
+#include <atomic>
 #include <complex>
 #include <cstdint>
 #include <functional>
@@ -57,6 +58,9 @@ struct FastCpuOptions {
   // sourcePoint and shadingAmplitude per hit): then the field is bit-identical to
   // computeHologramCpu's (tests use it to check every decision and sum; slower).
   bool referenceArithmetic = false;
+  // Once *cancel is true the threads take no new tile and the call returns early, the tiles
+  // not done left 0: the caller, who set it, discards the field (an interrupted render).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 inline constexpr int kFastCpuMaxTile = 256, kFastCpuMaxTileRows = 64;

@@ -168,11 +168,13 @@ cgh::SceneGeometry loadRenderGeometry(const RenderRequest& request,
   // --fit on an animated scene is computed once, from the first frame (t = 0), so that frames
   // at other times show the motion instead of being re-centred.
   cgh::Aabb fitReference;
-  if (placement.fitDistance > 0 && !anim::selectAnimations(scene, request.animation).empty()) {
+  if (placement.fitDistance > 0 && (!anim::selectAnimations(scene, request.animation).empty() ||
+                                    !request.nodeOffsets.empty())) {
     fitReference = anim::fitReferenceBounds(scene, request.animation, placement);
     placement.fitReference = &fitReference;
   }
   anim::poseScene(scene, request.timeSeconds, request.animation);
+  anim::applyNodeOffsets(scene, request.nodeOffsets);
   if (warnings) {
     *warnings = scene.warnings;
     if (std::string note = anim::defaultSelectionNote(scene, request.animation); !note.empty())
@@ -232,7 +234,14 @@ RenderResult runRender(const RenderRequest& request) {
   result.samplesComputed = size_t(settings.width) * size_t(settings.height);
 
   cgh::ProgressBar bar("render", request.progress);
+  auto cancelled = [&] { return request.cancel && request.cancel->load(); };
   auto progress = [&](double f) { bar.update(f); };
+  // The Vulkan passes call it between dispatches on this thread, where an exception unwinds
+  // cleanly (the CPU paths have worker threads: they take the flag itself).
+  auto vulkanProgress = [&](double f) {
+    bar.update(f);
+    if (cancelled()) throw RenderCancelled();
+  };
   // A Vulkan kernel named on the command line means the Vulkan backend.
   result.backend = resolveBackend(request.backend == Backend::Auto && request.kernel != Kernel::Auto
                                       ? Backend::Vulkan
@@ -246,8 +255,10 @@ RenderResult runRender(const RenderRequest& request) {
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
     options.threads = threads;
+    options.cancel = request.cancel;
     cgh::FastCpuHologram h =
         cgh::computeHologramFastCpu(geometry, bvh, settings, result.fan, progress, options);
+    if (cancelled()) throw RenderCancelled();
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     takeCpuField(h, result);
     result.exactFallbacks = h.exactFallbacks;
@@ -261,7 +272,8 @@ RenderResult runRender(const RenderRequest& request) {
     result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
     auto t1 = clock::now();
     cgh::CpuHologram h =
-        cgh::computeHologramCpu(geometry, bvh, settings, result.fan, progress);
+        cgh::computeHologramCpu(geometry, bvh, settings, result.fan, progress, request.cancel);
+    if (cancelled()) throw RenderCancelled();
     result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
     takeCpuField(h, result);
   } else {
@@ -278,7 +290,7 @@ RenderResult runRender(const RenderRequest& request) {
       gpu::PlainPass pass(ctx, geometry);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
-      gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.sampleLimit);
+      gpu::GpuHologram h = pass.compute(settings, result.fan, vulkanProgress, request.sampleLimit);
       result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
       result.samplesComputed =
           request.sampleLimit > 0 ? std::min<size_t>(request.sampleLimit, size_t(settings.width) * settings.height)
@@ -294,7 +306,7 @@ RenderResult runRender(const RenderRequest& request) {
                             request.precision);
       result.setupSeconds = std::chrono::duration<double>(clock::now() - t0).count();
       auto t1 = clock::now();
-      gpu::GpuHologram h = pass.compute(settings, result.fan, progress, request.maxTileRows);
+      gpu::GpuHologram h = pass.compute(settings, result.fan, vulkanProgress, request.maxTileRows);
       result.seconds = std::chrono::duration<double>(clock::now() - t1).count();
       result.field = std::move(h.field);
       result.raysCast = h.raysCast;

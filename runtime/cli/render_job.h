@@ -2,6 +2,7 @@
 // (Vulkan or CPU reference) -> field. Shared by `holocast render`, `holocast bench` and tests.
 #pragma once
 
+#include <atomic>
 #include <complex>
 #include <cstdint>
 #include <memory>
@@ -13,6 +14,7 @@
 
 #include "holocast/anim/scene_posing.h"
 #include "holocast/anim/animation_selection.h"
+#include "holocast/cgh/error.h"
 #include "holocast/cgh/slm_encoding.h"
 #include "holocast/cgh/hologram_settings.h"
 #include "holocast/cgh/scene_geometry.h"
@@ -86,6 +88,19 @@ struct RenderRequest {
   std::optional<cgh::SlmEncoding> encoding;
   // --planes cycle: frame n fills bitplane slot n mod slots (engine::StreamSettings::cyclePlanes).
   bool cyclePlanes = false;
+  // Extra world-frame transforms per Scene::nodes index, applied after posing as
+  // anim::AnimatedScene::setNodeOffset's are (empty: none). --fit is then computed from the
+  // scene without them, so that an offset moves a node instead of re-centring the scene.
+  std::vector<glm::dmat4> nodeOffsets;
+  // When set and it becomes true, the render stops early and runRender throws RenderCancelled:
+  // the CPU paths at their next row or tile, the Vulkan kernels after their current dispatch.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// What runRender throws once RenderRequest::cancel became true (the Python binding's Ctrl-C).
+class RenderCancelled : public Error {
+ public:
+  RenderCancelled() : Error(ErrorKind::Internal, "the render was cancelled") {}
 };
 
 struct RenderResult {
