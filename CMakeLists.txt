@@ -202,6 +202,25 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/holocastConfigVersion.cma
 install(FILES ${PROJECT_BINARY_DIR}/holocastConfig.cmake ${PROJECT_BINARY_DIR}/holocastConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/holocast)
 
+# --- Python: the holocast module (python/), on Debian's pybind11-dev and python3-dev -------------
+# Debian's /usr/bin/python3 unless Python_EXECUTABLE says otherwise: its python3-numpy is what the
+# module is built for and tested with, whatever python3 comes first in PATH (a pyenv's, say).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
+find_package(Python 3.8 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+option(HOLOCAST_PYTHON "Build the Python module (needs pybind11-dev, python3-dev)" ${pybind11_FOUND})
+if(HOLOCAST_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "HOLOCAST_PYTHON: pybind11 or Python's headers not found (apt-get install pybind11-dev python3-dev)")
+  endif()
+  message(STATUS "holocast Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
+  add_subdirectory(python)
+endif()
+
 if(HOLOCAST_TESTS)
   enable_testing()
   add_subdirectory(tests)
