@@ -100,18 +100,20 @@ def test_the_gil_is_released_during_a_render():
     assert ticks > 5
 
 
-@pytest.mark.parametrize("backend", ["fast-cpu", "cpu"])
-def test_ctrl_c_interrupts_a_long_render(backend):
+@pytest.mark.parametrize("backend, size", [("fast-cpu", (2048, 1080)), ("cpu", (1024, 540))])
+def test_ctrl_c_interrupts_a_long_render(backend, size):
     scene = holocast.Scene.load(PYRAMIDS)
-    # Minutes of rays on this machine, in short tiles (preview stride, a large hologram).
-    size = (4096, 2160) if backend == "fast-cpu" else (1024, 540)
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+    # Half a minute of rays on two cores, in tiles (fast-cpu) or rows (cpu) of a fraction of a
+    # second; the SIGINT comes from a timer thread, as Ctrl-C would.
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     start = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        holocast.render(scene, size=size, quality="preview", backend=backend, force=True)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            holocast.render(scene, size=size, quality="interactive", backend=backend, force=True)
+    finally:
+        timer.cancel()  # a render that ended first must not leave the signal to pytest
     elapsed = time.monotonic() - start
-    timer.join()
     assert elapsed < 5, f"the render stopped {elapsed:.1f} s after it started"
     # and the module goes on working
     assert holocast.render(scene, size=(16, 9), backend="fast-cpu").shape == (9, 16)
