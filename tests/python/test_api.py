@@ -100,11 +100,14 @@ def test_the_gil_is_released_during_a_render():
     assert ticks > 5
 
 
-@pytest.mark.parametrize("backend, size", [("fast-cpu", (2048, 1080)), ("cpu", (1024, 540))])
+@pytest.mark.parametrize("backend, size", [("fast-cpu", (2048, 1080)), ("cpu", (1024, 540)),
+                                           ("vulkan", (512, 270))])
 def test_ctrl_c_interrupts_a_long_render(backend, size):
+    if backend == "vulkan" and any(d["type"] != "cpu" for d in holocast.devices()):
+        pytest.skip("sized for lavapipe (scripts/test's device): a GPU ends it before the signal")
     scene = holocast.Scene.load(PYRAMIDS)
-    # Half a minute of rays on two cores, in tiles (fast-cpu) or rows (cpu) of a fraction of a
-    # second; the SIGINT comes from a timer thread, as Ctrl-C would.
+    # Half a minute of rays on two cores, in tiles (fast-cpu), rows (cpu) or dispatches (vulkan)
+    # of a fraction of a second; the SIGINT comes from a timer thread, as Ctrl-C would.
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
