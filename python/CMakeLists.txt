@@ -6,9 +6,6 @@ target_link_libraries(_holocast PRIVATE holocast_cli)
 set_target_properties(_holocast PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/holocast
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-# pybind11's headers trip -Wpedantic's and -Wextra's pickier warnings in places; the module's
-# own code keeps them.
-target_compile_options(_holocast PRIVATE -Wno-missing-field-initializers)
 
 set(HOLOCAST_PYTHON_FILES __init__.py __init__.pyi py.typed)
 foreach(f ${HOLOCAST_PYTHON_FILES})
