@@ -137,6 +137,7 @@ class Stream:
         target_fps: float | None = None,
         max_stride: int | None = None,
         hold: Duration | None = None,
+        allow_primary: bool = False,
         size: tuple[int, int] | str | None = None,
         pitch: Length | None = None,
         wavelength: Length | None = None,

@@ -165,7 +165,7 @@ The path of a scene holocast ships (pyramids.gltf, Fox.glb, CesiumMan.glb): from
 $HOLOCAST_DATA_DIR/scenes, else the install's share/holocast/scenes. Raises ValueError naming
 where it looked.)";
 
-inline constexpr const char* kStream = R"(Stream(scene, sinks=[], *, frames=None, fps=None, duration=None, target_fps=None, max_stride=None, hold=None, **options)
+inline constexpr const char* kStream = R"(Stream(scene, sinks=[], *, frames=None, fps=None, duration=None, target_fps=None, max_stride=None, hold=None, allow_primary=False, **options)
 
 Stream holograms of a scene, frame after frame, to sinks (`holocast stream`): a context manager
 and an iterator of (info, levels), one per frame, in order. levels is a read-only uint8 array,
@@ -186,6 +186,7 @@ duration    Scene time to stream, seconds
 target_fps  Adapt the stride to hold this frame rate on this device
 max_stride  The sparsest stride target_fps may choose
 hold        Keep the last frame on the sinks this long before closing, seconds
+allow_primary  Let the display sink cover the primary monitor
 options     render()'s hologram options (size, pitch, wavelength, theta_step, quality, stride,
             seed, phase_field, phase_cell, source, ka, kd, backend, device, kernel, slm) and the
             SLM encoding's (lut, correction, correction_2pi, blaze, lens, packing, planes:

@@ -109,9 +109,12 @@ class Stream {
     OptionArgs args;
     scene_->addOptions(args);
     double duration = 0, hold = 0;
+    bool allowPrimary = false;
     for (const auto& [k, v] : kwargs) {
       const std::string key = py::str(k);
-      if (key == "frames") {
+      if (key == "allow_primary") {
+        allowPrimary = v.cast<bool>();
+      } else if (key == "frames") {
         if (!v.is_none()) frames_ = uint64_t(positive(v, "--frames", 1, 1e8));
       } else if (key == "fps") {
         if (!v.is_none()) st_.fps = positive(v, "--fps", 0.001, 10000.0);
@@ -156,6 +159,7 @@ class Stream {
     const int patternBits = q.encoding ? q.encoding->packing.patternBits() : 8;
     for (const std::string& spec : sinkSpecs) {
       device::SinkOptions sinkOptions;
+      sinkOptions.allowPrimary = allowPrimary;
       sinkOptions.validation = cli::validationRequested();
       sinkOptions.patternBits = patternBits;
       owned_.push_back(device::makeSink(spec, sinkOptions));
